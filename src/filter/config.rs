@@ -1,0 +1,255 @@
+//! The filter's configuration, with the chapter's defaults.
+
+use nalgebra::{Matrix3, Vector3};
+use statrs::distribution::{ChiSquared, ContinuousCDF};
+
+use super::error::{finite, Result, SlamError};
+pub use super::models::NoiseConfig;
+
+/// Where the filter linearizes its models — the seam the chapter's first exit
+/// ("better linearization") plugs into.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Linearization {
+    /// Jacobians at the current estimate: the textbook EKF.
+    #[default]
+    Standard,
+}
+
+/// How the observations of one frame are folded in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum UpdateMode {
+    /// One after another, each against the Σ the previous one produced (the chapter's
+    /// Table 10.1, re-linearizing between observations).
+    #[default]
+    Sequential,
+    /// All matched observations of a frame in one stacked update (2k×2k S, one pass
+    /// over Σ), every Jacobian taken at the frame's prior estimate.
+    Joint,
+}
+
+/// The range-limited, field-of-view-limited detector the filter expects, used to decide
+/// which landmarks should have been seen.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorConfig {
+    /// Maximum detection range (m).
+    pub max_range: f64,
+    /// Full field of view (rad), centred on the heading; 2π is omnidirectional.
+    pub field_of_view: f64,
+}
+
+impl Default for SensorConfig {
+    fn default() -> Self {
+        SensorConfig { max_range: 3.0, field_of_view: core::f64::consts::PI }
+    }
+}
+
+/// Unknown-correspondence association (D5): gates, the provisional list, existence.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AssociationConfig {
+    /// Probability whose χ²(2) quantile is γ_gate (0.99 → 9.210).
+    pub gate_probability: f64,
+    /// Probability whose χ²(2) quantile is χ²_new (0.999 → 13.816).
+    pub new_probability: f64,
+    /// Rank hypotheses by π_k + log det S_k (the full negative log-likelihood) instead
+    /// of π_k alone.
+    pub use_log_det: bool,
+    /// Hold unmatched features on a provisional list before birth.
+    pub provisional: bool,
+    /// Consistent sightings needed to promote a candidate.
+    pub promote_after: u32,
+    /// Frames within which a candidate must collect its sightings; older ones expire.
+    pub candidate_window: u32,
+    /// Existence log-odds given to a newborn landmark.
+    pub existence_initial: f64,
+    /// Δ⁺, added when a landmark is matched.
+    pub existence_hit: f64,
+    /// Δ⁻, subtracted when a landmark was expected in view and not matched.
+    pub existence_miss: f64,
+    /// Log-odds are capped here, so retirement takes a bounded number of misses.
+    pub existence_max: f64,
+    /// Below this floor a landmark is retired.
+    pub existence_floor: f64,
+    /// A landmark counts as expected in view only this far inside the range limit (m)…
+    pub view_margin_range: f64,
+    /// …and this far inside the field of view's edges (rad).
+    pub view_margin_angle: f64,
+}
+
+impl Default for AssociationConfig {
+    fn default() -> Self {
+        AssociationConfig {
+            gate_probability: 0.99,
+            new_probability: 0.999,
+            use_log_det: true,
+            provisional: true,
+            promote_after: 3,
+            candidate_window: 10,
+            existence_initial: 1.0,
+            existence_hit: 0.5,
+            existence_miss: 0.4,
+            existence_max: 3.0,
+            existence_floor: -1.0,
+            view_margin_range: 0.3,
+            view_margin_angle: 0.15,
+        }
+    }
+}
+
+/// Everything a filter is built from. `Config::default()` is the chapter's lab.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Config {
+    pub noise: NoiseConfig,
+    pub sensor: SensorConfig,
+    pub association: AssociationConfig,
+    /// μ₀'s pose; the chapter starts at the origin, which defines the world frame.
+    pub initial_pose: Vector3<f64>,
+    /// Σxx,0; the chapter's lab uses diag(0.05², 0.05², 0.02²).
+    pub initial_covariance: Matrix3<f64>,
+    /// Hard cap on N, checked before anything is allocated.
+    pub max_landmarks: usize,
+    /// Largest accepted dt (s); anything longer is taken for a caller's unit error.
+    pub max_dt: f64,
+    pub linearization: Linearization,
+    pub update_mode: UpdateMode,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config {
+            noise: NoiseConfig::default(),
+            sensor: SensorConfig::default(),
+            association: AssociationConfig::default(),
+            initial_pose: Vector3::zeros(),
+            initial_covariance: Matrix3::from_diagonal(&Vector3::new(
+                0.05f64.powi(2),
+                0.05f64.powi(2),
+                0.02f64.powi(2),
+            )),
+            max_landmarks: 2000,
+            max_dt: 10.0,
+            linearization: Linearization::Standard,
+            update_mode: UpdateMode::Sequential,
+        }
+    }
+}
+
+/// The χ² quantile with `dof` degrees of freedom at probability `p`.
+pub fn chi2_quantile(dof: f64, p: f64) -> f64 {
+    // dof > 0 is guaranteed by every caller; statrs only rejects dof ≤ 0.
+    ChiSquared::new(dof).map(|d| d.inverse_cdf(p)).unwrap_or(f64::NAN)
+}
+
+fn positive(field: &'static str, v: f64) -> Result<()> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(SlamError::InvalidConfig { field, reason: format!("must be a positive finite number, got {v}") })
+    }
+}
+
+fn non_negative(field: &'static str, v: f64) -> Result<()> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(SlamError::InvalidConfig { field, reason: format!("must be a non-negative finite number, got {v}") })
+    }
+}
+
+fn probability(field: &'static str, p: f64) -> Result<()> {
+    if p.is_finite() && p > 0.0 && p < 1.0 {
+        Ok(())
+    } else {
+        Err(SlamError::InvalidConfig { field, reason: format!("must be a probability in (0, 1), got {p}") })
+    }
+}
+
+impl Config {
+    /// Checks every field; the filter refuses to exist with an invalid config.
+    pub fn validate(&self) -> Result<()> {
+        let n = &self.noise;
+        non_negative("along_track", n.along_track)?;
+        non_negative("cross_track", n.cross_track)?;
+        non_negative("heading_per_metre", n.heading_per_metre)?;
+        non_negative("heading_per_radian", n.heading_per_radian)?;
+        positive("sigma_r", n.sigma_r)?;
+        positive("sigma_phi", n.sigma_phi)?;
+        positive("max_range", self.sensor.max_range)?;
+        let fov = self.sensor.field_of_view;
+        if !(fov.is_finite() && fov > 0.0 && fov <= 2.0 * core::f64::consts::PI) {
+            return Err(SlamError::InvalidConfig {
+                field: "field_of_view",
+                reason: format!("must be in (0, 2π], got {fov}"),
+            });
+        }
+        let a = &self.association;
+        probability("gate_probability", a.gate_probability)?;
+        probability("new_probability", a.new_probability)?;
+        if a.gate_probability >= a.new_probability {
+            return Err(SlamError::InvalidConfig {
+                field: "gate_probability",
+                reason: format!(
+                    "γ_gate must lie below χ²_new: gate_probability {} ≥ new_probability {}",
+                    a.gate_probability, a.new_probability
+                ),
+            });
+        }
+        if a.promote_after == 0 {
+            return Err(SlamError::InvalidConfig { field: "promote_after", reason: "must be at least 1".into() });
+        }
+        if a.candidate_window == 0 {
+            return Err(SlamError::InvalidConfig { field: "candidate_window", reason: "must be at least 1".into() });
+        }
+        for (field, v) in [
+            ("existence_initial", a.existence_initial),
+            ("existence_max", a.existence_max),
+            ("existence_floor", a.existence_floor),
+        ] {
+            finite(field, v)
+                .map_err(|_| SlamError::InvalidConfig { field, reason: format!("must be finite, got {v}") })?;
+        }
+        non_negative("existence_hit", a.existence_hit)?;
+        non_negative("existence_miss", a.existence_miss)?;
+        non_negative("view_margin_range", a.view_margin_range)?;
+        non_negative("view_margin_angle", a.view_margin_angle)?;
+        if !(a.existence_floor < a.existence_initial && a.existence_initial <= a.existence_max) {
+            return Err(SlamError::InvalidConfig {
+                field: "existence_initial",
+                reason: format!(
+                    "needs existence_floor < existence_initial ≤ existence_max, got {} < {} ≤ {}",
+                    a.existence_floor, a.existence_initial, a.existence_max
+                ),
+            });
+        }
+        if self.initial_pose.iter().any(|v| !v.is_finite()) {
+            return Err(SlamError::InvalidConfig { field: "initial_pose", reason: "must be finite".into() });
+        }
+        let c = &self.initial_covariance;
+        if c.iter().any(|v| !v.is_finite()) || (c - c.transpose()).abs().max() > 0.0 {
+            return Err(SlamError::InvalidConfig {
+                field: "initial_covariance",
+                reason: "must be a finite, exactly symmetric 3×3 matrix".into(),
+            });
+        }
+        if c.symmetric_eigenvalues().min() < 0.0 {
+            return Err(SlamError::InvalidConfig {
+                field: "initial_covariance",
+                reason: "must be positive semi-definite".into(),
+            });
+        }
+        if self.max_landmarks == 0 {
+            return Err(SlamError::InvalidConfig { field: "max_landmarks", reason: "must be at least 1".into() });
+        }
+        positive("max_dt", self.max_dt)?;
+        Ok(())
+    }
+
+    /// γ_gate, the χ²(2) quantile of `gate_probability`.
+    pub fn gate(&self) -> f64 {
+        chi2_quantile(2.0, self.association.gate_probability)
+    }
+
+    /// χ²_new, the χ²(2) quantile of `new_probability`.
+    pub fn new_threshold(&self) -> f64 {
+        chi2_quantile(2.0, self.association.new_probability)
+    }
+}

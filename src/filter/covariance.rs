@@ -1,0 +1,223 @@
+//! Σ's storage: the lower triangle of the symmetric (3+2N)×(3+2N) matrix, packed row
+//! by row.
+//!
+//! Row `i` holds Σ[i][0..=i] and starts at offset `i(i+1)/2`, so
+//!
+//! ```text
+//! index(i, j) = i(i+1)/2 + j        for i ≥ j   (and index(j, i) for i < j)
+//! ```
+//!
+//! Why this layout: the observation update is a symmetric downdate, so one triangle is
+//! all it needs to read and write — half the bytes of a dense matrix, which is what an
+//! update at the memory-bandwidth limit is paid in. The upper triangle is never stored,
+//! so every read returns an exactly symmetric Σ by construction. And a landmark's birth
+//! appends two rows at the end of the buffer: the existing entries never move, and the
+//! `Vec`'s capacity doubling makes births amortised O(N) instead of an O(N²) copy each.
+
+use nalgebra::DMatrix;
+
+/// Offset of row `i` in the packed buffer.
+#[inline(always)]
+pub const fn row_offset(i: usize) -> usize {
+    i * (i + 1) / 2
+}
+
+/// Number of stored entries of an n×n symmetric matrix.
+#[inline(always)]
+pub const fn packed_len(n: usize) -> usize {
+    n * (n + 1) / 2
+}
+
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PackedSymmetric {
+    dim: usize,
+    data: Vec<f64>,
+}
+
+impl PackedSymmetric {
+    pub fn zeros(dim: usize) -> Self {
+        PackedSymmetric { dim, data: vec![0.0; packed_len(dim)] }
+    }
+
+    /// From a dense matrix, reading its lower triangle. The caller checks symmetry.
+    pub fn from_lower(m: &DMatrix<f64>) -> Self {
+        let n = m.nrows();
+        let mut data = Vec::with_capacity(packed_len(n));
+        for i in 0..n {
+            for j in 0..=i {
+                data.push(m[(i, j)]);
+            }
+        }
+        PackedSymmetric { dim: n, data }
+    }
+
+    /// From a packed buffer in this layout; `None` if its length is not n(n+1)/2.
+    pub fn from_packed(dim: usize, data: Vec<f64>) -> Option<Self> {
+        (data.len() == packed_len(dim)).then_some(PackedSymmetric { dim, data })
+    }
+
+    #[inline]
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// The packed lower triangle, row by row (see the module docs for the layout).
+    #[inline]
+    pub fn as_packed(&self) -> &[f64] {
+        &self.data
+    }
+
+    /// Bytes reserved by the buffer (its capacity, not its length).
+    pub fn capacity_bytes(&self) -> usize {
+        self.data.capacity() * core::mem::size_of::<f64>()
+    }
+
+    #[inline(always)]
+    pub fn get(&self, i: usize, j: usize) -> f64 {
+        let (a, b) = if i >= j { (i, j) } else { (j, i) };
+        self.data[row_offset(a) + b]
+    }
+
+    #[inline(always)]
+    pub fn set(&mut self, i: usize, j: usize, v: f64) {
+        let (a, b) = if i >= j { (i, j) } else { (j, i) };
+        self.data[row_offset(a) + b] = v;
+    }
+
+    /// Row `i` of the lower triangle: Σ[i][0..=i].
+    #[inline(always)]
+    pub fn row(&self, i: usize) -> &[f64] {
+        let o = row_offset(i);
+        &self.data[o..o + i + 1]
+    }
+
+    #[inline(always)]
+    pub fn row_mut(&mut self, i: usize) -> &mut [f64] {
+        let o = row_offset(i);
+        &mut self.data[o..o + i + 1]
+    }
+
+    /// The full symmetric matrix (allocates n²).
+    pub fn to_dense(&self) -> DMatrix<f64> {
+        let n = self.dim;
+        let mut m = DMatrix::zeros(n, n);
+        for i in 0..n {
+            for (j, &v) in self.row(i).iter().enumerate() {
+                m[(i, j)] = v;
+                m[(j, i)] = v;
+            }
+        }
+        m
+    }
+
+    /// Reserves room for `extra` more rows without reallocating later.
+    pub fn try_reserve_rows(&mut self, extra: usize) -> Result<(), std::collections::TryReserveError> {
+        let need = packed_len(self.dim + extra) - self.data.len();
+        self.data.try_reserve(need)
+    }
+
+    /// Appends one row: `row` holds Σ[n][0..=n] for the new last index n.
+    pub fn push_row(&mut self, row: impl IntoIterator<Item = f64>) {
+        let before = self.data.len();
+        self.data.extend(row);
+        debug_assert_eq!(self.data.len() - before, self.dim + 1);
+        self.dim += 1;
+    }
+
+    /// Deletes rows and columns `k` and `k + 1`, compacting in place: every later entry
+    /// moves towards the front, so one forward sweep with no second buffer suffices.
+    pub fn remove_pair(&mut self, k: usize) {
+        let n = self.dim;
+        debug_assert!(k + 1 < n);
+        let mut write = row_offset(k);
+        for i in k + 2..n {
+            let o = row_offset(i);
+            // Row i loses its entries in columns k and k+1.
+            self.data.copy_within(o..o + k, write);
+            write += k;
+            self.data.copy_within(o + k + 2..o + i + 1, write);
+            write += i - 1 - k;
+        }
+        self.data.truncate(write);
+        self.dim = n - 2;
+        debug_assert_eq!(self.data.len(), packed_len(self.dim));
+    }
+
+    /// The symmetric downdate Σ ← Σ − Σ_c k_c p_cᵀ over the lower triangle, for pairs of
+    /// component vectors `k = [k_0 k_1 …]`, `p = [p_0 p_1 …]` each of length n, stored
+    /// component-major (`k[c * n + i]`).
+    ///
+    /// One sweep over the packed buffer: each row is read once from memory and the
+    /// component pairs are applied while it is in cache. With p = ΣHᵀ and k = p S⁻¹ the
+    /// subtracted matrix is K S Kᵀ, symmetric, so the lower triangle is the whole update.
+    pub fn downdate(&mut self, k: &[f64], p: &[f64], components: usize) {
+        let n = self.dim;
+        debug_assert_eq!(k.len(), components * n);
+        debug_assert_eq!(p.len(), components * n);
+        debug_assert!(components % 2 == 0);
+        for i in 0..n {
+            let o = row_offset(i);
+            let row = &mut self.data[o..o + i + 1];
+            let mut c = 0;
+            while c < components {
+                let (ka, kb) = (k[c * n + i], k[(c + 1) * n + i]);
+                let pa = &p[c * n..c * n + i + 1];
+                let pb = &p[(c + 1) * n..(c + 1) * n + i + 1];
+                for ((s, a), b) in row.iter_mut().zip(pa).zip(pb) {
+                    *s -= ka * a + kb * b;
+                }
+                c += 2;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(n: usize) -> DMatrix<f64> {
+        let a = DMatrix::from_fn(n, n, |i, j| ((i * 7 + j * 3) % 11) as f64 - 5.0);
+        &a * a.transpose()
+    }
+
+    #[test]
+    fn round_trips_a_dense_symmetric_matrix() {
+        let m = sample(7);
+        let p = PackedSymmetric::from_lower(&m);
+        assert_eq!(p.as_packed().len(), 28);
+        assert_eq!(p.to_dense(), m);
+        assert_eq!(p.get(2, 5), m[(2, 5)]);
+        assert_eq!(p.get(5, 2), m[(5, 2)]);
+    }
+
+    #[test]
+    fn remove_pair_deletes_two_rows_and_columns_and_keeps_the_rest() {
+        let m = sample(9);
+        for k in [3, 5, 7] {
+            let mut p = PackedSymmetric::from_lower(&m);
+            p.remove_pair(k);
+            let keep: Vec<usize> = (0..9).filter(|&i| i != k && i != k + 1).collect();
+            let expect = DMatrix::from_fn(7, 7, |i, j| m[(keep[i], keep[j])]);
+            assert_eq!(p.to_dense(), expect, "k = {k}");
+        }
+    }
+
+    #[test]
+    fn downdate_matches_the_dense_formula() {
+        let n = 6;
+        let m = sample(n);
+        let mut p = PackedSymmetric::from_lower(&m);
+        let kv: Vec<f64> = (0..2 * n).map(|i| (i as f64 * 0.3).sin()).collect();
+        let pv: Vec<f64> = (0..2 * n).map(|i| (i as f64 * 0.7).cos()).collect();
+        p.downdate(&kv, &pv, 2);
+        let k = DMatrix::from_column_slice(n, 2, &kv);
+        let pm = DMatrix::from_column_slice(n, 2, &pv);
+        let expect = &m - &k * pm.transpose();
+        for i in 0..n {
+            for j in 0..=i {
+                assert!((p.get(i, j) - expect[(i, j)]).abs() < 1e-12);
+            }
+        }
+    }
+}

@@ -1,0 +1,116 @@
+//! A plain snapshot of everything a filter is, for an exact export/import round trip.
+
+use nalgebra::Vector2;
+
+use super::{packed_len, Candidate, Config, EkfSlam, Landmark, PackedSymmetric, Result, SlamError};
+
+/// One landmark's bookkeeping beside its μ and Σ entries.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LandmarkState {
+    pub id: u32,
+    pub existence: f64,
+    /// Born by association (subject to existence bookkeeping and retirement).
+    pub associated: bool,
+    pub first_estimate: [f64; 2],
+}
+
+/// Everything an [`EkfSlam`] holds. `EkfSlam::from_state(f.export_state())` is `f`,
+/// bit for bit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FilterState {
+    pub config: Config,
+    pub mean: Vec<f64>,
+    /// Σ's packed lower triangle, row by row (`index(i, j) = i(i+1)/2 + j`, i ≥ j).
+    pub covariance_packed: Vec<f64>,
+    pub landmarks: Vec<LandmarkState>,
+    pub candidates: Vec<Candidate>,
+    pub frame: u64,
+    pub next_auto_id: u32,
+    pub next_candidate_id: u32,
+    pub entries_touched: u64,
+}
+
+fn invalid(reason: impl Into<String>) -> SlamError {
+    SlamError::InvalidState { reason: reason.into() }
+}
+
+impl EkfSlam {
+    pub fn export_state(&self) -> FilterState {
+        FilterState {
+            config: self.config.clone(),
+            mean: self.mu.clone(),
+            covariance_packed: self.sigma.as_packed().to_vec(),
+            landmarks: self
+                .landmarks
+                .iter()
+                .map(|l| LandmarkState {
+                    id: l.id,
+                    existence: l.existence,
+                    associated: l.associated,
+                    first_estimate: [l.first_estimate[0], l.first_estimate[1]],
+                })
+                .collect(),
+            candidates: self.candidates.clone(),
+            frame: self.frame,
+            next_auto_id: self.next_auto_id,
+            next_candidate_id: self.next_candidate_id,
+            entries_touched: self.entries_touched,
+        }
+    }
+
+    /// Rebuilds a filter from a snapshot, checking that its pieces fit together.
+    pub fn from_state(state: FilterState) -> Result<Self> {
+        let mut f = EkfSlam::new(state.config)?;
+        let n_lm = state.landmarks.len();
+        let dim = 3 + 2 * n_lm;
+        if n_lm > f.config.max_landmarks {
+            return Err(SlamError::CapacityExceeded { max_landmarks: f.config.max_landmarks, requested: n_lm });
+        }
+        if state.mean.len() != dim {
+            return Err(invalid(format!("mean has {} entries, {n_lm} landmarks need {dim}", state.mean.len())));
+        }
+        if state.covariance_packed.len() != packed_len(dim) {
+            return Err(invalid(format!(
+                "covariance_packed has {} entries, dimension {dim} needs {}",
+                state.covariance_packed.len(),
+                packed_len(dim)
+            )));
+        }
+        if state.mean.iter().chain(&state.covariance_packed).any(|v| !v.is_finite()) {
+            return Err(invalid("mean and covariance must be finite"));
+        }
+        let mut ids: Vec<u32> = state.landmarks.iter().map(|l| l.id).collect();
+        ids.sort_unstable();
+        if ids.windows(2).any(|w| w[0] == w[1]) {
+            return Err(invalid("landmark ids must be unique"));
+        }
+        if ids.last().is_some_and(|&m| m >= state.next_auto_id) {
+            return Err(invalid("next_auto_id must exceed every landmark id"));
+        }
+        let sigma =
+            PackedSymmetric::from_packed(dim, state.covariance_packed).ok_or_else(|| invalid("covariance size"))?;
+        for i in 0..dim {
+            if sigma.get(i, i) < 0.0 {
+                return Err(invalid(format!("Σ[{i}][{i}] is negative")));
+            }
+        }
+        f.mu = state.mean;
+        f.sigma = sigma;
+        f.landmarks = state
+            .landmarks
+            .iter()
+            .map(|l| Landmark {
+                id: l.id,
+                existence: l.existence,
+                associated: l.associated,
+                first_estimate: Vector2::new(l.first_estimate[0], l.first_estimate[1]),
+            })
+            .collect();
+        f.candidates = state.candidates;
+        f.frame = state.frame;
+        f.next_auto_id = state.next_auto_id;
+        f.next_candidate_id = state.next_candidate_id;
+        f.entries_touched = state.entries_touched;
+        Ok(f)
+    }
+}
