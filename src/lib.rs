@@ -39,6 +39,11 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod filter;
+pub mod labs;
 pub mod math;
+pub mod sim;
+pub mod utias;
+#[cfg(target_arch = "wasm32")]
+pub mod wasm;
 
 pub use filter::{Candidate, Config, EkfSlam, Event, Feature, SlamError};

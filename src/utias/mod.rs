@@ -1,0 +1,1 @@
+//! The UTIAS MRCLAM real-data run: loader and replay.

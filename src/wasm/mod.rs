@@ -1,0 +1,1 @@
+//! The wasm-bindgen layer: converts types and errors, holds no estimation logic.
