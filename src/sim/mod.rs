@@ -1,1 +1,511 @@
 //! The chapter's world: a seeded simulator of the apartment, the lap and the sensor.
+//!
+//! Everything here is *truth*; the filter never reads it. The setup is the chapter's,
+//! "deliberately rigged in the filter's favour":
+//!
+//! - **Motion.** The true robot moves along the exact arc of the commanded (v, ω)
+//!   ([`models::motion`]) and then receives body-frame noise (along track, cross track,
+//!   heading) drawn from exactly the variances of [`models::process_noise_body`], the
+//!   function the filter's R_t is built from. The filter receives the commanded (v, ω).
+//! - **Prior.** The true initial pose is drawn from N(0, diag(σ₀²)) with the filter's
+//!   σ₀ = (0.05 m, 0.05 m, 0.02 rad); the filter starts at 0, which defines the frame.
+//! - **Sensor.** Every beacon inside the detector's range and field of view is detected
+//!   with range and bearing noise of exactly the filter's Q; clutter arrives as a
+//!   Poisson number of detections per frame, uniform over the sensor's footprint.
+//!   Every detection carries its true beacon label (`None` for clutter), for
+//!   bookkeeping only.
+//!
+//! **Geometry.** The world frame is the start pose's nominal frame. The lap is a
+//! stadium driven counter-clockwise: an outbound straight along y = 0 from x = 0 to
+//! x = L (L = `straight_length_m`, "the loop length"), a half turn of radius r about
+//! (L, r), the return straight along y = 2r, and a half turn about (0, r) back to the
+//! start. The apartment's 8 beacons form a west cluster (x ≈ −1.4…1.2) and an east
+//! cluster (x ≈ 10…12.4), at y ≈ −2.0…−2.5 (2–2.5 m south of the outbound lane) and
+//! y ≈ +2.0…+2.5 (between the lanes). The corridor between the clusters holds no
+//! beacon, and the 2.9 m detector cannot see across it: crossing it is the blind
+//! stretch that the loop closure ends.
+//!
+//! **Randomness.** [`Rng`] is ChaCha8 (the same stream on every platform) with
+//! Box–Muller normals and Knuth's Poisson sampler written with [`crate::math`]'s libm
+//! functions, so the wasm build reproduces native runs bit for bit. Motion, sensor
+//! noise and clutter use three independent streams of one seed, so turning the clutter
+//! up does not change the trajectory.
+
+use core::f64::consts::PI;
+
+use nalgebra::Vector3;
+use rand_chacha::ChaCha8Rng;
+use rand_core::{RngCore, SeedableRng};
+
+use crate::filter::{models, NoiseConfig, SensorConfig, SlamError};
+use crate::math::{atan2, cos, exp, ln, sin, wrap_angle};
+
+// ------------------------------------------------------------------------------ RNG
+
+/// A seeded, portable random source: ChaCha8 with Box–Muller normals.
+#[derive(Debug, Clone)]
+pub struct Rng {
+    inner: ChaCha8Rng,
+    /// Box–Muller makes normals in pairs; the second waits here.
+    spare: Option<f64>,
+}
+
+impl Rng {
+    /// Stream 0 of `seed`.
+    pub fn new(seed: u64) -> Self {
+        Rng::with_stream(seed, 0)
+    }
+
+    /// An independent stream of the same seed (ChaCha's 64-bit stream id).
+    pub fn with_stream(seed: u64, stream: u64) -> Self {
+        let mut inner = ChaCha8Rng::seed_from_u64(seed);
+        inner.set_stream(stream);
+        Rng { inner, spare: None }
+    }
+
+    pub fn next_u64(&mut self) -> u64 {
+        self.inner.next_u64()
+    }
+
+    /// Uniform on [0, 1) with 53 random bits.
+    pub fn uniform(&mut self) -> f64 {
+        (self.inner.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+
+    /// A standard normal, by Box–Muller with libm's ln, sin and cos.
+    pub fn normal(&mut self) -> f64 {
+        if let Some(z) = self.spare.take() {
+            return z;
+        }
+        // 1 − U lies in (0, 1], so the logarithm is finite.
+        let u1 = 1.0 - self.uniform();
+        let u2 = self.uniform();
+        let radius = (-2.0 * ln(u1)).sqrt();
+        let angle = 2.0 * PI * u2;
+        self.spare = Some(radius * sin(angle));
+        radius * cos(angle)
+    }
+
+    /// A Poisson(λ) count by Knuth's product of uniforms, in chunks of λ ≤ 16 so that
+    /// e^(−λ) never underflows (a sum of independent Poissons is Poisson).
+    pub fn poisson(&mut self, lambda: f64) -> u32 {
+        // NaN and non-positive rates give no events (validation keeps them out anyway).
+        if lambda.is_nan() || lambda <= 0.0 {
+            return 0;
+        }
+        let mut left = lambda;
+        let mut count = 0u32;
+        while left > 0.0 {
+            let chunk = left.min(16.0);
+            left -= chunk;
+            let limit = exp(-chunk);
+            let mut product = self.uniform();
+            while product > limit {
+                count += 1;
+                product *= self.uniform();
+            }
+        }
+        count
+    }
+}
+
+// ------------------------------------------------------------------------------ config
+
+/// Largest clutter rate the simulator accepts (false detections per frame).
+pub const MAX_CLUTTER_RATE: f64 = 100.0;
+
+/// Every parameter of the world. `WorldConfig::default()` is the chapter's apartment.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WorldConfig {
+    /// Beacon positions (m), world frame.
+    pub beacons: Vec<[f64; 2]>,
+    /// Length of each of the stadium's two straights (m): the loop length.
+    pub straight_length_m: f64,
+    /// Radius of the two half turns (m).
+    pub turn_radius_m: f64,
+    /// Commanded forward speed (m/s).
+    pub speed: f64,
+    /// Time step (s).
+    pub dt: f64,
+    /// Pure-pursuit look-ahead distance along the path (m).
+    pub lookahead_m: f64,
+    /// Odometry and sensor noise: the simulator draws it, the filter assumes it.
+    pub noise: NoiseConfig,
+    /// The detector's range and field of view (shared with the filter).
+    pub sensor: SensorConfig,
+    /// Expected false detections per frame (Poisson), uniform over the footprint.
+    pub clutter_rate: f64,
+    /// Probability that a beacon in view is detected.
+    pub detection_probability: f64,
+    /// σ₀ = (σx, σy, σθ) of the prior the true start pose is drawn from.
+    pub initial_sigma: [f64; 3],
+}
+
+/// The apartment's beacons: a west cluster around the start and an east cluster
+/// across the blind corridor.
+pub const CHAPTER_BEACONS: [[f64; 2]; 8] = [
+    // west
+    [-1.4, 2.2],
+    [-0.6, -2.1],
+    [0.4, 2.0],
+    [1.2, -2.4],
+    // east
+    [10.0, 2.3],
+    [10.8, -2.0],
+    [11.6, 2.5],
+    [12.4, -2.2],
+];
+
+impl Default for WorldConfig {
+    fn default() -> Self {
+        WorldConfig {
+            beacons: CHAPTER_BEACONS.to_vec(),
+            straight_length_m: 14.0,
+            turn_radius_m: 1.5,
+            speed: 0.75,
+            dt: 0.1,
+            lookahead_m: 0.5,
+            noise: NoiseConfig::default(),
+            sensor: SensorConfig { max_range: 2.9, field_of_view: PI },
+            clutter_rate: 0.0,
+            detection_probability: 1.0,
+            initial_sigma: [0.05, 0.05, 0.02],
+        }
+    }
+}
+
+fn invalid(field: &'static str, reason: String) -> SlamError {
+    SlamError::InvalidConfig { field, reason }
+}
+
+fn check_positive(field: &'static str, v: f64) -> Result<(), SlamError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(field, format!("must be a positive finite number, got {v}")))
+    }
+}
+
+impl WorldConfig {
+    /// The chapter's apartment with another loop length.
+    pub fn with_loop_length(straight_length_m: f64) -> Self {
+        WorldConfig { straight_length_m, ..WorldConfig::default() }
+    }
+
+    /// Checks every field; a simulator is never built from an invalid config.
+    pub fn validate(&self) -> Result<(), SlamError> {
+        check_positive("straight_length_m", self.straight_length_m)?;
+        check_positive("turn_radius_m", self.turn_radius_m)?;
+        check_positive("speed", self.speed)?;
+        check_positive("dt", self.dt)?;
+        check_positive("lookahead_m", self.lookahead_m)?;
+        check_positive("max_range", self.sensor.max_range)?;
+        let fov = self.sensor.field_of_view;
+        if !(fov.is_finite() && fov > 0.0 && fov <= 2.0 * PI) {
+            return Err(invalid("field_of_view", format!("must be in (0, 2π], got {fov}")));
+        }
+        let n = &self.noise;
+        for (field, v) in [
+            ("along_track", n.along_track),
+            ("cross_track", n.cross_track),
+            ("heading_per_metre", n.heading_per_metre),
+            ("heading_per_radian", n.heading_per_radian),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(invalid(field, format!("must be a non-negative finite number, got {v}")));
+            }
+        }
+        check_positive("sigma_r", n.sigma_r)?;
+        check_positive("sigma_phi", n.sigma_phi)?;
+        if !(self.clutter_rate.is_finite() && (0.0..=MAX_CLUTTER_RATE).contains(&self.clutter_rate)) {
+            return Err(invalid(
+                "clutter_rate",
+                format!("must be in [0, {MAX_CLUTTER_RATE}] detections per frame, got {}", self.clutter_rate),
+            ));
+        }
+        let p = self.detection_probability;
+        if !(p.is_finite() && (0.0..=1.0).contains(&p)) {
+            return Err(invalid("detection_probability", format!("must be in [0, 1], got {p}")));
+        }
+        for s in self.initial_sigma {
+            if !(s.is_finite() && s >= 0.0) {
+                return Err(invalid("initial_sigma", format!("must be non-negative and finite, got {s}")));
+            }
+        }
+        if self.beacons.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(invalid("beacons", "every coordinate must be finite".into()));
+        }
+        if self.beacons.len() > u32::MAX as usize {
+            return Err(invalid("beacons", "too many beacons".into()));
+        }
+        Ok(())
+    }
+
+    /// Length of one lap: 2L + 2πr.
+    pub fn lap_length_m(&self) -> f64 {
+        2.0 * self.straight_length_m + 2.0 * PI * self.turn_radius_m
+    }
+
+    /// Frames one lap takes at the commanded speed (rounded up).
+    pub fn steps_per_lap(&self) -> usize {
+        libm::ceil(self.lap_length_m() / (self.speed * self.dt)) as usize
+    }
+}
+
+// ------------------------------------------------------------------------------ path
+
+/// The closed stadium path, parameterized by arc length s ∈ [0, 2L + 2πr).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stadium {
+    pub straight: f64,
+    pub radius: f64,
+}
+
+impl Stadium {
+    pub fn perimeter(&self) -> f64 {
+        2.0 * self.straight + 2.0 * PI * self.radius
+    }
+
+    /// The path point at arc length s (any real s; the path is periodic).
+    pub fn point(&self, s: f64) -> [f64; 2] {
+        let (l, r) = (self.straight, self.radius);
+        let p = self.perimeter();
+        let s = s - p * libm::floor(s / p);
+        let half = PI * r;
+        if s < l {
+            [s, 0.0]
+        } else if s < l + half {
+            let a = (s - l) / r;
+            [l + r * sin(a), r - r * cos(a)]
+        } else if s < 2.0 * l + half {
+            [l - (s - l - half), 2.0 * r]
+        } else {
+            let a = (s - 2.0 * l - half) / r;
+            [-r * sin(a), r + r * cos(a)]
+        }
+    }
+
+    /// The arc length of the point of the path nearest (x, y), in [0, perimeter).
+    pub fn project(&self, x: f64, y: f64) -> f64 {
+        let (l, r) = (self.straight, self.radius);
+        let half = PI * r;
+        let mut best = (f64::INFINITY, 0.0);
+        let mut consider = |s: f64| {
+            let q = self.point(s);
+            let d = (q[0] - x).powi(2) + (q[1] - y).powi(2);
+            if d < best.0 {
+                best = (d, s);
+            }
+        };
+        consider(x.clamp(0.0, l));
+        consider(l + (l - x.clamp(0.0, l)) + half);
+        // East turn: the angle from the centre (l, r), measured from straight down.
+        let a_east = atan2(x - l, r - y).clamp(0.0, PI);
+        consider(l + a_east * r);
+        let a_west = atan2(-x, y - r).clamp(0.0, PI);
+        consider(2.0 * l + half + a_west * r);
+        best.1
+    }
+}
+
+// ------------------------------------------------------------------------------ simulator
+
+/// One detection: range and bearing in the robot frame, and the true beacon label
+/// (an index into `WorldConfig::beacons`; `None` for clutter).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Detection {
+    pub range: f64,
+    pub bearing: f64,
+    pub beacon: Option<usize>,
+}
+
+/// One simulated frame: the control given to the filter, the true pose after it, and
+/// the detections taken there.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Frame {
+    /// Frames simulated so far (1 for the first).
+    pub step: usize,
+    pub v: f64,
+    pub omega: f64,
+    pub dt: f64,
+    pub true_pose: [f64; 3],
+    pub detections: Vec<Detection>,
+}
+
+/// The true world: the robot, its controller and its detector.
+#[derive(Debug, Clone)]
+pub struct Simulator {
+    config: WorldConfig,
+    path: Stadium,
+    motion_rng: Rng,
+    sensor_rng: Rng,
+    clutter_rng: Rng,
+    pose: Vector3<f64>,
+    /// Unwrapped path progress (m): laps = progress / perimeter.
+    progress: f64,
+    frame: Frame,
+}
+
+impl Simulator {
+    pub fn new(config: WorldConfig, seed: u64) -> Result<Self, SlamError> {
+        config.validate()?;
+        let mut motion_rng = Rng::with_stream(seed, 0);
+        let s0 = config.initial_sigma;
+        let pose = Vector3::new(
+            s0[0] * motion_rng.normal(),
+            s0[1] * motion_rng.normal(),
+            wrap_angle(s0[2] * motion_rng.normal()),
+        );
+        let path = Stadium { straight: config.straight_length_m, radius: config.turn_radius_m };
+        let mut progress = path.project(pose[0], pose[1]);
+        if progress > 0.5 * path.perimeter() {
+            // Just behind the start point: progress is slightly negative, not a lap.
+            progress -= path.perimeter();
+        }
+        let frame = Frame { dt: config.dt, true_pose: [pose[0], pose[1], pose[2]], ..Frame::default() };
+        Ok(Simulator {
+            path,
+            motion_rng,
+            sensor_rng: Rng::with_stream(seed, 1),
+            clutter_rng: Rng::with_stream(seed, 2),
+            pose,
+            progress,
+            frame,
+            config,
+        })
+    }
+
+    pub fn config(&self) -> &WorldConfig {
+        &self.config
+    }
+    pub fn path(&self) -> &Stadium {
+        &self.path
+    }
+    pub fn beacons(&self) -> &[[f64; 2]] {
+        &self.config.beacons
+    }
+    /// The true pose (x, y, θ).
+    pub fn true_pose(&self) -> Vector3<f64> {
+        self.pose
+    }
+    /// Laps completed along the path (fractional).
+    pub fn laps(&self) -> f64 {
+        self.progress / self.path.perimeter()
+    }
+    /// The last frame (step 0 before the first `step`).
+    pub fn frame(&self) -> &Frame {
+        &self.frame
+    }
+
+    /// Pure pursuit: steer the true robot toward the path point one look-ahead ahead
+    /// of its own projection. The arc through the target has curvature 2 sin α / d.
+    fn control(&mut self) -> (f64, f64) {
+        let p = self.path.perimeter();
+        let s = self.path.project(self.pose[0], self.pose[1]);
+        // Unwrap the projection to the branch nearest the previous progress.
+        let k = libm::round((self.progress - s) / p);
+        self.progress = s + k * p;
+        let target = self.path.point(self.progress + self.config.lookahead_m);
+        let dx = target[0] - self.pose[0];
+        let dy = target[1] - self.pose[1];
+        let d = (dx * dx + dy * dy).sqrt().max(1e-6);
+        let alpha = wrap_angle(atan2(dy, dx) - self.pose[2]);
+        let v = self.config.speed;
+        (v, 2.0 * v * sin(alpha) / d)
+    }
+
+    /// Advances the world one frame and returns it.
+    pub fn step(&mut self) -> &Frame {
+        let (v, omega) = self.control();
+        let dt = self.config.dt;
+        self.move_robot(v, omega, dt);
+        self.detect();
+        self.frame.step += 1;
+        self.frame.v = v;
+        self.frame.omega = omega;
+        self.frame.dt = dt;
+        self.frame.true_pose = [self.pose[0], self.pose[1], self.pose[2]];
+        &self.frame
+    }
+
+    /// The exact arc, then body-frame noise with exactly the filter's variances.
+    fn move_robot(&mut self, v: f64, omega: f64, dt: f64) {
+        let (var, rotation) = models::process_noise_body(&self.config.noise, self.pose[2], v, omega, dt);
+        let along = var[0].sqrt() * self.motion_rng.normal();
+        let cross = var[1].sqrt() * self.motion_rng.normal();
+        let heading = var[2].sqrt() * self.motion_rng.normal();
+        let world = rotation * nalgebra::Vector2::new(along, cross);
+        let next = models::motion(&self.pose, v, omega, dt);
+        self.pose = Vector3::new(next[0] + world[0], next[1] + world[1], wrap_angle(next[2] + heading));
+    }
+
+    fn detect(&mut self) {
+        let sensor = self.config.sensor;
+        let noise = self.config.noise;
+        let half_fov = 0.5 * sensor.field_of_view;
+        self.frame.detections.clear();
+        for (b, beacon) in self.config.beacons.iter().enumerate() {
+            let dx = beacon[0] - self.pose[0];
+            let dy = beacon[1] - self.pose[1];
+            let r = (dx * dx + dy * dy).sqrt();
+            let phi = wrap_angle(atan2(dy, dx) - self.pose[2]);
+            if r > sensor.max_range || phi.abs() > half_fov {
+                continue;
+            }
+            // Every in-view beacon consumes the same draws whether or not it is
+            // detected, so the detection probability does not shift later noise.
+            let hit = self.sensor_rng.uniform() < self.config.detection_probability;
+            let range = r + noise.sigma_r * self.sensor_rng.normal();
+            let bearing = wrap_angle(phi + noise.sigma_phi * self.sensor_rng.normal());
+            if hit && range > 0.0 {
+                self.frame.detections.push(Detection { range, bearing, beacon: Some(b) });
+            }
+        }
+        let count = self.clutter_rng.poisson(self.config.clutter_rate);
+        for _ in 0..count {
+            // Uniform over the sector of radius R and angle fov: r = R √U.
+            let range = sensor.max_range * (1.0 - self.clutter_rng.uniform()).sqrt();
+            let bearing = wrap_angle((self.clutter_rng.uniform() - 0.5) * sensor.field_of_view);
+            self.frame.detections.push(Detection { range, bearing, beacon: None });
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stadium_projection_inverts_the_parameterization() {
+        let path = Stadium { straight: 14.0, radius: 1.5 };
+        let p = path.perimeter();
+        for i in 0..200 {
+            let s = p * i as f64 / 200.0;
+            let q = path.point(s);
+            let back = path.project(q[0], q[1]);
+            let diff = (back - s).abs().min(p - (back - s).abs());
+            assert!(diff < 1e-9, "s = {s}, back = {back}");
+        }
+    }
+
+    #[test]
+    fn normals_have_unit_variance_and_poisson_its_mean() {
+        let mut rng = Rng::new(7);
+        let n = 200_000;
+        let (mut s1, mut s2) = (0.0, 0.0);
+        for _ in 0..n {
+            let z = rng.normal();
+            s1 += z;
+            s2 += z * z;
+        }
+        let mean = s1 / n as f64;
+        let var = s2 / n as f64 - mean * mean;
+        assert!(mean.abs() < 0.01 && (var - 1.0).abs() < 0.01, "{mean} {var}");
+        for lambda in [0.5, 3.0, 40.0] {
+            let m = 50_000;
+            let total: u64 = (0..m).map(|_| rng.poisson(lambda) as u64).sum();
+            let avg = total as f64 / m as f64;
+            assert!((avg - lambda).abs() < 4.0 * (lambda / m as f64).sqrt() + 1e-3, "{lambda}: {avg}");
+        }
+    }
+}

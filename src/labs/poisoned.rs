@@ -1,0 +1,299 @@
+//! w14.4, the poisoned web: unknown correspondences. The filter sees bare (r, φ); the
+//! lab keeps the detections' true labels to count what association got wrong.
+//!
+//! Bookkeeping, per the chapter's exercises 6 and 7:
+//! - a landmark's **origin** is the true label of the detection whose feature gave it
+//!   birth (`None` if clutter did);
+//! - a **wrong association** is a `Matched` event whose detection's label differs from
+//!   the matched landmark's origin (clutter matched to a beacon's landmark counts, and
+//!   so does a beacon matched to a clutter-born landmark);
+//! - a **duplicate** is a live landmark beyond the first whose nearest true beacon is
+//!   the same: `Σ_b max(0, n_b − 1)` over beacons b;
+//! - a **false landmark** has no true beacon within 3σ of its marginal: every beacon's
+//!   squared Mahalanobis distance (m − b)ᵀ Σ_jj⁻¹ (m − b) exceeds 9.
+
+use nalgebra::{Matrix2, Vector2};
+
+use crate::filter::{AssociationConfig, Feature, SlamError};
+use crate::labs::{filter_config, pose_array};
+use crate::math::exp;
+use crate::sim::{Detection, Simulator, WorldConfig};
+use crate::{EkfSlam, Event};
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct PoisonedConfig {
+    pub world: WorldConfig,
+    pub seed: u64,
+    /// γ_gate as a χ²(2) value; the filter is configured by its probability 1 − e^(−γ/2).
+    pub gate: f64,
+    /// χ²_new = `new_over_gate` × γ_gate; the chapter's defaults give 13.816 / 9.210 = 1.5.
+    pub new_over_gate: f64,
+    /// Hold unmatched features on the provisional list before birth.
+    pub provisional: bool,
+    /// Rank hypotheses by π_k + log det S_k.
+    pub use_log_det: bool,
+}
+
+impl Default for PoisonedConfig {
+    fn default() -> Self {
+        let assoc = AssociationConfig::default();
+        let gate = crate::filter::chi2_quantile(2.0, assoc.gate_probability);
+        let new = crate::filter::chi2_quantile(2.0, assoc.new_probability);
+        PoisonedConfig {
+            world: WorldConfig { clutter_rate: 0.5, ..WorldConfig::default() },
+            seed: 1,
+            gate,
+            new_over_gate: new / gate,
+            provisional: assoc.provisional,
+            use_log_det: assoc.use_log_det,
+        }
+    }
+}
+
+/// The probability p with χ²(2) quantile `g`: the χ²(2) CDF is 1 − e^(−g/2).
+pub fn chi2_2_probability(g: f64) -> f64 {
+    1.0 - exp(-0.5 * g)
+}
+
+/// One filter event with the true label of the detection behind it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WebEvent {
+    pub event: Event,
+    /// The detection's true beacon (`None`: clutter; also `None` for `Retired`).
+    pub beacon: Option<usize>,
+    /// A wrong association (see the module docs).
+    pub wrong: bool,
+}
+
+/// One live landmark, judged against the truth.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LandmarkStatus {
+    pub id: u32,
+    /// The beacon whose detection gave it birth (`None`: clutter).
+    pub origin: Option<usize>,
+    /// The true beacon nearest its estimate (`None` if the world has no beacon).
+    pub nearest_beacon: Option<usize>,
+    /// Not the first live landmark (by slot) whose nearest beacon is `nearest_beacon`.
+    pub duplicate: bool,
+    /// No beacon within 3σ.
+    pub false_landmark: bool,
+    pub existence: f64,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct PoisonedSnapshot {
+    pub step: usize,
+    pub laps: f64,
+    pub true_pose: [f64; 3],
+    pub pose: [f64; 3],
+    /// γ_gate and χ²_new as the filter holds them.
+    pub gate: f64,
+    pub new_threshold: f64,
+    pub landmark_count: usize,
+    pub candidate_count: usize,
+    /// Live duplicates now.
+    pub duplicates: usize,
+    /// Live false landmarks now.
+    pub false_landmarks: usize,
+    /// Cumulative counts since the start.
+    pub wrong_associations: usize,
+    pub retirements: usize,
+    pub births: usize,
+    pub matches: usize,
+    pub rejections: usize,
+    pub rejected_frames: usize,
+    /// The last frame's detections with their true labels.
+    pub detections: Vec<Detection>,
+    /// Every event of this call, labelled.
+    pub events: Vec<WebEvent>,
+}
+
+#[derive(Debug, Clone)]
+pub struct PoisonedWeb {
+    config: PoisonedConfig,
+    sim: Simulator,
+    filter: EkfSlam,
+    /// Origin beacon by landmark id (ids are assigned 0, 1, 2, … by the filter).
+    origin: Vec<Option<usize>>,
+    features: Vec<Feature>,
+    labels: Vec<Option<usize>>,
+    wrong_associations: usize,
+    retirements: usize,
+    births: usize,
+    matches: usize,
+    rejections: usize,
+    rejected_frames: usize,
+}
+
+impl PoisonedWeb {
+    pub fn new(config: PoisonedConfig) -> Result<Self, SlamError> {
+        let g = config.gate;
+        if !(g.is_finite() && g > 0.0) {
+            return Err(SlamError::InvalidConfig {
+                field: "gate",
+                reason: format!("must be a positive χ² value, got {g}"),
+            });
+        }
+        let ratio = config.new_over_gate;
+        if !(ratio.is_finite() && ratio > 1.0) {
+            return Err(SlamError::InvalidConfig {
+                field: "new_over_gate",
+                reason: format!("χ²_new must lie above γ_gate: the ratio must exceed 1, got {ratio}"),
+            });
+        }
+        let mut fc = filter_config(&config.world);
+        fc.association.gate_probability = chi2_2_probability(g);
+        fc.association.new_probability = chi2_2_probability(ratio * g);
+        fc.association.provisional = config.provisional;
+        fc.association.use_log_det = config.use_log_det;
+        let filter = EkfSlam::new(fc)?;
+        let sim = Simulator::new(config.world.clone(), config.seed)?;
+        Ok(PoisonedWeb {
+            config,
+            sim,
+            filter,
+            origin: Vec::new(),
+            features: Vec::new(),
+            labels: Vec::new(),
+            wrong_associations: 0,
+            retirements: 0,
+            births: 0,
+            matches: 0,
+            rejections: 0,
+            rejected_frames: 0,
+        })
+    }
+
+    pub fn config(&self) -> &PoisonedConfig {
+        &self.config
+    }
+    pub fn filter(&self) -> &EkfSlam {
+        &self.filter
+    }
+    pub fn world(&self) -> &Simulator {
+        &self.sim
+    }
+
+    pub fn step(&mut self, k: usize) -> PoisonedSnapshot {
+        let mut events = Vec::new();
+        for _ in 0..k {
+            self.one_frame(&mut events);
+        }
+        self.snapshot_with(events)
+    }
+
+    pub fn snapshot(&self) -> PoisonedSnapshot {
+        self.snapshot_with(Vec::new())
+    }
+
+    fn one_frame(&mut self, out: &mut Vec<WebEvent>) {
+        let frame = self.sim.step();
+        self.features.clear();
+        self.labels.clear();
+        for d in &frame.detections {
+            self.features.push(Feature::bare(d.range, d.bearing));
+            self.labels.push(d.beacon);
+        }
+        if self.filter.predict(frame.v, frame.omega, frame.dt).is_err() {
+            self.rejected_frames += 1;
+            return;
+        }
+        let events = match self.filter.observe(&self.features) {
+            Ok(e) => e,
+            Err(_) => {
+                self.rejected_frames += 1;
+                return;
+            }
+        };
+        for (i, ev) in events.into_iter().enumerate() {
+            // One event per feature, in order, then the frame's retirements.
+            let beacon = self.labels.get(i).copied().flatten();
+            let mut wrong = false;
+            match ev {
+                Event::Born { landmark } => {
+                    let id = landmark as usize;
+                    if self.origin.len() <= id {
+                        self.origin.resize(id + 1, None);
+                    }
+                    self.origin[id] = beacon;
+                    self.births += 1;
+                }
+                Event::Matched { landmark, .. } => {
+                    self.matches += 1;
+                    let origin = self.origin.get(landmark as usize).copied().flatten();
+                    wrong = origin != beacon;
+                    if wrong {
+                        self.wrong_associations += 1;
+                    }
+                }
+                Event::Rejected { .. } => self.rejections += 1,
+                Event::Retired { .. } => self.retirements += 1,
+                Event::Candidate { .. } => {}
+            }
+            out.push(WebEvent { event: ev, beacon, wrong });
+        }
+    }
+
+    /// Every live landmark, by slot, judged against the true beacons.
+    pub fn landmarks(&self) -> Vec<LandmarkStatus> {
+        let beacons = self.sim.beacons();
+        let ids = self.filter.landmark_ids();
+        let mut claimed = vec![false; beacons.len()];
+        let mut out = Vec::with_capacity(ids.len());
+        for (j, id) in ids.into_iter().enumerate() {
+            let m = self.filter.landmark_mean(j).unwrap_or_else(|_| Vector2::zeros());
+            let s = self.filter.landmark_covariance(j).unwrap_or_else(|_| Matrix2::identity());
+            let inv = s.try_inverse();
+            let mut nearest: Option<(usize, f64)> = None;
+            let mut within = false;
+            for (b, p) in beacons.iter().enumerate() {
+                let d = m - Vector2::new(p[0], p[1]);
+                let d2 = d.norm_squared();
+                if nearest.is_none_or(|(_, best)| d2 < best) {
+                    nearest = Some((b, d2));
+                }
+                if let Some(inv) = inv {
+                    within |= d.dot(&(inv * d)) <= 9.0;
+                }
+            }
+            let nearest_beacon = nearest.map(|(b, _)| b);
+            let duplicate = match nearest_beacon {
+                Some(b) => core::mem::replace(&mut claimed[b], true),
+                None => false,
+            };
+            out.push(LandmarkStatus {
+                id,
+                origin: self.origin.get(id as usize).copied().flatten(),
+                nearest_beacon,
+                duplicate,
+                false_landmark: !within,
+                existence: self.filter.existence(j).unwrap_or(f64::NAN),
+            });
+        }
+        out
+    }
+
+    fn snapshot_with(&self, events: Vec<WebEvent>) -> PoisonedSnapshot {
+        let status = self.landmarks();
+        PoisonedSnapshot {
+            step: self.sim.frame().step,
+            laps: self.sim.laps(),
+            true_pose: pose_array(&self.sim.true_pose()),
+            pose: pose_array(&self.filter.pose()),
+            gate: self.filter.gate(),
+            new_threshold: self.filter.new_threshold(),
+            landmark_count: self.filter.landmark_count(),
+            candidate_count: self.filter.candidates().len(),
+            duplicates: status.iter().filter(|s| s.duplicate).count(),
+            false_landmarks: status.iter().filter(|s| s.false_landmark).count(),
+            wrong_associations: self.wrong_associations,
+            retirements: self.retirements,
+            births: self.births,
+            matches: self.matches,
+            rejections: self.rejections,
+            rejected_frames: self.rejected_frames,
+            detections: self.sim.frame().detections.clone(),
+            events,
+        }
+    }
+}

@@ -1,0 +1,253 @@
+//! w14.3, the scaling meter: the cost of one observation update against N, measured.
+//!
+//! The filter measured is built by running the filter, not by filling a random matrix:
+//! a robot drives a circle inside a ring of N beacons; each frame it predicts (so the
+//! pose's uncertainty grows and rotates into every pose–map block), gives birth to the
+//! next batch of beacons by D2 (each newborn row is Gx Σx•, dense), and re-observes one
+//! landmark it already has (a full Θ(N²) update that correlates everything with
+//! everything). After about 32 frames all N are in the state and Σ is dense.
+//!
+//! Timings come from a clock the caller supplies, in milliseconds (the browser's
+//! `performance.now()`, or `Instant` natively), so the same code measures in both places.
+
+use core::f64::consts::PI;
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::filter::{models, Config, Feature, SlamError};
+use crate::math::{cos, sin};
+use crate::sim::Rng;
+use crate::EkfSlam;
+
+/// Largest N the meter builds: a dense Σ would then pass 512 MB (the packed one
+/// holds 8003·8004/2 f64 ≈ 256 MB).
+pub const MAX_SCALING_LANDMARKS: usize = 4000;
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScalingConfig {
+    /// The schedule of N that [`ScalingMeter::step`] walks through.
+    pub landmark_counts: Vec<usize>,
+    /// Observation updates timed per point (their mean is reported).
+    pub updates_per_point: usize,
+    pub seed: u64,
+}
+
+impl Default for ScalingConfig {
+    fn default() -> Self {
+        ScalingConfig { landmark_counts: vec![8, 16, 32, 64, 128, 256, 512], updates_per_point: 20, seed: 1 }
+    }
+}
+
+/// One measured N.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScalingPoint {
+    pub landmarks: usize,
+    /// 3 + 2N.
+    pub dim: usize,
+    /// Σ entries one observation update wrote (the filter's counter).
+    pub entries_per_update: u64,
+    /// Σ entries one prediction wrote.
+    pub entries_per_prediction: u64,
+    /// Mean wall time of one observation update (ms), by the caller's clock.
+    pub ms_per_update: f64,
+    pub updates: usize,
+    pub covariance_bytes: usize,
+}
+
+/// Least-squares fits of time against N.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScalingFit {
+    /// ms ≈ c0 + c1 N + c2 N².
+    pub c0: f64,
+    pub c1: f64,
+    pub c2: f64,
+    /// The slope of log(ms) against log(N).
+    pub exponent: f64,
+}
+
+impl ScalingFit {
+    /// The fitted quadratic at N.
+    pub fn predict_ms(&self, n: f64) -> f64 {
+        self.c0 + self.c1 * n + self.c2 * n * n
+    }
+}
+
+fn check_count(n: usize) -> Result<(), SlamError> {
+    if n == 0 || n > MAX_SCALING_LANDMARKS {
+        return Err(SlamError::InvalidConfig {
+            field: "landmark_counts",
+            reason: format!("every N must be in 1..={MAX_SCALING_LANDMARKS}, got {n}"),
+        });
+    }
+    Ok(())
+}
+
+/// A filter with `n` landmarks and a dense Σ, built by running it (see the module docs).
+pub fn build_dense_filter(n: usize, seed: u64) -> Result<EkfSlam, SlamError> {
+    check_count(n)?;
+    let config = Config { max_landmarks: n, ..Config::default() };
+    let noise = config.noise;
+    let mut filter = EkfSlam::new(config)?;
+    let mut rng = Rng::new(seed);
+    let (v, omega, dt) = (0.5, 0.5, 0.1);
+    let mut truth = Vector3::zeros();
+    // Beacons on a ring of radius 3 m around the circle's centre (0, 1).
+    let beacon = |k: usize| {
+        let a = 2.0 * PI * k as f64 / n as f64;
+        [3.0 * cos(a), 1.0 + 3.0 * sin(a)]
+    };
+    let measure = |truth: &Vector3<f64>, b: [f64; 2], rng: &mut Rng| {
+        let lm = nalgebra::Vector2::new(b[0], b[1]);
+        // The ring never passes within 1 m of the circle, so the measurement exists.
+        let z = models::expected_measurement(truth, &lm).map(|e| e.z_hat).unwrap_or_default();
+        (z[0] + noise.sigma_r * rng.normal(), z[1] + noise.sigma_phi * rng.normal())
+    };
+    let batch = n.div_ceil(32);
+    let mut born = 0usize;
+    let mut features = Vec::with_capacity(batch + 1);
+    while born < n {
+        truth = models::motion(&truth, v, omega, dt);
+        filter.predict(v, omega, dt)?;
+        features.clear();
+        if born > 0 {
+            let k = (rng.next_u64() % born as u64) as usize;
+            let (r, phi) = measure(&truth, beacon(k), &mut rng);
+            features.push(Feature::known(r, phi, k as u32));
+        }
+        for k in born..(born + batch).min(n) {
+            let (r, phi) = measure(&truth, beacon(k), &mut rng);
+            features.push(Feature::known(r, phi, k as u32));
+        }
+        born = (born + batch).min(n);
+        filter.observe(&features)?;
+    }
+    Ok(filter)
+}
+
+#[derive(Debug, Clone)]
+pub struct ScalingMeter {
+    config: ScalingConfig,
+    points: Vec<ScalingPoint>,
+    next: usize,
+    filter: Option<EkfSlam>,
+}
+
+impl ScalingMeter {
+    pub fn new(config: ScalingConfig) -> Result<Self, SlamError> {
+        for &n in &config.landmark_counts {
+            check_count(n)?;
+        }
+        if config.updates_per_point == 0 || config.updates_per_point > 100_000 {
+            return Err(SlamError::InvalidConfig {
+                field: "updates_per_point",
+                reason: format!("must be in 1..=100000, got {}", config.updates_per_point),
+            });
+        }
+        Ok(ScalingMeter { config, points: Vec::new(), next: 0, filter: None })
+    }
+
+    pub fn config(&self) -> &ScalingConfig {
+        &self.config
+    }
+    pub fn points(&self) -> &[ScalingPoint] {
+        &self.points
+    }
+    /// The last filter measured.
+    pub fn filter(&self) -> Option<&EkfSlam> {
+        self.filter.as_ref()
+    }
+    /// Points of the schedule still to measure.
+    pub fn remaining(&self) -> usize {
+        self.config.landmark_counts.len() - self.next
+    }
+
+    /// Measures the next N of the schedule; `None` once the schedule is done.
+    pub fn step(&mut self, clock: &mut dyn FnMut() -> f64) -> Option<ScalingPoint> {
+        let n = *self.config.landmark_counts.get(self.next)?;
+        self.next += 1;
+        self.measure(n, clock).ok()
+    }
+
+    /// Builds a dense filter with N landmarks, then times `updates_per_point` single
+    /// observation updates (one known landmark each, cycling over the map).
+    pub fn measure(&mut self, n: usize, clock: &mut dyn FnMut() -> f64) -> Result<ScalingPoint, SlamError> {
+        let seed = crate::labs::run_seed(self.config.seed, n);
+        let mut filter = build_dense_filter(n, seed)?;
+        let mut rng = Rng::new(seed ^ 0x5ca1e);
+        let noise = filter.config().noise;
+
+        let before = filter.entries_touched();
+        filter.predict(0.5, 0.5, 0.1)?;
+        let entries_per_prediction = filter.entries_touched() - before;
+
+        // The features are made before the clock starts: each is the landmark's
+        // predicted measurement plus sensor noise, a typical innovation.
+        let mut frames = Vec::with_capacity(self.config.updates_per_point);
+        for u in 0..self.config.updates_per_point {
+            let j = (u * 37) % n;
+            let pose = filter.pose();
+            let lm = filter.landmark_mean(j)?;
+            let z = models::expected_measurement(&pose, &lm)
+                .ok_or(SlamError::NotPositiveDefinite { what: "a landmark on the robot" })?
+                .z_hat;
+            let id = filter.landmark_ids()[j];
+            frames.push([Feature::known(
+                z[0] + noise.sigma_r * rng.normal(),
+                z[1] + noise.sigma_phi * rng.normal(),
+                id,
+            )]);
+        }
+        let before = filter.entries_touched();
+        let t0 = clock();
+        for f in &frames {
+            filter.observe(f)?;
+        }
+        let t1 = clock();
+        let updates = frames.len();
+        let point = ScalingPoint {
+            landmarks: n,
+            dim: filter.dim(),
+            entries_per_update: (filter.entries_touched() - before) / updates as u64,
+            entries_per_prediction,
+            ms_per_update: (t1 - t0) / updates as f64,
+            updates,
+            covariance_bytes: core::mem::size_of_val(filter.packed_covariance()),
+        };
+        self.points.push(point);
+        self.filter = Some(filter);
+        Ok(point)
+    }
+
+    /// Least-squares quadratic and log-log slope over the points measured (needs 3
+    /// points with positive times for the quadratic).
+    pub fn fit(&self) -> Option<ScalingFit> {
+        fit_points(&self.points)
+    }
+}
+
+/// The fits of [`ScalingMeter::fit`] over any set of points.
+pub fn fit_points(points: &[ScalingPoint]) -> Option<ScalingFit> {
+    let usable: Vec<(f64, f64)> =
+        points.iter().filter(|p| p.ms_per_update > 0.0).map(|p| (p.landmarks as f64, p.ms_per_update)).collect();
+    if usable.len() < 3 {
+        return None;
+    }
+    // Normal equations of ms = c0 + c1 N + c2 N², scaled by the largest N for conditioning.
+    let scale = usable.iter().map(|p| p.0).fold(1.0, f64::max);
+    let mut a = Matrix3::zeros();
+    let mut b = Vector3::zeros();
+    for &(n, t) in &usable {
+        let x = n / scale;
+        let row = Vector3::new(1.0, x, x * x);
+        a += row * row.transpose();
+        b += row * t;
+    }
+    let c = a.lu().solve(&b)?;
+    let logs: Vec<(f64, f64)> = usable.iter().map(|&(n, t)| (crate::math::ln(n), crate::math::ln(t))).collect();
+    let m = logs.len() as f64;
+    let mx = logs.iter().map(|p| p.0).sum::<f64>() / m;
+    let my = logs.iter().map(|p| p.1).sum::<f64>() / m;
+    let sxy: f64 = logs.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let sxx: f64 = logs.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    Some(ScalingFit { c0: c[0], c1: c[1] / scale, c2: c[2] / (scale * scale), exponent: sxy / sxx })
+}
