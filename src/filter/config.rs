@@ -13,6 +13,12 @@ pub enum Linearization {
     /// Jacobians at the current estimate: the textbook EKF.
     #[default]
     Standard,
+    /// First-estimates Jacobians (Huang, Mourikis & Roumeliotis): landmark Jacobians at
+    /// each landmark's first estimate, pose Jacobians at the pose's prediction x̂ₖ|ₖ₋₁.
+    FirstEstimates,
+    /// The right-invariant EKF on SE₁₊ₙ(2) (Barrau & Bonnabel): Σ is kept in the
+    /// invariant error coordinates; every covariance accessor returns ordinary ones.
+    RightInvariant,
 }
 
 /// How the observations of one frame are folded in.

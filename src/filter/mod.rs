@@ -7,6 +7,7 @@ mod config;
 pub mod consistency;
 mod covariance;
 mod error;
+pub mod linearization;
 pub mod models;
 mod state;
 
@@ -94,6 +95,8 @@ struct Landmark {
 struct Scratch {
     p: Vec<f64>,
     k: Vec<f64>,
+    /// The correction Kν, for the invariant filter's retraction.
+    delta: Vec<f64>,
 }
 
 /// The linearized model of one observation of one landmark.
@@ -123,6 +126,8 @@ pub struct EkfSlam {
     next_auto_id: u32,
     next_candidate_id: u32,
     entries_touched: u64,
+    /// x̂ₖ|ₖ₋₁, the pose's first estimate at the current time (its last prediction).
+    pose_first: Vector3<f64>,
     scratch: Scratch,
 }
 
@@ -142,6 +147,7 @@ impl PartialEq for EkfSlam {
             && self.next_auto_id == other.next_auto_id
             && self.next_candidate_id == other.next_candidate_id
             && self.entries_touched == other.entries_touched
+            && self.pose_first.map(f64::to_bits) == other.pose_first.map(f64::to_bits)
     }
 }
 
@@ -157,6 +163,7 @@ impl EkfSlam {
         }
         let mut mu = config.initial_pose.as_slice().to_vec();
         mu[2] = wrap_angle(mu[2]);
+        let pose_first = Vector3::new(mu[0], mu[1], mu[2]);
         Ok(EkfSlam {
             gate: config.gate(),
             new_threshold: config.new_threshold(),
@@ -169,6 +176,7 @@ impl EkfSlam {
             next_auto_id: 0,
             next_candidate_id: 0,
             entries_touched: 0,
+            pose_first,
             scratch: Scratch::default(),
         })
     }
@@ -202,13 +210,55 @@ impl EkfSlam {
     pub fn pose(&self) -> Vector3<f64> {
         Vector3::new(self.mu[0], self.mu[1], self.mu[2])
     }
-    /// Σ as a dense, exactly symmetric matrix (allocates dim²).
+    /// Σ as a dense, exactly symmetric matrix (allocates dim²), in ordinary
+    /// coordinates whatever the linearization.
     pub fn covariance(&self) -> DMatrix<f64> {
-        self.sigma.to_dense()
+        match self.config.linearization {
+            Linearization::RightInvariant => {
+                let n = self.dim();
+                let mut m = DMatrix::zeros(n, n);
+                for i in 0..n {
+                    for j in 0..=i {
+                        let v = self.standard_entry(i, j);
+                        m[(i, j)] = v;
+                        m[(j, i)] = v;
+                    }
+                }
+                m
+            }
+            _ => self.sigma.to_dense(),
+        }
     }
-    /// Σ's storage: the packed lower triangle (see [`PackedSymmetric`]).
+    /// Σ's storage: the packed lower triangle (see [`PackedSymmetric`]), in the
+    /// filter's own error coordinates — ordinary ones except for
+    /// [`Linearization::RightInvariant`], whose storage holds Cov(ζ).
     pub fn packed_covariance(&self) -> &[f64] {
         self.sigma.as_packed()
+    }
+    /// The θ column of T(x̂) (see [`linearization`]): t = (J p̂, 0, J l̂₁, …).
+    #[inline]
+    fn t_entry(&self, i: usize) -> f64 {
+        match i {
+            2 => 0.0,
+            _ if (i == 0) || (i >= 3 && (i - 3) % 2 == 0) => -self.mu[i + 1],
+            _ => self.mu[i - 1],
+        }
+    }
+    /// Σ[i][j] in ordinary coordinates: T Σ_ζ Tᵀ for the invariant filter.
+    #[inline]
+    fn standard_entry(&self, i: usize, j: usize) -> f64 {
+        let raw = self.sigma.get(i, j);
+        match self.config.linearization {
+            Linearization::RightInvariant => {
+                let (ti, tj) = (self.t_entry(i), self.t_entry(j));
+                raw + ti * self.sigma.get(2, j) + self.sigma.get(i, 2) * tj + self.sigma.get(2, 2) * ti * tj
+            }
+            _ => raw,
+        }
+    }
+    /// Σxx as stored (the filter's own coordinates).
+    fn pose_block(&self) -> Matrix3<f64> {
+        Matrix3::from_fn(|i, j| self.sigma.get(i, j))
     }
     /// Bytes reserved for Σ.
     pub fn covariance_capacity_bytes(&self) -> usize {
@@ -216,11 +266,11 @@ impl EkfSlam {
     }
     /// Σ[i][j] for any i, j < dim.
     pub fn covariance_entry(&self, i: usize, j: usize) -> Option<f64> {
-        (i < self.dim() && j < self.dim()).then(|| self.sigma.get(i, j))
+        (i < self.dim() && j < self.dim()).then(|| self.standard_entry(i, j))
     }
     /// Σxx.
     pub fn pose_covariance(&self) -> Matrix3<f64> {
-        Matrix3::from_fn(|i, j| self.sigma.get(i, j))
+        Matrix3::from_fn(|i, j| self.standard_entry(i, j))
     }
     fn check_index(&self, j: usize) -> Result<()> {
         if j < self.landmarks.len() {
@@ -243,33 +293,33 @@ impl EkfSlam {
     pub fn pose_landmark_covariance(&self, j: usize) -> Result<Matrix3x2<f64>> {
         self.check_index(j)?;
         let l = landmark_index(j);
-        Ok(Matrix3x2::from_fn(|r, c| self.sigma.get(r, l + c)))
+        Ok(Matrix3x2::from_fn(|r, c| self.standard_entry(r, l + c)))
     }
     /// Σ_jk, the 2×2 landmark–landmark cross block.
     pub fn landmark_landmark_covariance(&self, j: usize, k: usize) -> Result<Matrix2<f64>> {
         self.check_index(j)?;
         self.check_index(k)?;
         let (a, b) = (landmark_index(j), landmark_index(k));
-        Ok(Matrix2::from_fn(|r, c| self.sigma.get(a + r, b + c)))
+        Ok(Matrix2::from_fn(|r, c| self.standard_entry(a + r, b + c)))
     }
     /// ρ_ab = Σ_ab / √(Σ_aa Σ_bb); 0 where a variance is 0.
     pub fn correlation_coefficient(&self, a: usize, b: usize) -> Option<f64> {
         let s = self.covariance_entry(a, b)?;
-        let d = (self.sigma.get(a, a) * self.sigma.get(b, b)).sqrt();
+        let d = (self.standard_entry(a, a) * self.standard_entry(b, b)).sqrt();
         Some(if d > 0.0 { s / d } else { 0.0 })
     }
     /// The correlation matrix of Σ (allocates dim²).
     pub fn correlation(&self) -> DMatrix<f64> {
+        let mut m = self.covariance();
         let n = self.dim();
-        let sd: Vec<f64> = (0..n).map(|i| self.sigma.get(i, i).sqrt()).collect();
-        DMatrix::from_fn(n, n, |i, j| {
-            let d = sd[i] * sd[j];
-            if d > 0.0 {
-                self.sigma.get(i, j) / d
-            } else {
-                0.0
+        let sd: Vec<f64> = (0..n).map(|i| m[(i, i)].sqrt()).collect();
+        for i in 0..n {
+            for j in 0..n {
+                let d = sd[i] * sd[j];
+                m[(i, j)] = if d > 0.0 { m[(i, j)] / d } else { 0.0 };
             }
-        })
+        }
+        m
     }
     /// Landmark ids by slot.
     pub fn landmark_ids(&self) -> Vec<u32> {
@@ -330,9 +380,16 @@ impl EkfSlam {
         if next.iter().any(|x| !x.is_finite()) {
             return Err(SlamError::NonFinite { what: "predicted pose", value: f64::INFINITY });
         }
-        let g = self.motion_jacobian(&pose, v, omega, dt);
         let r = models::process_noise(&self.config.noise, pose[2], v, omega, dt);
-        let sxx = g * self.pose_covariance() * g.transpose() + r;
+        if self.config.linearization == Linearization::RightInvariant {
+            self.predict_invariant(&next, &r);
+            return Ok(());
+        }
+        let g = match self.config.linearization {
+            Linearization::FirstEstimates => linearization::fej_motion_jacobian(&self.pose_first, &next),
+            _ => models::motion_jacobian(pose[2], v, omega, dt),
+        };
+        let sxx = g * self.pose_block() * g.transpose() + r;
         for i in 0..3 {
             for j in 0..=i {
                 // Average the two triangles so Σxx stays exactly symmetric.
@@ -346,15 +403,32 @@ impl EkfSlam {
             row[..3].copy_from_slice(t.as_slice());
         }
         self.mu[..3].copy_from_slice(next.as_slice());
+        self.pose_first = next;
         self.entries_touched += (9 + 12 * self.landmarks.len()) as u64;
         Ok(())
     }
 
-    /// The linearization seam for prediction.
-    fn motion_jacobian(&self, pose: &Vector3<f64>, v: f64, omega: f64, dt: f64) -> Matrix3<f64> {
-        match self.config.linearization {
-            Linearization::Standard => models::motion_jacobian(pose[2], v, omega, dt),
+    /// The invariant filter's prediction: the error Jacobian is the identity, and the
+    /// process noise enters as A R_t Aᵀ with A = T(x̂')⁻¹'s pose columns — a rank-3
+    /// update of all of Σ (Θ(N²), applied by the downdate kernel with negated gains).
+    fn predict_invariant(&mut self, next: &Vector3<f64>, r: &Matrix3<f64>) {
+        self.mu[..3].copy_from_slice(next.as_slice());
+        self.pose_first = *next;
+        let n = self.dim();
+        linearization::invariant_noise_columns(&self.mu, &mut self.scratch.p);
+        // Pad to an even number of components: the kernel applies them in pairs.
+        self.scratch.p.resize(4 * n, 0.0);
+        self.scratch.k.clear();
+        self.scratch.k.resize(4 * n, 0.0);
+        let (a, k) = (&self.scratch.p, &mut self.scratch.k);
+        for i in 0..n {
+            for c in 0..3 {
+                // k_c = −(A R)[:, c], so Σ − Σ_c k_c a_cᵀ = Σ + A R Aᵀ.
+                k[c * n + i] = -(a[i] * r[(0, c)] + a[n + i] * r[(1, c)] + a[2 * n + i] * r[(2, c)]);
+            }
         }
+        self.sigma.downdate(&self.scratch.k, &self.scratch.p, 4);
+        self.entries_touched += (n * n) as u64;
     }
 
     /// The linearization seam for correction: ẑ at the estimate, h_t where the
@@ -362,8 +436,30 @@ impl EkfSlam {
     fn measurement_model(&self, slot: usize) -> Option<ExpectedMeasurement> {
         let l = landmark_index(slot);
         let lm = Vector2::new(self.mu[l], self.mu[l + 1]);
+        let mut em = expected_measurement(&self.pose(), &lm)?;
         match self.config.linearization {
-            Linearization::Standard => expected_measurement(&self.pose(), &lm),
+            Linearization::Standard => {}
+            Linearization::FirstEstimates => {
+                let first = self.landmarks[slot].first_estimate;
+                em.jacobian = expected_measurement(&self.pose_first, &first)?.jacobian;
+            }
+            Linearization::RightInvariant => {
+                em.jacobian = linearization::invariant_measurement_jacobian(&self.pose(), &lm)?;
+            }
+        }
+        Some(em)
+    }
+
+    /// μ ← μ ⊕ δ: addition, or for the invariant filter the group retraction exp(δ)·X̂.
+    fn apply_correction(&mut self) {
+        match self.config.linearization {
+            Linearization::RightInvariant => linearization::invariant_retract(&mut self.mu, &self.scratch.delta),
+            _ => {
+                for (m, d) in self.mu.iter_mut().zip(&self.scratch.delta) {
+                    *m += d;
+                }
+                self.mu[2] = wrap_angle(self.mu[2]);
+            }
         }
     }
 
@@ -433,10 +529,9 @@ impl EkfSlam {
             k[i] = a * s_inv[(0, 0)] + b * s_inv[(1, 0)];
             k[n + i] = a * s_inv[(0, 1)] + b * s_inv[(1, 1)];
         }
-        for i in 0..n {
-            self.mu[i] += k[i] * lin.nu[0] + k[n + i] * lin.nu[1];
-        }
-        self.mu[2] = wrap_angle(self.mu[2]);
+        self.scratch.delta.clear();
+        self.scratch.delta.extend((0..n).map(|i| k[i] * lin.nu[0] + k[n + i] * lin.nu[1]));
+        self.apply_correction();
         self.sigma.downdate(&self.scratch.k, &self.scratch.p, 2);
         self.entries_touched += (n * n) as u64;
     }
@@ -491,14 +586,9 @@ impl EkfSlam {
                 k[c * n + i] = acc;
             }
         }
-        for i in 0..n {
-            let mut acc = 0.0;
-            for c in 0..m {
-                acc += k[c * n + i] * nu[c];
-            }
-            self.mu[i] += acc;
-        }
-        self.mu[2] = wrap_angle(self.mu[2]);
+        self.scratch.delta.clear();
+        self.scratch.delta.extend((0..n).map(|i| (0..m).map(|c| k[c * n + i] * nu[c]).sum::<f64>()));
+        self.apply_correction();
         self.sigma.downdate(&self.scratch.k, &self.scratch.p, m);
         self.entries_touched += (n * n) as u64;
         true
@@ -511,8 +601,12 @@ impl EkfSlam {
     fn birth(&mut self, id: u32, z: &Vector2<f64>, associated: bool) -> Event {
         let n = self.dim();
         let inv = inverse_measurement(&self.pose(), z[0], z[1]);
-        let gx: Matrix2x3<f64> = inv.g_x;
-        let sjj = gx * self.pose_covariance() * gx.transpose()
+        // In invariant coordinates the newborn's error is ζ_p + G_z δz: Gx = (I₂, 0).
+        let gx: Matrix2x3<f64> = match self.config.linearization {
+            Linearization::RightInvariant => linearization::invariant_birth_pose_jacobian(),
+            _ => inv.g_x,
+        };
+        let sjj = gx * self.pose_block() * gx.transpose()
             + inv.g_z * self.config.noise.measurement_covariance() * inv.g_z.transpose();
         // Σj• = Gx Σx•, computed into scratch before the buffer grows.
         self.scratch.p.clear();

@@ -28,6 +28,8 @@ pub struct FilterState {
     pub next_auto_id: u32,
     pub next_candidate_id: u32,
     pub entries_touched: u64,
+    /// The pose's first estimate at the current time, x̂ₖ|ₖ₋₁ (first-estimates Jacobians).
+    pub pose_first: [f64; 3],
 }
 
 fn invalid(reason: impl Into<String>) -> SlamError {
@@ -55,6 +57,7 @@ impl EkfSlam {
             next_auto_id: self.next_auto_id,
             next_candidate_id: self.next_candidate_id,
             entries_touched: self.entries_touched,
+            pose_first: [self.pose_first[0], self.pose_first[1], self.pose_first[2]],
         }
     }
 
@@ -76,7 +79,7 @@ impl EkfSlam {
                 packed_len(dim)
             )));
         }
-        if state.mean.iter().chain(&state.covariance_packed).any(|v| !v.is_finite()) {
+        if state.mean.iter().chain(&state.covariance_packed).chain(&state.pose_first).any(|v| !v.is_finite()) {
             return Err(invalid("mean and covariance must be finite"));
         }
         let mut ids: Vec<u32> = state.landmarks.iter().map(|l| l.id).collect();
@@ -111,6 +114,7 @@ impl EkfSlam {
         f.next_auto_id = state.next_auto_id;
         f.next_candidate_id = state.next_candidate_id;
         f.entries_touched = state.entries_touched;
+        f.pose_first = nalgebra::Vector3::from(state.pose_first);
         Ok(f)
     }
 }
