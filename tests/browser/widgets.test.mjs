@@ -1,0 +1,166 @@
+// The chapter's page in headless Chromium: each widget renders cleanly, and each does
+// the one thing the chapter relies on it for, read from its data-* readouts.
+import { after, before, describe, test } from 'node:test';
+import assert from 'node:assert/strict';
+import { writeFileSync } from 'node:fs';
+import { clickButton, launch, num, outDir, pngStats, startServer, waitState, watchedPage } from './harness.mjs';
+
+const WIDGETS = ['ekf-loop-lab', 'ekf-nees-chart', 'ekf-scaling-meter', 'ekf-poisoned-web'];
+
+let server;
+let browser;
+let w; // { page, context, problems } at desktop size, reduced motion (nothing autoplays)
+
+before(async () => {
+  server = await startServer();
+  browser = await launch();
+  w = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
+  await w.page.goto(server.url);
+});
+
+after(async () => {
+  await browser?.close();
+  await server?.close();
+});
+
+async function shot(page, selector, name) {
+  const buf = await page.locator(selector).screenshot();
+  writeFileSync(`${outDir}/${name}.png`, buf);
+  return buf;
+}
+
+describe('the chapter page', () => {
+  test('every widget renders, with no console error and no failed request', async () => {
+    for (const tag of WIDGETS) {
+      const state = await waitState(w.page, tag, ['ready', 'idle']);
+      assert.ok(['ready', 'idle'].includes(state), `${tag}: ${state}`);
+    }
+    assert.deepEqual(w.problems, []);
+  });
+
+  test('under prefers-reduced-motion nothing autoplays', async () => {
+    const s0 = await num(w.page, 'ekf-loop-lab', 'data-step');
+    await w.page.waitForTimeout(600);
+    assert.equal(await num(w.page, 'ekf-loop-lab', 'data-step'), s0);
+    assert.notEqual(await w.page.getAttribute('ekf-loop-lab', 'data-playing'), 'true');
+  });
+
+  test('loop lab: the diagonal-only ablation shrinks the claimed map σ at least tenfold', async () => {
+    const lab = 'ekf-loop-lab';
+    for (let i = 0; i < 4; i++) await clickButton(w.page, lab, '+100 steps');
+    const step = await num(w.page, lab, 'data-step');
+    assert.ok(step >= 400, `step ${step}`);
+    const honest = await num(w.page, lab, 'data-claimed-sigma');
+    const honestRmse = await num(w.page, lab, 'data-map-rmse');
+    await shot(w.page, lab, 'loop-lab');
+    await w.page.locator(lab).getByLabel('Diagonal only', { exact: false }).check();
+    await w.page.waitForFunction((s) => document.querySelector(s).getAttribute('data-diagonal-only') === 'true', lab);
+    assert.equal(await num(w.page, lab, 'data-step'), step, 'the ablated run is replayed to the same step');
+    const ablated = await num(w.page, lab, 'data-claimed-sigma');
+    const ablatedRmse = await num(w.page, lab, 'data-map-rmse');
+    console.log(`claimed σ ${honest} → ${ablated} (×${(honest / ablated).toFixed(1)}); RMSE ${honestRmse} → ${ablatedRmse}`);
+    assert.ok(honest > 0 && ablated > 0, `claimed σ ${honest}, ${ablated}`);
+    assert.ok(honest / ablated >= 10, `claimed σ only fell from ${honest} to ${ablated}`);
+    await shot(w.page, lab, 'loop-lab-ablated');
+    await w.page.locator(lab).getByLabel('Diagonal only', { exact: false }).uncheck();
+  });
+
+  test('NEES chart: a Monte Carlo completes in a worker and draws its band and mean line', async () => {
+    const el = 'ekf-nees-chart';
+    // Main-thread responsiveness while the worker runs: the longest gap between frames.
+    await w.page.evaluate(() => {
+      window.__gaps = { max: 0, last: performance.now(), on: true };
+      const tick = () => {
+        const now = performance.now();
+        window.__gaps.max = Math.max(window.__gaps.max, now - window.__gaps.last);
+        window.__gaps.last = now;
+        if (window.__gaps.on) requestAnimationFrame(tick);
+      };
+      requestAnimationFrame(tick);
+    });
+    await clickButton(w.page, el, 'Run Monte Carlo');
+    await waitState(w.page, el, ['running'], 5000).catch(() => {});
+    await waitState(w.page, el, ['done'], 180000);
+    const maxGap = await w.page.evaluate(() => ((window.__gaps.on = false), window.__gaps.max));
+    const steps = await num(w.page, el, 'data-steps');
+    const [lo, hi] = (await w.page.getAttribute(el, 'data-band')).split(',').map(Number);
+    console.log(`NEES: ${steps} steps, band [${lo}, ${hi}], mean ${await num(w.page, el, 'data-mean-nees')}, longest frame gap ${maxGap.toFixed(0)} ms`);
+    assert.ok(steps > 100, `steps ${steps}`);
+    assert.ok(lo > 0 && lo < 3 && hi > 3, `band [${lo}, ${hi}] should bracket 3, the dimension of the pose`);
+    assert.ok(maxGap < 1000, `the page froze for ${maxGap} ms`);
+    const png = await shot(w.page, el, 'nees-chart');
+    // Band fill: rgba(123,63,179,0.16) over white; mean line: #7b3fb3.
+    const s = pngStats(png, { band: [234, 224, 243], mean: [123, 63, 179] }, 10);
+    assert.ok(s.counts.band > 2000, `band pixels: ${s.counts.band}`);
+    assert.ok(s.counts.mean > 300, `mean-line pixels: ${s.counts.mean}`);
+  });
+
+  test('scaling meter: ≥ 6 timed points, fitted exponent in [1.6, 2.4]', async () => {
+    const el = 'ekf-scaling-meter';
+    // A lower stopping time than the page's 100 ms keeps this stage short; it is the
+    // widget's own max-ms parameter.
+    await w.page.evaluate((s) => document.querySelector(s).setAttribute('max-ms', '25'), el);
+    await clickButton(w.page, el, 'Measure');
+    await waitState(w.page, el, ['done'], 240000);
+    const points = await num(w.page, el, 'data-points');
+    const p = await num(w.page, el, 'data-exponent');
+    console.log(`scaling: ${points} points, exponent ${p}`);
+    assert.ok(points >= 6, `points ${points}`);
+    assert.ok(p >= 1.6 && p <= 2.4, `exponent ${p}`);
+    await shot(w.page, el, 'scaling-meter');
+  });
+
+  test('poisoned web: raising the clutter rate raises the candidate count', async () => {
+    const el = 'ekf-poisoned-web';
+    const setClutter = async (v) => {
+      const input = w.page.locator(el).getByLabel('Clutter');
+      await input.fill(String(v));
+      await w.page.waitForFunction(([s, v]) => Number(document.querySelector(s).getAttribute('data-clutter')) === v, [el, v]);
+    };
+    await setClutter(0);
+    for (let i = 0; i < 3; i++) await clickButton(w.page, el, '+100 steps');
+    const step = await num(w.page, el, 'data-step');
+    const clean = await num(w.page, el, 'data-candidate-events');
+    await setClutter(2);
+    assert.equal(await num(w.page, el, 'data-step'), step);
+    const dirty = await num(w.page, el, 'data-candidate-events');
+    console.log(`candidate sightings after ${step} steps: clutter 0 → ${clean}, clutter 2 → ${dirty}`);
+    assert.ok(dirty > clean, `clutter 0: ${clean}, clutter 2: ${dirty}`);
+    await shot(w.page, el, 'poisoned-web');
+  });
+
+  test('screenshots are not blank', async () => {
+    for (const name of ['loop-lab', 'nees-chart', 'scaling-meter', 'poisoned-web']) {
+      const { readFileSync } = await import('node:fs');
+      const s = pngStats(readFileSync(`${outDir}/${name}.png`));
+      assert.ok(s.distinct >= 64, `${name}.png has only ${s.distinct} colours`);
+    }
+    assert.deepEqual(w.problems, []);
+  });
+});
+
+describe('layout', () => {
+  test('at 360 px wide nothing overflows sideways, and the loop lab autoplays when motion is allowed', async () => {
+    const m = await watchedPage(browser, { viewport: { width: 360, height: 780 }, deviceScaleFactor: 2 });
+    await m.page.goto(server.url);
+    for (const tag of WIDGETS) await waitState(m.page, tag, ['ready', 'idle']);
+    const overflow = await m.page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
+    assert.ok(overflow <= 0, `page is ${overflow}px wider than the viewport`);
+    for (const tag of WIDGETS) {
+      const box = await m.page.locator(tag).boundingBox();
+      assert.ok(box.x >= 0 && box.x + box.width <= 360, `${tag} spans ${box.x}…${box.x + box.width}`);
+    }
+    const s0 = await num(m.page, 'ekf-loop-lab', 'data-step');
+    await m.page.waitForTimeout(800);
+    assert.ok((await num(m.page, 'ekf-loop-lab', 'data-step')) > s0, 'autoplay did not advance the loop lab');
+    writeFileSync(`${outDir}/page-360.png`, await m.page.screenshot({ fullPage: true }));
+    assert.deepEqual(m.problems, []);
+    await m.context.close();
+  });
+
+  test('desktop full-page screenshot', async () => {
+    writeFileSync(`${outDir}/page-desktop.png`, await w.page.screenshot({ fullPage: true }));
+    const { readFileSync } = await import('node:fs');
+    assert.ok(pngStats(readFileSync(`${outDir}/page-desktop.png`)).distinct >= 64);
+  });
+});

@@ -1,0 +1,184 @@
+// Canvas drawing for the map views and the correlation heatmap. Geometry only: every
+// number drawn (means, covariances, correlations) comes from the Rust filter.
+
+/** Chi-square(2) 95% quantile, −2 ln(0.05): a 2-D Gaussian's 95% ellipse is
+ * {d : dᵀ Σ⁻¹ d ≤ CHI2_2_95}. Exact closed form for two degrees of freedom. */
+export const CHI2_2_95 = -2 * Math.log(0.05);
+
+/** Sizes a canvas's backing store to its CSS box times the device pixel ratio and
+ * returns a context whose units are CSS pixels. */
+export function fitCanvas(canvas: HTMLCanvasElement, cssHeight: number): CanvasRenderingContext2D {
+  const dpr = Math.min(2, globalThis.devicePixelRatio || 1);
+  const w = Math.max(1, canvas.clientWidth || canvas.parentElement?.clientWidth || 300);
+  canvas.style.height = `${cssHeight}px`;
+  const bw = Math.round(w * dpr);
+  const bh = Math.round(cssHeight * dpr);
+  if (canvas.width !== bw || canvas.height !== bh) {
+    canvas.width = bw;
+    canvas.height = bh;
+  }
+  const ctx = canvas.getContext('2d')!;
+  ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+  return ctx;
+}
+
+/** World (metres, y up) → canvas (CSS px, y down), fitted to a bounding box. */
+export class Viewport {
+  readonly scale: number;
+  private readonly ox: number;
+  private readonly oy: number;
+
+  constructor(
+    box: { xmin: number; xmax: number; ymin: number; ymax: number },
+    readonly width: number,
+    readonly height: number,
+    pad = 12,
+  ) {
+    const sx = (width - 2 * pad) / (box.xmax - box.xmin);
+    const sy = (height - 2 * pad) / (box.ymax - box.ymin);
+    this.scale = Math.min(sx, sy);
+    this.ox = width / 2 - ((box.xmin + box.xmax) / 2) * this.scale;
+    this.oy = height / 2 + ((box.ymin + box.ymax) / 2) * this.scale;
+  }
+
+  x(wx: number): number {
+    return this.ox + wx * this.scale;
+  }
+
+  y(wy: number): number {
+    return this.oy - wy * this.scale;
+  }
+
+  /** Canvas height that fits the box at the given width with the same padding. */
+  static heightFor(box: { xmin: number; xmax: number; ymin: number; ymax: number }, width: number, pad = 12): number {
+    return Math.round(((box.ymax - box.ymin) / (box.xmax - box.xmin)) * (width - 2 * pad) + 2 * pad);
+  }
+}
+
+/** The ellipse {d : dᵀ Σ⁻¹ d ≤ k} of a 2×2 covariance [[a, b], [b, c]]. */
+export function ellipsePath(
+  ctx: CanvasRenderingContext2D,
+  v: Viewport,
+  cx: number,
+  cy: number,
+  a: number,
+  b: number,
+  c: number,
+  k = CHI2_2_95,
+): void {
+  // Eigen-decomposition of the symmetric 2×2: semi-axes √(kλ), rotation of the major axis.
+  const tr = (a + c) / 2;
+  const disc = Math.sqrt(Math.max(0, ((a - c) / 2) ** 2 + b * b));
+  const l1 = Math.max(0, tr + disc);
+  const l2 = Math.max(0, tr - disc);
+  // Major axis direction of [[a, b], [b, c]].
+  const rot = 0.5 * Math.atan2(2 * b, a - c);
+  const r1 = Math.sqrt(k * l1) * v.scale;
+  const r2 = Math.sqrt(k * l2) * v.scale;
+  ctx.beginPath();
+  // Canvas y points down, so the world rotation is negated.
+  ctx.ellipse(v.x(cx), v.y(cy), Math.max(r1, 0.5), Math.max(r2, 0.5), -rot, 0, 2 * Math.PI);
+}
+
+/** A robot drawn as a triangle pointing along its heading. */
+export function robot(
+  ctx: CanvasRenderingContext2D,
+  v: Viewport,
+  x: number,
+  y: number,
+  theta: number,
+  colour: string,
+  filled: boolean,
+  size = 9,
+): void {
+  const px = v.x(x);
+  const py = v.y(y);
+  const c = Math.cos(-theta);
+  const s = Math.sin(-theta);
+  const pts: [number, number][] = [
+    [size, 0],
+    [-size * 0.6, size * 0.55],
+    [-size * 0.6, -size * 0.55],
+  ];
+  ctx.beginPath();
+  pts.forEach(([dx, dy], i) => {
+    const X = px + c * dx - s * dy;
+    const Y = py + s * dx + c * dy;
+    if (i === 0) ctx.moveTo(X, Y);
+    else ctx.lineTo(X, Y);
+  });
+  ctx.closePath();
+  ctx.lineWidth = 1.5;
+  if (filled) {
+    ctx.fillStyle = colour;
+    ctx.fill();
+  } else {
+    ctx.strokeStyle = colour;
+    ctx.stroke();
+  }
+}
+
+export function polyline(ctx: CanvasRenderingContext2D, v: Viewport, xs: number[], ys: number[]): void {
+  ctx.beginPath();
+  for (let i = 0; i < xs.length; i++) {
+    if (i === 0) ctx.moveTo(v.x(xs[i]), v.y(ys[i]));
+    else ctx.lineTo(v.x(xs[i]), v.y(ys[i]));
+  }
+}
+
+/** Diverging colour scale for a correlation in [−1, 1]: blue – white – orange. */
+export function diverging(r: number): [number, number, number] {
+  const t = Math.max(-1, Math.min(1, Number.isFinite(r) ? r : 0));
+  const lo: [number, number, number] = [33, 102, 172]; // −1
+  const mid: [number, number, number] = [247, 247, 247]; // 0
+  const hi: [number, number, number] = [230, 97, 1]; // +1
+  const end = t < 0 ? lo : hi;
+  const u = Math.abs(t);
+  return [0, 1, 2].map((i) => Math.round(mid[i] + (end[i] - mid[i]) * u)) as [number, number, number];
+}
+
+/**
+ * Draws a dim×dim row-major correlation matrix as a heatmap filling the canvas, with
+ * lines at the pose | landmark block boundaries (after row 3, then every 2 rows).
+ */
+export function heatmap(canvas: HTMLCanvasElement, corr: ArrayLike<number>, dim: number): void {
+  const size = Math.max(1, canvas.clientWidth || 240);
+  const ctx = fitCanvas(canvas, size);
+  ctx.clearRect(0, 0, size, size);
+  if (dim === 0) return;
+  const img = new ImageData(dim, dim);
+  for (let i = 0; i < dim * dim; i++) {
+    const [r, g, b] = diverging(corr[i]);
+    img.data[4 * i] = r;
+    img.data[4 * i + 1] = g;
+    img.data[4 * i + 2] = b;
+    img.data[4 * i + 3] = 255;
+  }
+  const off = new OffscreenCanvas(dim, dim);
+  off.getContext('2d')!.putImageData(img, 0, 0);
+  ctx.imageSmoothingEnabled = false;
+  ctx.drawImage(off, 0, 0, size, size);
+  const cell = size / dim;
+  ctx.strokeStyle = 'rgba(20,20,30,0.55)';
+  for (let b = 3; b < dim; b += 2) {
+    ctx.lineWidth = b === 3 ? 2 : 0.5;
+    if (b !== 3 && cell < 3) continue;
+    ctx.beginPath();
+    ctx.moveTo(b * cell, 0);
+    ctx.lineTo(b * cell, size);
+    ctx.moveTo(0, b * cell);
+    ctx.lineTo(size, b * cell);
+    ctx.stroke();
+  }
+}
+
+/** A horizontal colour bar for the heatmap's scale. */
+export function colourBar(canvas: HTMLCanvasElement): void {
+  const w = Math.max(1, canvas.clientWidth || 200);
+  const ctx = fitCanvas(canvas, 10);
+  for (let x = 0; x < w; x++) {
+    const [r, g, b] = diverging((x / (w - 1)) * 2 - 1);
+    ctx.fillStyle = `rgb(${r},${g},${b})`;
+    ctx.fillRect(x, 0, 1, 10);
+  }
+}

@@ -1,0 +1,291 @@
+// <ekf-loop-lab>: w14.1. The robot drives laps of the apartment with known
+// correspondences; the map view shows truth and estimate with 95% ellipses, the heatmap
+// shows Σ's correlations, and the "diagonal only" ablation cuts every off-diagonal block
+// after every update so the reader can watch the filter start to lie.
+//
+// Attributes: seed (1), loop-length (metres of straight, 14), laps (2), speed (steps per
+// frame, 2), diagonal-only, autoplay (ignored under prefers-reduced-motion).
+import uPlot from 'uplot';
+import { initWasm, type Ekf } from './wasm';
+import { LoopLabView, type LoopFrame, type Point } from './labs';
+import { Widget, Ticker, h, slider, checkbox, metres, reducedMotion } from './ui';
+import { Viewport, fitCanvas, ellipsePath, robot, polyline, heatmap, colourBar } from './draw';
+
+export class EkfLoopLab extends Widget {
+  static observedAttributes = ['seed', 'loop-length', 'diagonal-only'];
+
+  private ekf!: Ekf;
+  private lab: LoopLabView | null = null;
+  private frame: LoopFrame | null = null;
+  private trueTrail: { x: number[]; y: number[] } = { x: [], y: [] };
+  private estTrail: { x: number[]; y: number[] } = { x: [], y: [] };
+  private sigmaSeries: [number[], number[]] = [[], []];
+  private ticker!: Ticker;
+  private chart: uPlot | null = null;
+  private lastCorrDraw = 0;
+
+  private ui = {
+    play: h('button', { type: 'button', 'aria-pressed': 'false' }, 'Play'),
+    step: h('button', { type: 'button' }, 'Step'),
+    jump: h('button', { type: 'button', title: 'advance 100 steps at once' }, '+100 steps'),
+    reset: h('button', { type: 'button' }, 'Reset'),
+    seed: h('input', { type: 'number', min: 0, max: 4294967295, step: 1, value: 1, 'aria-label': 'seed' }),
+    speed: slider('Speed', { min: 1, max: 20, step: 1, value: 2, format: (v) => `${v}×` }),
+    ablate: checkbox('Diagonal only (cut the correlations)', false),
+    map: h('canvas', { class: 'view', role: 'img', 'aria-label': 'map: true and estimated robot and beacons' }),
+    heat: h('canvas', { class: 'view', role: 'img', 'aria-label': 'heatmap of the correlation matrix of Σ' }),
+    bar: h('canvas', { class: 'view', 'aria-hidden': 'true' }),
+    readouts: h('div', { class: 'readouts', 'aria-live': 'polite' }),
+    chart: h('div', { class: 'chart' }),
+  };
+
+  protected css(): string {
+    return `.heatwrap { flex: 0 1 260px; min-width: 180px; } .scale { display: flex; justify-content: space-between;
+      font-size: 11px; color: var(--muted); } .chart { margin-top: 6px; }`;
+  }
+
+  protected async start(): Promise<void> {
+    const u = this.ui;
+    u.seed.value = String(this.num('seed', 1, 0, 4294967295));
+    u.speed.input.value = String(this.num('speed', 2, 1, 20));
+    u.speed.input.dispatchEvent(new Event('input'));
+    u.ablate.input.checked = this.flag('diagonal-only', false);
+    const seedLabel = h('label', {}, 'Seed', u.seed);
+    this.root.append(
+      h('h3', {}, 'Loop lab — one Gaussian over robot and map'),
+      h('div', { class: 'controls' }, u.play, u.step, u.jump, u.speed.wrap, seedLabel, u.reset, u.ablate.wrap),
+      h(
+        'div',
+        { class: 'panes' },
+        h('div', { class: 'pane' }, u.map, legend()),
+        h(
+          'div',
+          { class: 'pane heatwrap' },
+          u.heat,
+          u.bar,
+          h('div', { class: 'scale' }, h('span', {}, '−1'), h('span', {}, 'correlation'), h('span', {}, '+1')),
+          h('p', { class: 'note' }, 'Rows and columns: pose (x, y, θ) | each landmark (x, y), in order of birth.'),
+        ),
+      ),
+      u.readouts,
+      u.chart,
+    );
+
+    this.ekf = await initWasm();
+    this.ticker = new Ticker(this, () => this.tick(), (p) => {
+      u.play.textContent = p ? 'Pause' : 'Play';
+      u.play.setAttribute('aria-pressed', String(p));
+      this.setAttribute('data-playing', String(p));
+    });
+    u.play.addEventListener('click', () => this.ticker.set(!this.ticker.isPlaying));
+    u.step.addEventListener('click', () => this.advance(1));
+    u.jump.addEventListener('click', () => this.advance(100));
+    u.reset.addEventListener('click', () => this.reset(0));
+    u.seed.addEventListener('change', () => this.reset(0));
+    // Same seed, same noise: the ablated run is replayed to the current step, so the two
+    // readouts compare one world with and without the threads.
+    u.ablate.input.addEventListener('change', () => this.reset(this.frame?.step ?? 0));
+    new ResizeObserver(() => this.draw(true)).observe(this);
+
+    this.reset(0);
+    if (this.hasAttribute('autoplay') && !reducedMotion()) this.ticker.set(true);
+  }
+
+  attributeChangedCallback(name: string, old: string | null, val: string | null): void {
+    if (!this.lab || old === val) return;
+    if (name === 'seed') this.ui.seed.value = String(this.num('seed', 1, 0, 4294967295));
+    if (name === 'diagonal-only') this.ui.ablate.input.checked = this.flag('diagonal-only', false);
+    this.reset(name === 'diagonal-only' ? (this.frame?.step ?? 0) : 0);
+  }
+
+  protected resume(): void {}
+  protected suspend(): void {
+    this.ticker?.stop();
+  }
+
+  private get maxSteps(): number {
+    return Math.round(this.num('laps', 2, 1, 20) * (this.lab?.stepsPerLap ?? 500));
+  }
+
+  /** Rebuilds the lab (seed, ablation) and replays it silently to `toStep`. */
+  private reset(toStep: number): void {
+    this.lab?.free();
+    const seed = Math.trunc(Number(this.ui.seed.value)) >>> 0;
+    this.lab = new LoopLabView(this.ekf, {
+      seed,
+      loopLength: this.num('loop-length', 14, 2, 60),
+      diagonalOnly: this.ui.ablate.input.checked,
+    });
+    this.setAttribute('data-diagonal-only', String(this.ui.ablate.input.checked));
+    this.trueTrail = { x: [], y: [] };
+    this.estTrail = { x: [], y: [] };
+    this.sigmaSeries = [[], []];
+    this.frame = null;
+    this.advance(toStep === 0 ? 1 : toStep);
+  }
+
+  private tick(): boolean {
+    const k = Number(this.ui.speed.input.value);
+    this.advance(k);
+    return (this.frame?.step ?? 0) < this.maxSteps;
+  }
+
+  private advance(k: number): void {
+    if (!this.lab) return;
+    const end = Math.min(this.maxSteps, (this.frame?.step ?? 0) + k);
+    try {
+      while ((this.frame?.step ?? 0) < end) {
+        const f = this.lab.step(1);
+        this.frame = f;
+        this.trueTrail.x.push(f.truth.x);
+        this.trueTrail.y.push(f.truth.y);
+        this.estTrail.x.push(f.pose.x);
+        this.estTrail.y.push(f.pose.y);
+        this.sigmaSeries[0].push(f.step);
+        this.sigmaSeries[1].push(f.poseSigma);
+      }
+    } catch (e) {
+      this.ticker?.stop();
+      this.fail(e);
+      return;
+    }
+    this.draw(k > 1 || !this.ticker.isPlaying);
+  }
+
+  private draw(full: boolean): void {
+    const f = this.frame;
+    if (!f || !this.lab) return;
+    this.drawMap(f, this.lab.beacons);
+    // The heatmap is the only O(N²) read per frame; while playing it refreshes at 10 Hz.
+    const now = performance.now();
+    if (full || now - this.lastCorrDraw > 100) {
+      const c = this.lab.correlation();
+      heatmap(this.ui.heat, c.data, c.dim);
+      colourBar(this.ui.bar);
+      this.lastCorrDraw = now;
+    }
+    this.readouts(f);
+    this.drawChart();
+  }
+
+  private drawMap(f: LoopFrame, beacons: Point[]): void {
+    const c = this.ui.map;
+    const box = bounds(beacons, this.trueTrail);
+    const width = c.clientWidth || 320;
+    const height = Math.min(420, Math.max(160, Viewport.heightFor(box, width)));
+    const ctx = fitCanvas(c, height);
+    const v = new Viewport(box, width, height);
+    ctx.clearRect(0, 0, width, height);
+
+    ctx.lineWidth = 1;
+    ctx.strokeStyle = 'rgba(34,34,34,0.35)';
+    polyline(ctx, v, this.trueTrail.x, this.trueTrail.y);
+    ctx.stroke();
+    ctx.strokeStyle = 'rgba(123,63,179,0.45)';
+    polyline(ctx, v, this.estTrail.x, this.estTrail.y);
+    ctx.stroke();
+
+    // True beacons: black squares.
+    ctx.fillStyle = '#222';
+    for (const b of beacons) ctx.fillRect(v.x(b.x) - 3.5, v.y(b.y) - 3.5, 7, 7);
+    // Estimated landmarks with their 95% ellipses; measured this step in orange.
+    const seen = new Set(f.seen);
+    for (const m of f.landmarks) {
+      const hot = seen.has(m.id);
+      ellipsePath(ctx, v, m.x, m.y, m.cxx, m.cxy, m.cyy);
+      ctx.fillStyle = hot ? 'rgba(230,97,1,0.12)' : 'rgba(123,63,179,0.10)';
+      ctx.fill();
+      ctx.strokeStyle = hot ? '#e66101' : '#7b3fb3';
+      ctx.lineWidth = 1.2;
+      ctx.stroke();
+      ctx.beginPath();
+      ctx.arc(v.x(m.x), v.y(m.y), 2.5, 0, 2 * Math.PI);
+      ctx.fillStyle = ctx.strokeStyle;
+      ctx.fill();
+      if (hot) {
+        ctx.beginPath();
+        ctx.moveTo(v.x(f.pose.x), v.y(f.pose.y));
+        ctx.lineTo(v.x(m.x), v.y(m.y));
+        ctx.strokeStyle = 'rgba(230,97,1,0.5)';
+        ctx.lineWidth = 1;
+        ctx.stroke();
+      }
+    }
+    // Pose ellipse (x, y block of Σxx) and the two robots.
+    const P = f.poseCov;
+    ellipsePath(ctx, v, f.pose.x, f.pose.y, P[0], P[1], P[4]);
+    ctx.fillStyle = 'rgba(123,63,179,0.18)';
+    ctx.fill();
+    ctx.strokeStyle = '#7b3fb3';
+    ctx.lineWidth = 1.5;
+    ctx.stroke();
+    robot(ctx, v, f.truth.x, f.truth.y, f.truth.theta, '#222', true);
+    robot(ctx, v, f.pose.x, f.pose.y, f.pose.theta, '#7b3fb3', false);
+  }
+
+  private readouts(f: LoopFrame): void {
+    const ratio = f.mapRmse / f.claimedSigma;
+    this.setAttribute('data-step', String(f.step));
+    this.setAttribute('data-claimed-sigma', String(f.claimedSigma));
+    this.setAttribute('data-map-rmse', String(f.mapRmse));
+    this.setAttribute('data-pose-sigma', String(f.poseSigma));
+    const lap = this.lab ? f.step / this.lab.stepsPerLap : 0;
+    this.ui.readouts.replaceChildren(
+      h('div', {}, 'step ', h('b', {}, `${f.step}`), ` (lap ${lap.toFixed(2)})`),
+      h('div', {}, 'landmarks ', h('b', {}, `${f.landmarks.length}`), ` · dim Σ ${3 + 2 * f.landmarks.length}`),
+      h('div', {}, 'claimed map σ ', h('b', {}, metres(f.claimedSigma))),
+      h('div', {}, 'actual map RMSE ', h('b', {}, metres(f.mapRmse))),
+      h('div', {}, 'RMSE / claimed ', h('b', {}, Number.isFinite(ratio) ? `${ratio.toFixed(1)}×` : '—')),
+      h('div', {}, 'pose σ ', h('b', {}, metres(f.poseSigma))),
+    );
+  }
+
+  private drawChart(): void {
+    const width = Math.max(200, this.ui.chart.clientWidth || 300);
+    if (!this.chart) {
+      this.chart = new uPlot(
+        {
+          width,
+          height: 150,
+          title: 'pose σ over time',
+          scales: { x: { time: false } },
+          axes: [{ label: 'step' }, { label: 'σ (m)', size: 56 }],
+          series: [{ label: 'step' }, { label: 'pose σ', stroke: '#7b3fb3', width: 1.5 }],
+          legend: { show: false },
+          cursor: { show: false },
+        },
+        this.sigmaSeries,
+        this.ui.chart,
+      );
+    } else {
+      if (Math.abs(this.chart.width - width) > 2) this.chart.setSize({ width, height: 150 });
+      this.chart.setData(this.sigmaSeries);
+    }
+  }
+}
+
+function bounds(beacons: Point[], trail: { x: number[]; y: number[] }) {
+  let xmin = Infinity, xmax = -Infinity, ymin = Infinity, ymax = -Infinity;
+  const add = (x: number, y: number) => {
+    xmin = Math.min(xmin, x); xmax = Math.max(xmax, x);
+    ymin = Math.min(ymin, y); ymax = Math.max(ymax, y);
+  };
+  for (const b of beacons) add(b.x, b.y);
+  for (let i = 0; i < trail.x.length; i++) add(trail.x[i], trail.y[i]);
+  if (!Number.isFinite(xmin)) return { xmin: -1, xmax: 1, ymin: -1, ymax: 1 };
+  const m = 0.8;
+  return { xmin: xmin - m, xmax: xmax + m, ymin: ymin - m, ymax: ymax + m };
+}
+
+function legend(): HTMLElement {
+  const item = (colour: string, text: string) => h('span', {}, h('span', { class: 'sw', style: `background:${colour}` }), text);
+  return h(
+    'div',
+    { class: 'legend' },
+    item('#222', 'truth (robot ▲, beacons ■)'),
+    item('#7b3fb3', 'estimate with 95% ellipses'),
+    item('#e66101', 'measured this step'),
+  );
+}
+
+customElements.get('ekf-loop-lab') ?? customElements.define('ekf-loop-lab', EkfLoopLab);

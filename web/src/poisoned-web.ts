@@ -1,0 +1,327 @@
+// <ekf-poisoned-web>: w14.4. Unknown correspondences: the filter sees bare (r, φ) and
+// associates by maximum likelihood with χ² gates; clutter, a mis-sized gate or no
+// provisional list poison the map with duplicates and false landmarks.
+//
+// Attributes: seed (1), loop-length (14), clutter (false detections per step, 0.5),
+// gate (χ²(2) value, 9.21), provisional (true), laps (3), speed (2), autoplay.
+import { initWasm, type Ekf } from './wasm';
+import { PoisonedView, type PoisonedFrame, type Point, type WebEventLine } from './labs';
+import { Widget, Ticker, h, slider, checkbox, reducedMotion } from './ui';
+import { Viewport, fitCanvas, ellipsePath, robot, polyline } from './draw';
+
+/** P(χ²(2) ≤ γ) = 1 − e^(−γ/2), exact for two degrees of freedom. */
+const chi2Cdf2 = (g: number) => 1 - Math.exp(-g / 2);
+
+const LOG_LINES = 200;
+
+export class EkfPoisonedWeb extends Widget {
+  static observedAttributes = ['seed', 'clutter', 'gate', 'provisional'];
+
+  private ekf!: Ekf;
+  private lab: PoisonedView | null = null;
+  private frame: PoisonedFrame | null = null;
+  private trail: { x: number[]; y: number[] } = { x: [], y: [] };
+  private log: WebEventLine[] = [];
+  private candidateEvents = 0;
+  private ticker!: Ticker;
+
+  private ui = {
+    play: h('button', { type: 'button', 'aria-pressed': 'false' }, 'Play'),
+    step: h('button', { type: 'button' }, 'Step'),
+    jump: h('button', { type: 'button', title: 'advance 100 steps at once' }, '+100 steps'),
+    reset: h('button', { type: 'button' }, 'Reset'),
+    seed: h('input', { type: 'number', min: 0, max: 4294967295, step: 1, value: 1, 'aria-label': 'seed' }),
+    speed: slider('Speed', { min: 1, max: 20, step: 1, value: 2, format: (v) => `${v}×` }),
+    clutter: slider('Clutter', { min: 0, max: 3, step: 0.1, value: 0.5, format: (v) => `${v.toFixed(1)} / step` }),
+    gate: slider('Gate γ', {
+      min: 1,
+      max: 25,
+      step: 0.01,
+      value: 9.21,
+      format: (v) => `${v.toFixed(2)} (P = ${(100 * chi2Cdf2(v)).toFixed(v > 16 ? 3 : 1)}%)`,
+    }),
+    provisional: checkbox('Provisional list', true),
+    map: h('canvas', { class: 'view', role: 'img', 'aria-label': 'map: beacons, landmarks, candidates' }),
+    counters: h('div', { class: 'readouts', 'aria-live': 'polite' }),
+    log: h('pre', { class: 'log', tabindex: 0, 'aria-label': 'association event log' }),
+  };
+
+  protected css(): string {
+    return `.wrong { color: var(--warn); font-weight: 600; } .ev-born { color: #7b3fb3; } .ev-candidate { color: #2a9d8f; }
+      .ev-rejected { color: #888; } .ev-retired { color: #b36b00; }`;
+  }
+
+  protected async start(): Promise<void> {
+    const u = this.ui;
+    this.readAttributes();
+    this.root.append(
+      h('h3', {}, 'Poisoned web — earning the correspondences'),
+      h('div', { class: 'controls' }, u.play, u.step, u.jump, u.speed.wrap, h('label', {}, 'Seed', u.seed), u.reset),
+      h('div', { class: 'controls' }, u.clutter.wrap, u.gate.wrap, u.provisional.wrap),
+      h(
+        'div',
+        { class: 'panes' },
+        h('div', { class: 'pane' }, u.map, legend()),
+        h('div', { class: 'pane', style: 'flex-basis: 260px' }, u.counters, u.log),
+      ),
+      h(
+        'p',
+        { class: 'note' },
+        'Changing a setting replays the same seed to the current step, so you compare one world under two settings.',
+      ),
+    );
+    this.ekf = await initWasm();
+    this.ticker = new Ticker(this, () => this.tick(), (p) => {
+      u.play.textContent = p ? 'Pause' : 'Play';
+      u.play.setAttribute('aria-pressed', String(p));
+      this.setAttribute('data-playing', String(p));
+    });
+    u.play.addEventListener('click', () => this.ticker.set(!this.ticker.isPlaying));
+    u.step.addEventListener('click', () => this.advance(1));
+    u.jump.addEventListener('click', () => this.advance(100));
+    u.reset.addEventListener('click', () => this.reset(0));
+    u.seed.addEventListener('change', () => this.reset(0));
+    for (const input of [u.clutter.input, u.gate.input, u.provisional.input])
+      input.addEventListener('change', () => this.reset(this.frame?.step ?? 0));
+    new ResizeObserver(() => this.draw()).observe(this);
+    this.reset(0);
+    if (this.hasAttribute('autoplay') && !reducedMotion()) this.ticker.set(true);
+  }
+
+  private readAttributes(): void {
+    const u = this.ui;
+    u.seed.value = String(this.num('seed', 1, 0, 4294967295));
+    u.speed.input.value = String(this.num('speed', 2, 1, 20));
+    u.clutter.input.value = String(this.num('clutter', 0.5, 0, 3));
+    u.gate.input.value = String(this.num('gate', 9.21, 1, 25));
+    u.provisional.input.checked = this.flag('provisional', true);
+    for (const s of [u.speed, u.clutter, u.gate]) s.input.dispatchEvent(new Event('input'));
+  }
+
+  attributeChangedCallback(_name: string, old: string | null, val: string | null): void {
+    if (!this.lab || old === val) return;
+    this.readAttributes();
+    this.reset(this.frame?.step ?? 0);
+  }
+
+  protected suspend(): void {
+    this.ticker?.stop();
+  }
+
+  private get maxSteps(): number {
+    return Math.round(this.num('laps', 3, 1, 20) * (this.lab?.stepsPerLap ?? 500));
+  }
+
+  private reset(toStep: number): void {
+    this.lab?.free();
+    const u = this.ui;
+    this.lab = new PoisonedView(this.ekf, {
+      seed: Math.trunc(Number(u.seed.value)) >>> 0,
+      loopLength: this.num('loop-length', 14, 2, 60),
+      clutterRate: Number(u.clutter.input.value),
+      gate: Number(u.gate.input.value),
+      provisional: u.provisional.input.checked,
+    });
+    this.setAttribute('data-clutter', u.clutter.input.value);
+    this.setAttribute('data-gate', u.gate.input.value);
+    this.setAttribute('data-provisional', String(u.provisional.input.checked));
+    this.frame = null;
+    this.trail = { x: [], y: [] };
+    this.log = [];
+    this.candidateEvents = 0;
+    this.advance(toStep === 0 ? 1 : toStep);
+  }
+
+  private tick(): boolean {
+    this.advance(Number(this.ui.speed.input.value));
+    return (this.frame?.step ?? 0) < this.maxSteps;
+  }
+
+  private advance(k: number): void {
+    if (!this.lab) return;
+    const end = Math.min(this.maxSteps, (this.frame?.step ?? 0) + k);
+    try {
+      while ((this.frame?.step ?? 0) < end) {
+        const f = this.lab.step();
+        this.frame = f;
+        this.trail.x.push(f.pose.x);
+        this.trail.y.push(f.pose.y);
+        for (const e of f.events) {
+          if (e.kind === 'candidate') this.candidateEvents++;
+          this.log.push(e);
+        }
+        if (this.log.length > 2 * LOG_LINES) this.log.splice(0, this.log.length - LOG_LINES);
+      }
+    } catch (e) {
+      this.ticker?.stop();
+      this.fail(e);
+      return;
+    }
+    this.draw();
+  }
+
+  private draw(): void {
+    const f = this.frame;
+    if (!f || !this.lab) return;
+    this.drawMap(f, this.lab.beacons);
+    this.drawCounters(f);
+    this.drawLog();
+  }
+
+  private drawMap(f: PoisonedFrame, beacons: Point[]): void {
+    const c = this.ui.map;
+    const box = bounds(beacons);
+    const width = c.clientWidth || 320;
+    const height = Math.min(420, Math.max(160, Viewport.heightFor(box, width)));
+    const ctx = fitCanvas(c, height);
+    const v = new Viewport(box, width, height);
+    ctx.clearRect(0, 0, width, height);
+
+    ctx.strokeStyle = 'rgba(123,63,179,0.35)';
+    ctx.lineWidth = 1;
+    polyline(ctx, v, this.trail.x, this.trail.y);
+    ctx.stroke();
+
+    // This step's detections, drawn from the estimated pose: beacons solid, clutter dashed.
+    for (const d of f.detections) {
+      const a = f.pose.theta + d.phi;
+      ctx.beginPath();
+      ctx.moveTo(v.x(f.pose.x), v.y(f.pose.y));
+      ctx.lineTo(v.x(f.pose.x + d.r * Math.cos(a)), v.y(f.pose.y + d.r * Math.sin(a)));
+      ctx.setLineDash(d.beacon === null ? [3, 3] : []);
+      ctx.strokeStyle = d.beacon === null ? 'rgba(120,120,120,0.7)' : 'rgba(230,97,1,0.55)';
+      ctx.stroke();
+    }
+    ctx.setLineDash([]);
+
+    ctx.fillStyle = '#222';
+    ctx.font = '10px system-ui, sans-serif';
+    beacons.forEach((b, i) => {
+      ctx.fillRect(v.x(b.x) - 3.5, v.y(b.y) - 3.5, 7, 7);
+      ctx.fillText(String(i), v.x(b.x) + 5, v.y(b.y) - 5);
+    });
+
+    // Candidates: hollow teal diamonds, the shadow map no update touches.
+    ctx.strokeStyle = '#2a9d8f';
+    ctx.lineWidth = 1.3;
+    for (const cd of f.candidates) {
+      const x = v.x(cd.x);
+      const y = v.y(cd.y);
+      ctx.beginPath();
+      ctx.moveTo(x, y - 5);
+      ctx.lineTo(x + 5, y);
+      ctx.lineTo(x, y + 5);
+      ctx.lineTo(x - 5, y);
+      ctx.closePath();
+      ctx.stroke();
+    }
+
+    // Live landmarks shaded by existence probability 1/(1 + e^−o).
+    for (const m of f.landmarks) {
+      const p = 1 / (1 + Math.exp(-m.existence));
+      ellipsePath(ctx, v, m.x, m.y, m.cxx, m.cxy, m.cyy);
+      ctx.fillStyle = `rgba(123,63,179,${(0.08 + 0.5 * p).toFixed(3)})`;
+      ctx.fill();
+      ctx.strokeStyle = m.falseLandmark ? '#d1008f' : m.duplicate ? '#c0392b' : '#7b3fb3';
+      ctx.lineWidth = m.falseLandmark || m.duplicate ? 2.2 : 1;
+      ctx.stroke();
+      const x = v.x(m.x);
+      const y = v.y(m.y);
+      if (m.falseLandmark) {
+        ctx.beginPath();
+        ctx.moveTo(x - 5, y - 5);
+        ctx.lineTo(x + 5, y + 5);
+        ctx.moveTo(x + 5, y - 5);
+        ctx.lineTo(x - 5, y + 5);
+        ctx.stroke();
+      } else if (m.duplicate) {
+        ctx.beginPath();
+        ctx.arc(x, y, 7, 0, 2 * Math.PI);
+        ctx.stroke();
+      }
+    }
+    const P = f.poseCov;
+    ellipsePath(ctx, v, f.pose.x, f.pose.y, P[0], P[1], P[4]);
+    ctx.strokeStyle = '#7b3fb3';
+    ctx.lineWidth = 1.5;
+    ctx.stroke();
+    robot(ctx, v, f.truth.x, f.truth.y, f.truth.theta, '#222', true);
+    robot(ctx, v, f.pose.x, f.pose.y, f.pose.theta, '#7b3fb3', false);
+  }
+
+  private drawCounters(f: PoisonedFrame): void {
+    const c = f.counters;
+    const set = (k: string, v: number) => this.setAttribute(`data-${k}`, String(v));
+    set('step', f.step);
+    set('landmarks', c.landmarks);
+    set('candidates', c.candidates);
+    set('candidate-events', this.candidateEvents);
+    set('duplicates', c.duplicates);
+    set('false-landmarks', c.falseLandmarks);
+    set('wrong-associations', c.wrongAssociations);
+    const item = (label: string, v: number | string, cls = '') => h('div', { class: cls }, `${label} `, h('b', {}, String(v)));
+    const lap = this.lab ? (f.step / this.lab.stepsPerLap).toFixed(2) : '';
+    this.ui.counters.replaceChildren(
+      item('step', `${f.step} (lap ${lap})`),
+      item('γ_gate / χ²_new', `${f.gate.toFixed(2)} / ${f.newThreshold.toFixed(2)}`),
+      item('live landmarks', c.landmarks),
+      item('candidates', c.candidates),
+      item('duplicates', c.duplicates, c.duplicates ? 'wrong' : ''),
+      item('false landmarks', c.falseLandmarks, c.falseLandmarks ? 'wrong' : ''),
+      item('wrong associations', c.wrongAssociations, c.wrongAssociations ? 'wrong' : ''),
+      item('births', c.births),
+      item('retired', c.retirements),
+      item('matches', c.matches),
+      item('rejected', c.rejections),
+      item('candidate sightings', this.candidateEvents),
+    );
+  }
+
+  private drawLog(): void {
+    const lines = this.log.slice(-LOG_LINES).reverse();
+    this.ui.log.replaceChildren(
+      ...lines.map((e) => {
+        const src = e.beacon === null ? 'clutter' : `beacon ${e.beacon}`;
+        let text = '';
+        if (e.kind === 'matched') text = `matched L${e.landmark} (π ${e.nis?.toFixed(2)}) ← ${src}`;
+        else if (e.kind === 'born') text = `born L${e.landmark} ← ${src}`;
+        else if (e.kind === 'candidate') text = `candidate C${e.candidate} ← ${src}`;
+        else if (e.kind === 'rejected') text = `rejected (π ${e.nis?.toFixed(2)}) ← ${src}`;
+        else if (e.kind === 'retired') text = `retired L${e.landmark}`;
+        else text = e.kind;
+        return h(
+          'div',
+          { class: e.wrong ? 'wrong' : `ev-${e.kind}` },
+          `${String(e.step).padStart(4)}  ${text}${e.wrong ? '  ✗ wrong' : ''}`,
+        );
+      }),
+    );
+  }
+}
+
+function bounds(beacons: Point[]) {
+  let xmin = Infinity, xmax = -Infinity, ymin = Infinity, ymax = -Infinity;
+  for (const b of beacons) {
+    xmin = Math.min(xmin, b.x); xmax = Math.max(xmax, b.x);
+    ymin = Math.min(ymin, b.y); ymax = Math.max(ymax, b.y);
+  }
+  if (!Number.isFinite(xmin)) return { xmin: -1, xmax: 1, ymin: -1, ymax: 1 };
+  const m = 1.5;
+  return { xmin: xmin - m, xmax: xmax + m, ymin: ymin - m, ymax: ymax + m };
+}
+
+function legend(): HTMLElement {
+  const item = (colour: string, text: string) => h('span', {}, h('span', { class: 'sw', style: `background:${colour}` }), text);
+  return h(
+    'div',
+    { class: 'legend' },
+    item('#222', 'true beacons, robot'),
+    item('#7b3fb3', 'landmarks (shade = existence)'),
+    item('#2a9d8f', 'candidates ◇'),
+    item('#c0392b', 'duplicate ○'),
+    item('#d1008f', 'false ✕'),
+    item('#999', 'clutter ray'),
+  );
+}
+
+customElements.get('ekf-poisoned-web') ?? customElements.define('ekf-poisoned-web', EkfPoisonedWeb);

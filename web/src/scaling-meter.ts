@@ -1,0 +1,217 @@
+// <ekf-scaling-meter>: w14.3. Times real observation updates of the Rust filter in a Web
+// Worker, in this browser, for N from 10 upward until one update takes max-ms or Σ would
+// pass max-mb; plots time against N on log axes with the fitted quadratic and fills in
+// the chapter's extrapolation table from the fit.
+//
+// Attributes: max-ms (100), max-mb (512), max-n (100000), seed (1), autorun.
+import uPlot from 'uplot';
+import type { ScalingPoint } from './labs';
+import { fitQuadratic, fitExponent } from './fit';
+import { Widget, h, bytes, seconds, sci, reducedMotion } from './ui';
+
+export class EkfScalingMeter extends Widget {
+  private worker: Worker | null = null;
+  private reqId = 0;
+  private points: ScalingPoint[] = [];
+  private chart: uPlot | null = null;
+
+  private ui = {
+    run: h('button', { type: 'button' }, 'Measure'),
+    stop: h('button', { type: 'button', disabled: true }, 'Stop'),
+    status: h('span', { class: 'note', 'aria-live': 'polite' }),
+    chart: h('div', { class: 'chart', role: 'img', 'aria-label': 'time per observation update against N, log axes' }),
+    readouts: h('div', { class: 'readouts' }),
+    table: h('div', { class: 'scroll' }),
+  };
+
+  protected async start(): Promise<void> {
+    const u = this.ui;
+    this.root.append(
+      h('h3', {}, 'Scaling meter — the cost of one observation'),
+      h(
+        'p',
+        { class: 'note' },
+        `Each point builds a filter with N landmarks by running it (so Σ is genuinely dense) and times single
+         observation updates in this browser. It stops when one update takes ${this.maxMs} ms or Σ would pass
+         ${this.maxMb} MB.`,
+      ),
+      h('div', { class: 'controls' }, u.run, u.stop, u.status),
+      u.chart,
+      u.readouts,
+      u.table,
+    );
+    u.run.addEventListener('click', () => this.run());
+    u.stop.addEventListener('click', () => this.stop('stopped'));
+    new ResizeObserver(() => this.resize()).observe(this);
+    this.setAttribute('data-state', 'idle');
+    this.table();
+    if (this.hasAttribute('autorun') && !reducedMotion()) this.run();
+  }
+
+  private get maxMs(): number {
+    return this.num('max-ms', 100, 1, 2000);
+  }
+  private get maxMb(): number {
+    return this.num('max-mb', 512, 1, 2048);
+  }
+
+  protected suspend(): void {
+    this.stop('stopped');
+  }
+
+  private stop(reason: string): void {
+    this.worker?.terminate();
+    this.worker = null;
+    this.ui.run.disabled = false;
+    this.ui.stop.disabled = true;
+    this.ui.status.textContent = `${this.points.length} points; ${reason}`;
+    if (this.getAttribute('data-state') === 'running') this.setAttribute('data-state', 'done');
+  }
+
+  private run(): void {
+    this.worker?.terminate();
+    this.worker = new Worker(new URL('./workers/scaling.worker.ts', import.meta.url), { type: 'module' });
+    const id = ++this.reqId;
+    this.points = [];
+    this.setAttribute('data-state', 'running');
+    this.ui.run.disabled = true;
+    this.ui.stop.disabled = false;
+    this.worker.onmessage = (ev: MessageEvent) => {
+      const m = ev.data;
+      if (m.id !== id) return;
+      if (m.type === 'measuring') this.ui.status.textContent = `measuring N = ${m.n}…`;
+      else if (m.type === 'point') {
+        this.points.push(m.point);
+        this.update();
+      } else if (m.type === 'done') this.stop(m.reason);
+      else if (m.type === 'error') {
+        this.stop('failed');
+        this.fail(new Error(m.message));
+      }
+    };
+    this.worker.onerror = (e) => {
+      this.stop('failed');
+      this.fail(new Error(e.message || 'scaling worker failed'));
+    };
+    this.worker.postMessage({
+      id,
+      seed: this.num('seed', 1, 0, 4294967295) >>> 0,
+      maxMs: this.maxMs,
+      maxMb: this.maxMb,
+      maxN: this.num('max-n', 100000, 10, 1e6),
+    });
+  }
+
+  private update(): void {
+    const ns = this.points.map((p) => p.n);
+    const ts = this.points.map((p) => p.seconds);
+    this.setAttribute('data-points', String(this.points.length));
+    if (this.points.length >= 3) {
+      const fit = fitQuadratic(ns, ts);
+      const p = fitExponent(ns, ts);
+      this.setAttribute('data-exponent', String(p));
+      this.setAttribute('data-fit', `${fit.a},${fit.c}`);
+      const last = this.points[this.points.length - 1];
+      this.ui.readouts.replaceChildren(
+        h('div', {}, 'fitted exponent ', h('b', {}, p.toFixed(2))),
+        h('div', {}, 'cost per Σ entry ', h('b', {}, `${(fit.c * 1e9).toFixed(2)} ns`)),
+        h('div', {}, 'overhead per update ', h('b', {}, seconds(fit.a))),
+        h('div', {}, `entries written at N = ${last.n} `, h('b', {}, `${last.entries.toLocaleString('en')}`)),
+      );
+      this.table(fit.eval);
+    }
+    this.plot();
+  }
+
+  private plot(): void {
+    const ns = this.points.map((p) => p.n);
+    const ts = this.points.map((p) => p.seconds * 1000);
+    const fit = this.points.length >= 3 ? fitQuadratic(ns, this.points.map((p) => p.seconds)) : null;
+    // One x grid: the measured N plus a fine geometric grid for the fitted curve.
+    const grid = new Set(ns);
+    if (fit) {
+      const hiN = Math.max(...ns) * 1.5;
+      for (let n = 10; n <= hiN; n *= 1.12) grid.add(Math.round(n));
+    }
+    const xs = [...grid].sort((a, b) => a - b);
+    const measured = xs.map((n) => {
+      const i = ns.indexOf(n);
+      return i >= 0 ? ts[i] : null;
+    });
+    const curve = xs.map((n) => (fit ? fit.eval(n) * 1000 : null));
+    const data: uPlot.AlignedData = [xs, measured, curve];
+    const width = Math.max(240, this.ui.chart.clientWidth || 320);
+    if (!this.chart) {
+      this.chart = new uPlot(
+        {
+          width,
+          height: 260,
+          scales: { x: { time: false, distr: 3 }, y: { distr: 3 } },
+          axes: [{ label: 'landmarks N' }, { label: 'ms per update', size: 56 }],
+          series: [
+            { label: 'N' },
+            {
+              label: 'measured',
+              stroke: '#7b3fb3',
+              paths: () => null,
+              points: { show: true, size: 8, fill: '#7b3fb3' },
+            },
+            { label: 'fit a + c(3+2N)²', stroke: '#e66101', width: 1.5, spanGaps: true, points: { show: false } },
+          ],
+          legend: { show: true, live: false },
+        },
+        data,
+        this.ui.chart,
+      );
+    } else this.chart.setData(data);
+  }
+
+  private table(model?: (n: number) => number): void {
+    const rows = [1e2, 1e3, 1e4, 1e5].map((n) => {
+      const dim = 3 + 2 * n;
+      // The downdate Σ ← Σ − K(ΣHᵀ)ᵀ adds two products into each of the dim² entries.
+      const macs = 2 * dim * dim;
+      const measured = this.points.find((p) => p.n === n);
+      return h(
+        'tr',
+        {},
+        h('td', {}, sci(n, 0)),
+        h('td', {}, dim.toLocaleString('en')),
+        h('td', {}, bytes(dim * dim * 8)),
+        h('td', {}, sci(macs)),
+        h('td', {}, model ? seconds(model(n)) : '—'),
+        h('td', {}, measured ? seconds(measured.seconds) : ''),
+      );
+    });
+    this.ui.table.replaceChildren(
+      h(
+        'table',
+        {},
+        h(
+          'thead',
+          {},
+          h(
+            'tr',
+            {},
+            h('th', {}, 'N'),
+            h('th', {}, 'dim Σ'),
+            h('th', {}, 'dense Σ (f64)'),
+            h('th', {}, 'multiply–adds / obs.'),
+            h('th', {}, 'projected time / obs.'),
+            h('th', {}, 'measured'),
+          ),
+        ),
+        h('tbody', {}, ...rows),
+      ),
+      h('p', { class: 'note' }, 'Projected times extrapolate the fitted curve measured above on this machine.'),
+    );
+  }
+
+  private resize(): void {
+    if (!this.chart) return;
+    const width = Math.max(240, this.ui.chart.clientWidth || 320);
+    if (Math.abs(this.chart.width - width) > 2) this.chart.setSize({ width, height: 260 });
+  }
+}
+
+customElements.get('ekf-scaling-meter') ?? customElements.define('ekf-scaling-meter', EkfScalingMeter);

@@ -1,0 +1,238 @@
+// Shared pieces of the four widgets: the custom-element base class (shadow DOM, error
+// display, attribute helpers), small DOM builders and the animation ticker.
+import uplotCss from 'uplot/dist/uPlot.min.css?inline';
+
+export const reducedMotion = (): boolean =>
+  typeof matchMedia === 'function' && matchMedia('(prefers-reduced-motion: reduce)').matches;
+
+/** Styles shared by every widget; each element adopts them inside its own shadow root,
+ * so a course page's CSS cannot break a widget and a widget cannot leak into the page. */
+export const baseCss = `
+:host { display: block; font: 14px/1.4 system-ui, -apple-system, "Segoe UI", Roboto, sans-serif;
+  color: #1d1d28; --truth: #222; --est: #7b3fb3; --corr: #e66101; --anti: #2166ac;
+  --warn: #c0392b; --cand: #2a9d8f; --muted: #667; border: 1px solid #d8d8e0; border-radius: 8px;
+  padding: 12px; background: #fff; max-width: 100%; box-sizing: border-box; contain: content; }
+* { box-sizing: border-box; }
+h3 { margin: 0 0 8px; font-size: 15px; }
+.controls { display: flex; flex-wrap: wrap; gap: 6px 12px; align-items: center; margin: 6px 0 10px; }
+.controls label { display: inline-flex; gap: 6px; align-items: center; white-space: nowrap; }
+button { font: inherit; padding: 4px 10px; border: 1px solid #99a; border-radius: 4px; background: #f4f4f8;
+  cursor: pointer; min-height: 32px; }
+button:hover { background: #e9e9f2; }
+button:focus-visible, input:focus-visible, select:focus-visible { outline: 2px solid #7b3fb3; outline-offset: 2px; }
+input[type=number] { width: 5.5em; font: inherit; }
+input[type=range] { width: 120px; }
+.panes { display: flex; flex-wrap: wrap; gap: 12px; }
+.pane { flex: 1 1 300px; min-width: 0; }
+canvas.view { width: 100%; display: block; background: #fbfbfd; border: 1px solid #e3e3ea; border-radius: 4px; }
+.readouts { display: grid; grid-template-columns: repeat(auto-fill, minmax(150px, 1fr)); gap: 4px 12px;
+  margin: 8px 0; font-variant-numeric: tabular-nums; }
+.readouts div { white-space: nowrap; }
+.readouts b { font-weight: 600; }
+.legend { display: flex; flex-wrap: wrap; gap: 4px 12px; font-size: 12px; color: var(--muted); margin-top: 4px; }
+.sw { display: inline-block; width: 10px; height: 10px; border-radius: 2px; margin-right: 4px; vertical-align: -1px; }
+.error { color: var(--warn); font-weight: 600; }
+.note { font-size: 12px; color: var(--muted); }
+progress { width: 160px; }
+table { border-collapse: collapse; font-variant-numeric: tabular-nums; font-size: 13px; width: 100%; }
+th, td { border-bottom: 1px solid #e3e3ea; padding: 3px 6px; text-align: right; }
+th { font-weight: 600; }
+.scroll { overflow-x: auto; }
+.log { height: 140px; overflow-y: auto; font: 12px/1.35 ui-monospace, Menlo, Consolas, monospace;
+  background: #fbfbfd; border: 1px solid #e3e3ea; border-radius: 4px; padding: 4px 6px; margin: 0; }
+${uplotCss}
+.u-legend { font-size: 12px; }
+`;
+
+type Attrs = Record<string, string | number | boolean | undefined>;
+
+/** Builds an element: `h('button', { type: 'button' }, 'Play')`. */
+export function h<K extends keyof HTMLElementTagNameMap>(
+  tag: K,
+  attrs: Attrs = {},
+  ...children: (Node | string)[]
+): HTMLElementTagNameMap[K] {
+  const e = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) {
+    if (v === undefined || v === false) continue;
+    e.setAttribute(k, v === true ? '' : String(v));
+  }
+  e.append(...children);
+  return e;
+}
+
+/** A labelled range slider with its value printed beside it. */
+export function slider(
+  label: string,
+  opts: { min: number; max: number; step: number; value: number; format?: (v: number) => string },
+): { wrap: HTMLLabelElement; input: HTMLInputElement; out: HTMLOutputElement } {
+  const input = h('input', { type: 'range', min: opts.min, max: opts.max, step: opts.step, value: opts.value });
+  const out = h('output');
+  const fmt = opts.format ?? ((v: number) => String(v));
+  const show = () => (out.textContent = fmt(Number(input.value)));
+  input.addEventListener('input', show);
+  show();
+  return { wrap: h('label', {}, label, input, out), input, out };
+}
+
+export function checkbox(label: string, checked: boolean): { wrap: HTMLLabelElement; input: HTMLInputElement } {
+  const input = h('input', { type: 'checkbox', checked });
+  return { wrap: h('label', {}, input, label), input };
+}
+
+/** Base class: a shadow root with the shared styles, numeric attribute helpers and one
+ * place where failures are shown (in the widget, and on the console for developers). */
+export abstract class Widget extends HTMLElement {
+  protected root: ShadowRoot;
+  private started = false;
+
+  constructor() {
+    super();
+    this.root = this.attachShadow({ mode: 'open' });
+    const style = h('style');
+    style.textContent = baseCss + this.css();
+    this.root.append(style);
+  }
+
+  protected css(): string {
+    return '';
+  }
+
+  protected num(name: string, fallback: number, min = -Infinity, max = Infinity): number {
+    const raw = this.getAttribute(name);
+    const v = raw === null || raw.trim() === '' ? NaN : Number(raw);
+    if (!Number.isFinite(v)) return fallback;
+    return Math.min(max, Math.max(min, v));
+  }
+
+  protected flag(name: string, fallback: boolean): boolean {
+    const raw = this.getAttribute(name);
+    if (raw === null) return fallback;
+    return raw !== 'false' && raw !== '0';
+  }
+
+  connectedCallback(): void {
+    if (this.started) {
+      this.resume();
+      return;
+    }
+    this.started = true;
+    this.setAttribute('data-state', 'loading');
+    this.start().then(
+      () => {
+        if (this.getAttribute('data-state') === 'loading') this.setAttribute('data-state', 'ready');
+      },
+      (err: unknown) => this.fail(err),
+    );
+  }
+
+  disconnectedCallback(): void {
+    this.suspend();
+  }
+
+  protected abstract start(): Promise<void>;
+  protected resume(): void {}
+  protected suspend(): void {}
+
+  protected fail(err: unknown): void {
+    const msg = err instanceof Error ? err.message : String(err);
+    this.setAttribute('data-state', 'error');
+    this.setAttribute('data-error', msg);
+    this.root.append(h('p', { class: 'error', role: 'alert' }, `This widget failed: ${msg}`));
+    console.error(`<${this.localName}>`, err);
+  }
+}
+
+/** requestAnimationFrame loop that runs only while playing and while the element is on
+ * screen (an off-screen widget costs nothing). */
+export class Ticker {
+  private playing = false;
+  private visible = true;
+  private raf = 0;
+  private observer: IntersectionObserver | null = null;
+
+  constructor(
+    host: Element,
+    private readonly frame: () => boolean,
+    private readonly onChange: (playing: boolean) => void,
+  ) {
+    if (typeof IntersectionObserver === 'function') {
+      this.observer = new IntersectionObserver((entries) => {
+        this.visible = entries.some((e) => e.isIntersecting);
+        this.schedule();
+      });
+      this.observer.observe(host);
+    }
+  }
+
+  get isPlaying(): boolean {
+    return this.playing;
+  }
+
+  set(playing: boolean): void {
+    if (this.playing === playing) return;
+    this.playing = playing;
+    this.onChange(playing);
+    this.schedule();
+  }
+
+  private schedule(): void {
+    if (this.playing && this.visible && this.raf === 0) {
+      this.raf = requestAnimationFrame(() => {
+        this.raf = 0;
+        if (!this.playing) return;
+        // `frame` returns false when the run has ended.
+        if (!this.frame()) this.set(false);
+        else this.schedule();
+      });
+    }
+  }
+
+  stop(): void {
+    this.set(false);
+    if (this.raf) cancelAnimationFrame(this.raf);
+    this.raf = 0;
+  }
+
+  disconnect(): void {
+    this.stop();
+    this.observer?.disconnect();
+  }
+}
+
+/** Formats a length in metres with a sensible unit. */
+export function metres(v: number): string {
+  if (!Number.isFinite(v)) return '—';
+  const a = Math.abs(v);
+  if (a < 0.01) return `${(v * 1000).toFixed(1)} mm`;
+  if (a < 1) return `${(v * 100).toFixed(1)} cm`;
+  return `${v.toFixed(2)} m`;
+}
+
+export function bytes(b: number): string {
+  const units = ['B', 'kB', 'MB', 'GB', 'TB', 'PB'];
+  let i = 0;
+  while (b >= 1000 && i < units.length - 1) {
+    b /= 1000;
+    i++;
+  }
+  return `${b >= 100 ? b.toFixed(0) : b >= 10 ? b.toFixed(1) : b.toFixed(2)} ${units[i]}`;
+}
+
+export function seconds(s: number): string {
+  if (!Number.isFinite(s)) return '—';
+  if (s < 1e-3) return `${(s * 1e6).toFixed(1)} µs`;
+  if (s < 1) return `${(s * 1e3).toFixed(s < 0.01 ? 2 : 1)} ms`;
+  if (s < 120) return `${s.toFixed(1)} s`;
+  if (s < 7200) return `${(s / 60).toFixed(1)} min`;
+  return `${(s / 3600).toFixed(1)} h`;
+}
+
+/** 1.2×10⁴ style scientific notation. */
+export function sci(v: number, digits = 1): string {
+  if (!Number.isFinite(v) || v === 0) return String(v);
+  const e = Math.floor(Math.log10(Math.abs(v)));
+  const m = v / 10 ** e;
+  const sup = String(e).replace(/[-0-9]/g, (c) => '⁻⁰¹²³⁴⁵⁶⁷⁸⁹'['-0123456789'.indexOf(c)]);
+  return `${m.toFixed(digits)}×10${sup}`;
+}
