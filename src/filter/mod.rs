@@ -892,6 +892,10 @@ impl EkfSlam {
     /// Is landmark `slot` expected in view of the current pose estimate, inside the
     /// range and field of view by the configured margins?
     pub fn expected_in_view(&self, slot: usize) -> bool {
+        // A slot that is not in the map is not in view (and must not index μ).
+        if slot >= self.landmarks.len() {
+            return false;
+        }
         let Some(em) = self.measurement_model(slot) else { return false };
         let a = &self.config.association;
         let s = &self.config.sensor;
