@@ -381,6 +381,11 @@ impl EkfSlam {
             return Err(SlamError::NonFinite { what: "predicted pose", value: f64::INFINITY });
         }
         let r = models::process_noise(&self.config.noise, pose[2], v, omega, dt);
+        // A finite but absurd control (v·dt ≈ 1e200) keeps the pose finite and overflows
+        // R_t; refuse it before anything is written rather than poison Σ with ∞/NaN.
+        if let Some(&x) = r.iter().find(|x| !x.is_finite()) {
+            return Err(SlamError::NonFinite { what: "the process noise R_t of this control", value: x });
+        }
         if self.config.linearization == Linearization::RightInvariant {
             self.predict_invariant(&next, &r);
             return Ok(());
@@ -390,6 +395,9 @@ impl EkfSlam {
             _ => models::motion_jacobian(pose[2], v, omega, dt),
         };
         let sxx = g * self.pose_block() * g.transpose() + r;
+        if let Some(&x) = sxx.iter().find(|x| !x.is_finite()) {
+            return Err(SlamError::NonFinite { what: "the predicted pose covariance Σxx", value: x });
+        }
         for i in 0..3 {
             for j in 0..=i {
                 // Average the two triangles so Σxx stays exactly symmetric.
