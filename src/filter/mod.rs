@@ -719,6 +719,19 @@ impl EkfSlam {
         if requested > self.config.max_landmarks {
             return Err(SlamError::CapacityExceeded { max_landmarks: self.config.max_landmarks, requested });
         }
+        // A feature that may give birth must give a finite landmark: a finite but absurd
+        // range (1e200 m) overflows r²σ_φ² in Σjj and would poison Σ.
+        for f in features.iter().filter(|f| f.id.is_none_or(|id| self.index_of(id).is_none())) {
+            let inv = inverse_measurement(&self.pose(), f.range, f.bearing);
+            let sjj = inv.g_x * self.pose_block() * inv.g_x.transpose()
+                + inv.g_z * self.config.noise.measurement_covariance() * inv.g_z.transpose();
+            if let Some(&x) = inv.landmark.iter().chain(sjj.iter()).find(|x| !x.is_finite()) {
+                return Err(SlamError::NonFinite {
+                    what: "the covariance of the landmark this feature would create",
+                    value: x,
+                });
+            }
+        }
         for f in features {
             if let Some(slot) = f.id.and_then(|id| self.index_of(id)) {
                 if self.linearize(slot, &f.z()).is_none() {
