@@ -1,0 +1,347 @@
+//! Bad inputs: every error case returns its own `SlamError` variant, its message names
+//! the problem, and the filter — μ, Σ, ids, candidates, counters — is bit-identical to
+//! before the call.
+
+use ekf_slam::filter::{AssociationConfig, FilterState, LandmarkState, NoiseConfig, SensorConfig};
+use ekf_slam::{Config, EkfSlam, Feature, SlamError};
+use nalgebra::{Matrix3, Vector3};
+
+/// A filter with known landmarks 10, 11, associated landmarks and pending candidates:
+/// something worth corrupting.
+fn busy_filter(config: Config) -> EkfSlam {
+    let mut f = EkfSlam::new(config).unwrap();
+    f.observe(&[Feature::known(2.0, 0.3, 10), Feature::known(1.5, -0.6, 11)]).unwrap();
+    // A bare feature seen three frames running is promoted; a fourth place stays a candidate.
+    for k in 0..3 {
+        f.predict(0.1, 0.05, 0.1).unwrap();
+        let p = f.pose();
+        let target = (-1.5f64, 2.0f64);
+        let (dx, dy) = (target.0 - p[0], target.1 - p[1]);
+        let mut frame = vec![Feature::bare((dx * dx + dy * dy).sqrt(), dy.atan2(dx) - p[2])];
+        if k == 2 {
+            frame.push(Feature::bare(1.0, 2.5));
+        }
+        frame.push(Feature::known(2.0, 0.3 - 0.005 * k as f64, 10));
+        f.observe(&frame).unwrap();
+    }
+    assert_eq!(f.landmark_count(), 3, "{:?}", f.landmark_ids());
+    assert!(!f.candidates().is_empty());
+    f
+}
+
+/// Runs `call` on a copy of `f` and checks that it failed with `expect`, that its
+/// message contains every one of `words`, and that the copy is still `f`, bit for bit.
+fn assert_rejected<T: std::fmt::Debug>(
+    f: &EkfSlam,
+    call: impl FnOnce(&mut EkfSlam) -> Result<T, SlamError>,
+    expect: impl Fn(&SlamError) -> bool,
+    words: &[&str],
+) {
+    let mut g = f.clone();
+    let before = g.export_state();
+    let err = match call(&mut g) {
+        Ok(v) => panic!("expected an error, got Ok({v:?})"),
+        Err(e) => e,
+    };
+    assert!(expect(&err), "wrong variant: {err:?}");
+    let msg = err.to_string();
+    for w in words {
+        assert!(msg.contains(w), "message {msg:?} does not mention {w:?}");
+    }
+    assert!(g == *f, "the failed call changed the filter ({err})");
+    assert_eq!(g.export_state(), before);
+    // PartialEq is bit-identity: check the buffers bitwise as well.
+    let bits = |s: &[f64]| s.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(g.mean()), bits(f.mean()));
+    assert_eq!(bits(g.packed_covariance()), bits(f.packed_covariance()));
+    assert_eq!(g.landmark_ids(), f.landmark_ids());
+    assert_eq!(g.candidates(), f.candidates());
+}
+
+fn non_finite() -> [f64; 3] {
+    [f64::NAN, f64::INFINITY, f64::NEG_INFINITY]
+}
+
+#[test]
+fn predict_rejects_non_finite_controls_and_bad_time_steps() {
+    let f = busy_filter(Config::default());
+    for bad in non_finite() {
+        let nf = |e: &SlamError, w: &str| matches!(e, SlamError::NonFinite { what, .. } if *what == w);
+        assert_rejected(&f, |g| g.predict(bad, 0.1, 0.1), |e| nf(e, "v"), &["v", "finite"]);
+        assert_rejected(&f, |g| g.predict(0.1, bad, 0.1), |e| nf(e, "omega"), &["omega", "finite"]);
+        assert_rejected(&f, |g| g.predict(0.1, 0.1, bad), |e| nf(e, "dt"), &["dt", "finite"]);
+    }
+    let max_dt = f.config().max_dt;
+    for dt in [0.0, -0.0, -1e-9, -1.0, f64::MIN, max_dt * (1.0 + 1e-12), 1e6, f64::MAX] {
+        assert_rejected(
+            &f,
+            |g| g.predict(0.1, 0.1, dt),
+            |e| matches!(e, SlamError::InvalidTimeStep { dt: d, max_dt: m } if d.to_bits() == dt.to_bits() && *m == max_dt),
+            &["dt", "positive", &format!("{max_dt}")],
+        );
+    }
+    // The boundary itself is accepted.
+    f.clone().predict(0.1, 0.1, max_dt).unwrap();
+}
+
+#[test]
+fn predict_rejects_finite_controls_whose_result_is_not_finite() {
+    let f = busy_filter(Config::default());
+    // v·dt overflows the pose.
+    assert_rejected(&f, |g| g.predict(f64::MAX, 0.0, 10.0), |e| matches!(e, SlamError::NonFinite { .. }), &["finite"]);
+    // The pose stays finite but the process noise (0.02 · 1e200 m)² overflows Σxx.
+    assert_rejected(&f, |g| g.predict(1e200, 0.0, 1.0), |e| matches!(e, SlamError::NonFinite { .. }), &["finite"]);
+}
+
+#[test]
+fn observe_rejects_bad_ranges_and_bearings_and_applies_nothing() {
+    let f = busy_filter(Config::default());
+    let good = Feature::known(2.0, 0.3, 10);
+    for bad in non_finite() {
+        for (feature, what) in [
+            (Feature::known(bad, 0.1, 10), "range"),
+            (Feature::known(2.0, bad, 10), "bearing"),
+            (Feature::bare(bad, 0.1), "range"),
+            (Feature::bare(2.0, bad), "bearing"),
+            (Feature::known(bad, 0.1, 99), "range"),
+        ] {
+            // The bad feature comes after a good one: the good one must not be applied either.
+            assert_rejected(
+                &f,
+                |g| g.observe(&[good, feature]),
+                |e| matches!(e, SlamError::NonFinite { what: w, .. } if *w == what),
+                &[what, "finite"],
+            );
+        }
+    }
+    for r in [0.0, -0.0, -1e-300, -2.0] {
+        for feature in [Feature::known(r, 0.1, 10), Feature::bare(r, 0.1), Feature::known(r, 0.1, 77)] {
+            assert_rejected(
+                &f,
+                |g| g.observe(&[good, feature]),
+                |e| matches!(e, SlamError::InvalidRange { range } if range.to_bits() == r.to_bits()),
+                &["range", "positive"],
+            );
+        }
+    }
+    // A range so large that the newborn landmark's covariance r²σ_φ² overflows.
+    for feature in [Feature::known(1e200, 0.1, 77), Feature::bare(1e200, 0.1)] {
+        assert_rejected(&f, |g| g.observe(&[good, feature]), |e| matches!(e, SlamError::NonFinite { .. }), &["finite"]);
+    }
+}
+
+#[test]
+fn unknown_ids_and_out_of_range_indices_are_errors_not_panics() {
+    let f = busy_filter(Config::default());
+    let n = f.landmark_count();
+    assert_rejected(
+        &f,
+        |g| g.retire_landmark(4242),
+        |e| matches!(e, SlamError::UnknownLandmark { id: 4242 }),
+        &["4242", "landmark"],
+    );
+    let oor = |e: &SlamError, i: usize| matches!(e, SlamError::LandmarkIndexOutOfRange { index, count } if *index == i && *count == n);
+    for j in [n, n + 1, usize::MAX] {
+        let words = [format!("{j}"), format!("{n}")];
+        let words: Vec<&str> = words.iter().map(|s| s.as_str()).collect();
+        assert_rejected(&f, |g| g.landmark_mean(j), |e| oor(e, j), &words);
+        assert_rejected(&f, |g| g.landmark_covariance(j), |e| oor(e, j), &words);
+        assert_rejected(&f, |g| g.pose_landmark_covariance(j), |e| oor(e, j), &words);
+        assert_rejected(&f, |g| g.landmark_landmark_covariance(0, j), |e| oor(e, j), &words);
+        assert_rejected(&f, |g| g.landmark_landmark_covariance(j, 0), |e| oor(e, j), &words);
+        assert_rejected(&f, |g| g.existence(j), |e| oor(e, j), &words);
+        assert_rejected(&f, |g| g.first_estimate(j), |e| oor(e, j), &words);
+        assert!(!f.expected_in_view(j));
+    }
+    let d = f.dim();
+    assert_eq!(f.covariance_entry(d, 0), None);
+    assert_eq!(f.covariance_entry(0, d), None);
+    assert_eq!(f.correlation_coefficient(d, 0), None);
+    assert_eq!(f.index_of(4242), None);
+    // The last valid index works.
+    f.landmark_landmark_covariance(n - 1, 0).unwrap();
+    for bad in non_finite() {
+        assert_rejected(
+            &f,
+            |g| g.nees(&Vector3::new(0.0, bad, 0.0)),
+            |e| matches!(e, SlamError::NonFinite { .. }),
+            &["finite"],
+        );
+    }
+}
+
+#[test]
+fn an_innovation_covariance_that_is_not_positive_definite_is_refused() {
+    // (a) A landmark sitting on the robot has no bearing: born at 1e-7 m, then re-observed.
+    let mut f = busy_filter(Config::default());
+    f.observe(&[Feature::known(1e-7, 0.0, 500)]).unwrap();
+    assert_rejected(
+        &f,
+        |g| g.observe(&[Feature::known(2.0, 0.3, 10), Feature::known(1e-7, 0.0, 500)]),
+        |e| matches!(e, SlamError::NotPositiveDefinite { .. }),
+        &["positive definite"],
+    );
+    // (b) A crafted Σ (non-negative diagonal, but not PSD): Var(m_x − x) = 1 + 1 − 2·1.1 < 0,
+    // so S's range entry is −0.2 + σ_r² < 0.
+    let mut state = EkfSlam::new(Config::default()).unwrap().export_state();
+    state.mean = vec![0.0, 0.0, 0.0, 2.0, 0.0];
+    #[rustfmt::skip]
+    let dense = [
+        [1.0, 0.0, 0.0, 1.1, 0.0],
+        [0.0, 1.0, 0.0, 0.0, 0.0],
+        [0.0, 0.0, 0.01, 0.0, 0.0],
+        [1.1, 0.0, 0.0, 1.0, 0.0],
+        [0.0, 0.0, 0.0, 0.0, 1.0],
+    ];
+    state.covariance_packed = (0..5).flat_map(|i| (0..=i).map(move |j| dense[i][j])).collect();
+    state.landmarks = vec![LandmarkState { id: 3, existence: 1.0, associated: false, first_estimate: [2.0, 0.0] }];
+    state.next_auto_id = 4;
+    let f = EkfSlam::from_state(state).unwrap();
+    assert_rejected(
+        &f,
+        |g| g.observe(&[Feature::known(2.0, 0.0, 3)]),
+        |e| matches!(e, SlamError::NotPositiveDefinite { .. }),
+        &["positive definite", "innovation covariance"],
+    );
+}
+
+#[test]
+fn capacity_is_checked_before_anything_is_allocated() {
+    let config = Config { max_landmarks: 4, ..Config::default() };
+    let f = busy_filter(config);
+    assert_eq!(f.landmark_count(), 3);
+    let cap = |req: usize| move |e: &SlamError| matches!(e, SlamError::CapacityExceeded { max_landmarks: 4, requested } if *requested == req);
+    // Two new ids: 5 > 4.
+    assert_rejected(
+        &f,
+        |g| g.observe(&[Feature::known(2.0, 0.3, 10), Feature::known(1.0, 0.0, 20), Feature::known(1.0, 0.5, 21)]),
+        cap(5),
+        &["capacity", "4", "5"],
+    );
+    // Every bare feature counts as a potential birth; a repeated new id counts once.
+    assert_rejected(&f, |g| g.observe(&[Feature::bare(1.0, 0.0), Feature::bare(1.5, 0.9)]), cap(5), &["max_landmarks"]);
+    assert_rejected(
+        &f,
+        |g| g.observe(&[Feature::known(1.0, 0.0, 20), Feature::known(1.0, 0.0, 20), Feature::bare(2.5, -0.4)]),
+        cap(5),
+        &["capacity"],
+    );
+    // Exactly at the cap is fine, and the buffer is not over-allocated by the check.
+    let mut g = f.clone();
+    g.observe(&[Feature::known(1.0, 0.0, 20), Feature::known(1.0, 0.0, 20)]).unwrap();
+    assert_eq!(g.landmark_count(), 4);
+    assert_rejected(&g, |h| h.observe(&[Feature::known(1.0, 0.9, 21)]), cap(5), &["capacity"]);
+}
+
+/// Every invalid config field is refused with `InvalidConfig { field }` naming it.
+#[test]
+fn every_invalid_config_field_is_refused_by_name() {
+    let base = Config::default();
+    base.validate().unwrap();
+    type Edit = Box<dyn Fn(&mut Config)>;
+    let noise = |f: fn(&mut NoiseConfig, f64), v: f64| -> Edit { Box::new(move |c: &mut Config| f(&mut c.noise, v)) };
+    let sensor =
+        |f: fn(&mut SensorConfig, f64), v: f64| -> Edit { Box::new(move |c: &mut Config| f(&mut c.sensor, v)) };
+    let assoc = |f: fn(&mut AssociationConfig, f64), v: f64| -> Edit {
+        Box::new(move |c: &mut Config| f(&mut c.association, v))
+    };
+    let mut cases: Vec<(&str, Edit)> = Vec::new();
+    for v in [-1e-3, f64::NAN, f64::INFINITY] {
+        cases.push(("along_track", noise(|n, v| n.along_track = v, v)));
+        cases.push(("cross_track", noise(|n, v| n.cross_track = v, v)));
+        cases.push(("heading_per_metre", noise(|n, v| n.heading_per_metre = v, v)));
+        cases.push(("heading_per_radian", noise(|n, v| n.heading_per_radian = v, v)));
+        cases.push(("existence_hit", assoc(|a, v| a.existence_hit = v, v)));
+        cases.push(("existence_miss", assoc(|a, v| a.existence_miss = v, v)));
+        cases.push(("view_margin_range", assoc(|a, v| a.view_margin_range = v, v)));
+        cases.push(("view_margin_angle", assoc(|a, v| a.view_margin_angle = v, v)));
+    }
+    // σ ≤ 0 (and non-finite).
+    for v in [0.0, -0.1, f64::NAN, f64::INFINITY] {
+        cases.push(("sigma_r", noise(|n, v| n.sigma_r = v, v)));
+        cases.push(("sigma_phi", noise(|n, v| n.sigma_phi = v, v)));
+        cases.push(("max_range", sensor(|s, v| s.max_range = v, v)));
+        cases.push(("max_dt", Box::new(move |c: &mut Config| c.max_dt = v)));
+    }
+    for v in [0.0, -1.0, 2.0 * core::f64::consts::PI + 1e-9, f64::NAN] {
+        cases.push(("field_of_view", sensor(|s, v| s.field_of_view = v, v)));
+    }
+    // Probabilities outside (0, 1).
+    for v in [0.0, 1.0, -0.5, 1.5, f64::NAN] {
+        cases.push(("gate_probability", assoc(|a, v| a.gate_probability = v, v)));
+        cases.push(("new_probability", assoc(|a, v| a.new_probability = v, v)));
+    }
+    // γ_gate ≥ χ²_new.
+    cases.push(("gate_probability", assoc(|a, _| (a.gate_probability, a.new_probability) = (0.999, 0.99), 0.0)));
+    cases.push(("gate_probability", assoc(|a, _| (a.gate_probability, a.new_probability) = (0.99, 0.99), 0.0)));
+    cases.push(("promote_after", Box::new(|c: &mut Config| c.association.promote_after = 0)));
+    cases.push(("candidate_window", Box::new(|c: &mut Config| c.association.candidate_window = 0)));
+    for v in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        cases.push(("existence_initial", assoc(|a, v| a.existence_initial = v, v)));
+        cases.push(("existence_max", assoc(|a, v| a.existence_max = v, v)));
+        cases.push(("existence_floor", assoc(|a, v| a.existence_floor = v, v)));
+    }
+    // existence_floor < existence_initial ≤ existence_max.
+    cases.push(("existence_initial", assoc(|a, v| a.existence_floor = v, 1.0)));
+    cases.push(("existence_initial", assoc(|a, v| a.existence_initial = v, 3.5)));
+    cases.push(("initial_pose", Box::new(|c: &mut Config| c.initial_pose[1] = f64::NAN)));
+    cases.push(("initial_pose", Box::new(|c: &mut Config| c.initial_pose[2] = f64::INFINITY)));
+    // Non-symmetric, non-finite, non-PSD initial covariance.
+    cases.push(("initial_covariance", Box::new(|c: &mut Config| c.initial_covariance[(0, 1)] = 1e-6)));
+    cases.push(("initial_covariance", Box::new(|c: &mut Config| c.initial_covariance[(2, 2)] = f64::NAN)));
+    cases.push((
+        "initial_covariance",
+        Box::new(|c: &mut Config| c.initial_covariance = Matrix3::from_diagonal(&Vector3::new(0.01, -1e-6, 0.01))),
+    ));
+    cases.push((
+        "initial_covariance",
+        Box::new(|c: &mut Config| {
+            // Positive diagonal, symmetric, but indefinite: eigenvalues 0.02 and −0.01.
+            c.initial_covariance = Matrix3::new(0.005, 0.015, 0.0, 0.015, 0.005, 0.0, 0.0, 0.0, 0.01)
+        }),
+    ));
+    cases.push(("max_landmarks", Box::new(|c: &mut Config| c.max_landmarks = 0)));
+    assert!(cases.len() > 70, "{}", cases.len());
+    for (field, edit) in &cases {
+        let mut c = base.clone();
+        edit(&mut c);
+        let err = c.validate().expect_err(field);
+        assert!(
+            matches!(&err, SlamError::InvalidConfig { field: f, .. } if f == field),
+            "expected InvalidConfig {{ field: {field} }}, got {err:?} for {c:?}"
+        );
+        assert!(err.to_string().contains(field), "{err}");
+        assert_eq!(EkfSlam::new(c.clone()).err(), Some(err.clone()));
+        // from_state validates the config too.
+        let mut state = EkfSlam::new(base.clone()).unwrap().export_state();
+        state.config = c;
+        assert_eq!(EkfSlam::from_state(state).err(), Some(err));
+    }
+    // Zero noise is allowed where the domain is [0, ∞), and the boundaries hold.
+    let mut c = base.clone();
+    c.noise.along_track = 0.0;
+    c.association.existence_miss = 0.0;
+    c.sensor.field_of_view = 2.0 * core::f64::consts::PI;
+    c.initial_covariance = Matrix3::zeros();
+    c.validate().unwrap();
+}
+
+/// An error in the middle of a run leaves a filter that continues exactly as one that
+/// never saw the bad call.
+#[test]
+fn a_failed_call_is_invisible_to_the_rest_of_the_run() {
+    let mut a = busy_filter(Config::default());
+    let mut b = a.clone();
+    for step in 0..20 {
+        let z = [Feature::known(2.0 + 0.01 * step as f64, 0.3, 10), Feature::bare(1.0, -1.2)];
+        let bad = [Feature::known(2.0, 0.3, 10), Feature::bare(f64::NAN, 0.0)];
+        assert!(b.predict(0.1, f64::NAN, 0.1).is_err());
+        assert!(b.observe(&bad).is_err());
+        assert!(b.retire_landmark(9999).is_err());
+        a.predict(0.1, 0.05, 0.1).unwrap();
+        b.predict(0.1, 0.05, 0.1).unwrap();
+        assert_eq!(a.observe(&z).unwrap(), b.observe(&z).unwrap());
+        assert!(a == b, "step {step}");
+    }
+    let _: Option<FilterState> = None;
+}
