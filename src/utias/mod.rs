@@ -1,1 +1,17 @@
-//! The UTIAS MRCLAM real-data run: loader and replay.
+//! The UTIAS MRCLAM real-data run: loader, noise identification, replay and scoring,
+//! and the compact export the browser replays.
+//!
+//! Nothing here reads files: the loader parses text, so the wasm build can use every
+//! part of it. `examples/utias.rs` reads the CSV files and writes the report.
+
+pub mod data;
+pub mod fit;
+pub mod replay;
+pub mod setup;
+pub mod timeline;
+
+pub use data::{Dataset, Files, Legend, Subject, UtiasError};
+pub use fit::{fit_noise, FitSplit, NoiseFit};
+pub use replay::{Mode, ReplayConfig, Replayer, Summary};
+pub use setup::{replay_config, Choices};
+pub use timeline::Timeline;

@@ -1,0 +1,101 @@
+//! From the identified noise to the replay's configuration: the only place where the
+//! replay's settings are chosen.
+
+use super::fit::NoiseFit;
+use super::replay::ReplayConfig;
+use crate::filter::{chi2_quantile, AssociationConfig, Config, NoiseConfig, SensorConfig};
+
+/// Settings of the replay that are choices, not measurements (documented in
+/// `docs/utias.md`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Choices {
+    /// The range beyond which a landmark is not counted as expected in view (m). The
+    /// camera reads up to ~8 m, but its detection rate falls below 40 % past ~3.5 m.
+    pub expected_range: f64,
+    pub view_margin_angle: f64,
+    pub existence_hit: f64,
+    pub existence_miss: f64,
+    pub promote_after: u32,
+    pub candidate_window: u32,
+    pub gate_probability: f64,
+    pub new_probability: f64,
+    /// Known correspondences: the χ²(2) probability beyond which a reading is an outlier.
+    pub known_outlier_probability: f64,
+    pub step: f64,
+    /// Correct the identified range and bearing biases (medians of the residuals).
+    pub correct_bias: bool,
+    /// Use the robust (MAD) σ of the residuals rather than their plain std.
+    pub robust_sigma: bool,
+    /// Inflate σ_r, σ_φ by √((1+ρ)/(1−ρ)), ρ the identified lag-one correlation of
+    /// successive readings: the variance of a mean of AR(1) errors, so that a run of
+    /// correlated readings counts for what it is worth.
+    pub inflate_for_correlation: bool,
+}
+
+impl Default for Choices {
+    fn default() -> Self {
+        Choices {
+            expected_range: 4.0,
+            view_margin_angle: 0.1,
+            existence_hit: 0.5,
+            existence_miss: 0.2,
+            promote_after: 3,
+            candidate_window: 10,
+            gate_probability: 0.99,
+            new_probability: 0.999,
+            known_outlier_probability: 0.999,
+            step: 0.05,
+            correct_bias: true,
+            robust_sigma: true,
+            inflate_for_correlation: true,
+        }
+    }
+}
+
+/// The replay configuration built from an identification and the choices.
+pub fn replay_config(fit: &NoiseFit, c: &Choices) -> ReplayConfig {
+    let o = &fit.odometry;
+    let (sigma_r, sigma_phi) =
+        if c.robust_sigma { (fit.range.robust_std, fit.bearing.robust_std) } else { (fit.range.std, fit.bearing.std) };
+    // Without the correction, the filter must at least absorb the raw spread.
+    let (sigma_r, sigma_phi) = if c.correct_bias {
+        (sigma_r, sigma_phi)
+    } else if c.robust_sigma {
+        (fit.raw_range.robust_std, fit.raw_bearing.robust_std)
+    } else {
+        (fit.raw_range.std, fit.raw_bearing.std)
+    };
+    let inflation = |rho: f64| if c.inflate_for_correlation { ((1.0 + rho) / (1.0 - rho)).max(1.0).sqrt() } else { 1.0 };
+    let (sigma_r, sigma_phi) = (sigma_r * inflation(fit.correlation.0), sigma_phi * inflation(fit.correlation.1));
+    let noise = NoiseConfig {
+        along_track: o.along_track,
+        cross_track: o.cross_track,
+        heading_per_metre: o.heading_per_metre,
+        heading_per_radian: o.heading_per_radian,
+        sigma_r,
+        sigma_phi,
+    };
+    let sensor = SensorConfig { max_range: c.expected_range, field_of_view: 2.0 * fit.max_abs_bearing };
+    let association = AssociationConfig {
+        gate_probability: c.gate_probability,
+        new_probability: c.new_probability,
+        promote_after: c.promote_after,
+        candidate_window: c.candidate_window,
+        existence_hit: c.existence_hit,
+        existence_miss: c.existence_miss,
+        view_margin_range: 0.0,
+        view_margin_angle: c.view_margin_angle,
+        ..AssociationConfig::default()
+    };
+    let filter = Config { noise, sensor, association, ..Config::default() };
+    ReplayConfig {
+        filter,
+        step: c.step,
+        velocity_scale: o.velocity_scale,
+        omega_scale: o.omega_scale,
+        command_delay: o.command_delay,
+        bias: if c.correct_bias { fit.bias } else { Default::default() },
+        time_offset: if c.correct_bias { fit.time_offset } else { 0.0 },
+        known_outlier_nis: chi2_quantile(2.0, c.known_outlier_probability),
+    }
+}
