@@ -1,1 +1,26 @@
 //! The wasm-bindgen layer: converts types and errors, holds no estimation logic.
+//!
+//! JS sees camelCase classes and methods; matrices cross as row-major `Float64Array`s
+//! (layouts in each method's docs, which land in the package's `.d.ts`); plain objects
+//! (configs, features, events, snapshots) are typed by the TypeScript interfaces in
+//! [`types`]. Every fallible call throws a JS `Error` carrying the core's
+//! [`SlamError`](crate::SlamError) message and, like the core, changes nothing when it
+//! does.
+
+pub mod bench;
+pub mod config;
+pub mod convert;
+pub mod slam;
+pub mod types;
+
+use wasm_bindgen::prelude::*;
+
+pub use slam::WasmEkfSlam;
+
+/// Installs the panic hook once, when the module is instantiated, so that a Rust panic
+/// (should one ever happen) is printed to the console with its message instead of a bare
+/// `unreachable`.
+#[wasm_bindgen(start)]
+pub fn start() {
+    console_error_panic_hook::set_once();
+}
