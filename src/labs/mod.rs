@@ -90,6 +90,7 @@
 //!     duplicate: bool, false_landmark: bool, existence }
 //! ```
 
+pub mod figures;
 mod loop_lab;
 mod nees;
 mod poisoned;
