@@ -143,32 +143,105 @@ impl PackedSymmetric {
         debug_assert_eq!(self.data.len(), packed_len(self.dim));
     }
 
+    /// Makes room for `rows` more rows. Growth is geometric (the capacity at least
+    /// doubles), so a run of births costs amortised O(n) each, but it never reserves past
+    /// `max_dim` rows: at the configured landmark cap the buffer is exactly Σ's size
+    /// instead of up to twice it.
+    pub fn try_reserve_rows_capped(
+        &mut self,
+        rows: usize,
+        max_dim: usize,
+    ) -> Result<(), std::collections::TryReserveError> {
+        let need = packed_len(self.dim + rows);
+        let cap = self.data.capacity();
+        if need <= cap {
+            return Ok(());
+        }
+        let target = (2 * cap).min(packed_len(max_dim)).max(need);
+        self.data.try_reserve_exact(target - self.data.len())
+    }
+
     /// The symmetric downdate Σ ← Σ − Σ_c k_c p_cᵀ over the lower triangle, for pairs of
     /// component vectors `k = [k_0 k_1 …]`, `p = [p_0 p_1 …]` each of length n, stored
     /// component-major (`k[c * n + i]`).
     ///
-    /// One sweep over the packed buffer: each row is read once from memory and the
-    /// component pairs are applied while it is in cache. With p = ΣHᵀ and k = p S⁻¹ the
-    /// subtracted matrix is K S Kᵀ, symmetric, so the lower triangle is the whole update.
+    /// One sweep over the packed buffer: each row is loaded from memory once, and up to
+    /// four component pairs (a joint update of four observations) are applied to each
+    /// entry while it sits in a register, so a stacked update costs one pass however many
+    /// observations it holds. With p = ΣHᵀ and k = p S⁻¹ the subtracted matrix is K S Kᵀ,
+    /// symmetric, so the lower triangle is the whole update.
+    ///
+    /// Every entry sees exactly the operations of [`downdate_reference`](Self::downdate_reference)
+    /// in the same order — `s ← s − (k_a p_a + k_b p_b)` pair after pair — so the result is
+    /// bit-identical to it on every target. The inner loops are plain element-wise f64
+    /// arithmetic, which LLVM vectorises (SSE2 on x86_64, SIMD128 on wasm32) without
+    /// reassociating or contracting into FMA, so vectorisation cannot change a bit either.
     pub fn downdate(&mut self, k: &[f64], p: &[f64], components: usize) {
         let n = self.dim;
-        debug_assert_eq!(k.len(), components * n);
-        debug_assert_eq!(p.len(), components * n);
-        debug_assert!(components % 2 == 0);
+        assert!(components % 2 == 0 && k.len() >= components * n && p.len() >= components * n);
         for i in 0..n {
             let o = row_offset(i);
             let row = &mut self.data[o..o + i + 1];
             let mut c = 0;
             while c < components {
-                let (ka, kb) = (k[c * n + i], k[(c + 1) * n + i]);
-                let pa = &p[c * n..c * n + i + 1];
-                let pb = &p[(c + 1) * n..(c + 1) * n + i + 1];
-                for ((s, a), b) in row.iter_mut().zip(pa).zip(pb) {
-                    *s -= ka * a + kb * b;
+                let pairs = ((components - c) / 2).min(4);
+                match pairs {
+                    4 => downdate_row::<4>(row, k, p, n, i, c),
+                    3 => downdate_row::<3>(row, k, p, n, i, c),
+                    2 => downdate_row::<2>(row, k, p, n, i, c),
+                    _ => downdate_row::<1>(row, k, p, n, i, c),
                 }
-                c += 2;
+                c += 2 * pairs;
             }
         }
+    }
+
+    /// The portable reference of [`downdate`](Self::downdate): the plain triple loop, one
+    /// component pair at a time. Kept for the tests that pin the fast path to it bit for bit.
+    #[doc(hidden)]
+    pub fn downdate_reference(&mut self, k: &[f64], p: &[f64], components: usize) {
+        let n = self.dim;
+        for i in 0..n {
+            for j in 0..=i {
+                let mut s = self.data[row_offset(i) + j];
+                let mut c = 0;
+                while c < components {
+                    s -= k[c * n + i] * p[c * n + j] + k[(c + 1) * n + i] * p[(c + 1) * n + j];
+                    c += 2;
+                }
+                self.data[row_offset(i) + j] = s;
+            }
+        }
+    }
+}
+
+/// Row i of the downdate for `P` component pairs starting at component `c0`:
+/// `row[j] ← row[j] − Σ_q (k_{2q}[i] p_{2q}[j] + k_{2q+1}[i] p_{2q+1}[j])`, pairs in order.
+///
+/// `P` is a constant so the pair loop unrolls and every slice is cut to the row's length
+/// up front: the j loop then has no bounds checks and no loop-carried dependence, and
+/// LLVM vectorises it (checked in the x86_64 assembly: `mulpd`/`subpd`, and in the wasm
+/// module: `f64x2.mul`/`f64x2.sub`).
+#[inline(always)]
+fn downdate_row<const P: usize>(row: &mut [f64], k: &[f64], p: &[f64], n: usize, i: usize, c0: usize) {
+    let len = row.len();
+    let mut ka = [0.0; P];
+    let mut kb = [0.0; P];
+    let mut pa: [&[f64]; P] = [&[]; P];
+    let mut pb: [&[f64]; P] = [&[]; P];
+    for q in 0..P {
+        let (a, b) = (c0 + 2 * q, c0 + 2 * q + 1);
+        ka[q] = k[a * n + i];
+        kb[q] = k[b * n + i];
+        pa[q] = &p[a * n..a * n + len];
+        pb[q] = &p[b * n..b * n + len];
+    }
+    for j in 0..len {
+        let mut s = row[j];
+        for q in 0..P {
+            s -= ka[q] * pa[q][j] + kb[q] * pb[q][j];
+        }
+        row[j] = s;
     }
 }
 

@@ -1,0 +1,460 @@
+//! The benchmark of issue 5, shared word for word by the native binary
+//! (`examples/bench_native.rs`) and the wasm exports (`src/wasm/bench.rs`): both include
+//! this file with `#[path]`, so the two platforms time the same code with the same
+//! method, and only the clock differs (`std::time::Instant` natively, the JS-supplied
+//! `performance.now()` in wasm).
+//!
+//! The includer provides `slam`, the crate itself (`use ekf_slam as slam` natively,
+//! `use crate as slam` inside the crate).
+//!
+//! Quantities, per map size N (dimension n = 3 + 2N), each in milliseconds per operation:
+//! - `update`: one observation of one known landmark through [`EkfSlam::observe`], the
+//!   path the scaling meter and the widgets call;
+//! - `textbook`: the same update written the textbook way with nalgebra's `DMatrix`
+//!   (dense H, `Σ -= K (ΣHᵀ)ᵀ` with its n×n temporary, then a symmetrize pass);
+//! - `probe`: one read-modify-write pass over the n² f64 of a dense Σ, the memory
+//!   bandwidth reference;
+//! - `predict`, `birth` (one landmark appended), and `step_joint` / `step_sequential`
+//!   (predict + 4 observations, stacked into one update or folded one by one).
+//!
+//! Method: a sample runs an operation `iters` times (calibrated so that a sample lasts
+//! about [`TARGET_SAMPLE_MS`]) and the reported value is the median over the rounds of
+//! the per-operation time. Rounds interleave the variants (update, textbook, probe, …
+//! then again), so a slow phase of the machine hits all of them alike.
+
+use std::hint::black_box;
+
+use nalgebra::{DMatrix, DVector, Vector2, Vector3};
+
+use super::slam::filter::models::expected_measurement;
+use super::slam::filter::{landmark_index, packed_len, UpdateMode};
+use super::slam::{Config, EkfSlam, Feature};
+
+/// The map sizes of the issue.
+pub const SIZES: [usize; 7] = [10, 50, 100, 250, 500, 1000, 2000];
+/// The map size at which peak memory is reported.
+pub const MEMORY_N: usize = 2000;
+/// Observations per step in `step_joint` / `step_sequential`.
+pub const STEP_OBSERVATIONS: usize = 4;
+/// How long one timed sample should last.
+pub const TARGET_SAMPLE_MS: f64 = 4.0;
+/// Births per `birth` sample at most (they are retired, untimed, after each sample).
+const MAX_BIRTHS_PER_SAMPLE: usize = 16;
+/// The bench config's landmark cap: the issue's sizes go up to the default cap of 2000,
+/// and the `birth` benchmark appends a few more on top of the largest map.
+const BENCH_MAX_LANDMARKS: usize = 2000 + 2 * MAX_BIRTHS_PER_SAMPLE;
+
+/// The quantities of the JSON file, in its order.
+pub const QUANTITIES: [&str; 7] = ["update", "textbook", "probe", "predict", "birth", "step_joint", "step_sequential"];
+
+/// A clock in milliseconds.
+pub trait Clock {
+    fn now_ms(&mut self) -> f64;
+}
+
+fn config(mode: UpdateMode) -> Config {
+    Config { max_landmarks: BENCH_MAX_LANDMARKS, update_mode: mode, ..Config::default() }
+}
+
+/// The control of every prediction: 0.2 m/s, 0.1 rad/s, 0.1 s.
+const CONTROL: (f64, f64, f64) = (0.2, 0.1, 0.1);
+
+/// Where landmark `j` of a map of `n` is first seen: a spiral of ranges 0.8…2.8 m, all
+/// bearings, so that no two coincide and none sits on the robot.
+fn birth_feature(j: usize, n: usize) -> (f64, f64) {
+    let t = (j as f64 + 0.5) / n.max(1) as f64;
+    let range = 0.8 + 2.0 * t;
+    let bearing = -3.1 + 6.2 * ((j as f64 * 0.618_033_988_749_895) % 1.0);
+    (range, bearing)
+}
+
+/// A filter with `n` landmarks (ids 0..n), built by births in frames of eight with a
+/// prediction before each frame, so the pose–map and map–map blocks are all non-zero.
+pub fn build_filter(n: usize, mode: UpdateMode) -> EkfSlam {
+    build_filter_capped(n, mode, BENCH_MAX_LANDMARKS)
+}
+
+fn build_filter_capped(n: usize, mode: UpdateMode, max_landmarks: usize) -> EkfSlam {
+    let mut f = EkfSlam::new(Config { max_landmarks, ..config(mode) }).expect("the bench config is valid");
+    let mut features = Vec::with_capacity(8);
+    let mut j = 0;
+    while j < n {
+        f.predict(CONTROL.0, CONTROL.1, CONTROL.2).expect("a valid control");
+        features.clear();
+        for id in j..(j + 8).min(n) {
+            let (r, b) = birth_feature(id, n);
+            features.push(Feature::known(r, b, id as u32));
+        }
+        f.observe(&features).expect("births within the cap");
+        j += 8;
+    }
+    f
+}
+
+/// A measurement of slot `slot` as the filter expects it, nudged by a deterministic
+/// offset (a few centimetres, a few milliradians) so that the innovation is not zero.
+fn sighting(f: &EkfSlam, slot: usize, salt: usize) -> Feature {
+    let m = f.mean();
+    let l = landmark_index(slot);
+    let pose = Vector3::new(m[0], m[1], m[2]);
+    let em = expected_measurement(&pose, &Vector2::new(m[l], m[l + 1])).expect("landmarks sit off the robot");
+    let sign = if salt % 2 == 0 { 1.0 } else { -1.0 };
+    let id = f.landmark_ids()[slot];
+    Feature::known(em.z_hat[0] + sign * 0.03, em.z_hat[1] - sign * 0.004, id)
+}
+
+/// The textbook update of one landmark observation on a dense Σ, with nalgebra.
+pub struct Textbook {
+    pub sigma: DMatrix<f64>,
+    pub mu: DVector<f64>,
+    /// The dense 2×n Jacobian H (zero except in the pose and landmark columns).
+    h: DMatrix<f64>,
+    q: DMatrix<f64>,
+    nu: DVector<f64>,
+}
+
+impl Textbook {
+    /// From a filter's state, observing landmark `slot`.
+    pub fn new(f: &EkfSlam, slot: usize) -> Self {
+        let n = f.dim();
+        let m = f.mean();
+        let l = landmark_index(slot);
+        let pose = Vector3::new(m[0], m[1], m[2]);
+        let em = expected_measurement(&pose, &Vector2::new(m[l], m[l + 1])).expect("landmarks sit off the robot");
+        let mut h = DMatrix::zeros(2, n);
+        for (c, col) in [0, 1, 2, l, l + 1].into_iter().enumerate() {
+            h[(0, col)] = em.jacobian[(0, c)];
+            h[(1, col)] = em.jacobian[(1, c)];
+        }
+        let q = f.config().noise.measurement_covariance();
+        Textbook {
+            sigma: f.covariance(),
+            mu: DVector::from_column_slice(m),
+            h,
+            q: DMatrix::from_fn(2, 2, |i, j| q[(i, j)]),
+            nu: DVector::from_column_slice(&[0.03, -0.004]),
+        }
+    }
+
+    /// K = ΣHᵀ S⁻¹, μ += Kν, Σ -= K (ΣHᵀ)ᵀ with the n×n temporary K (ΣHᵀ)ᵀ, then the
+    /// symmetrize pass Σ ← (Σ + Σᵀ)/2 that the dense form needs to stay symmetric.
+    pub fn update(&mut self) {
+        let pht = &self.sigma * self.h.transpose();
+        let s = &self.h * &pht + &self.q;
+        let s_inv = s.try_inverse().expect("S is positive definite");
+        let k = &pht * s_inv;
+        self.mu += &k * &self.nu;
+        let t = &k * pht.transpose();
+        self.sigma -= &t;
+        let n = self.sigma.nrows();
+        for j in 0..n {
+            for i in j + 1..n {
+                let v = 0.5 * (self.sigma[(i, j)] + self.sigma[(j, i)]);
+                self.sigma[(i, j)] = v;
+                self.sigma[(j, i)] = v;
+            }
+        }
+    }
+
+    /// The bandwidth probe: one read-modify-write pass over the n² entries. Subtracting
+    /// a zero the optimiser cannot see leaves every value as it was.
+    pub fn probe(&mut self) {
+        let c = black_box(0.0);
+        for x in self.sigma.as_mut_slice() {
+            *x -= c;
+        }
+    }
+}
+
+/// Everything timed at one map size.
+pub struct Workload {
+    pub n: usize,
+    seq: EkfSlam,
+    joint: EkfSlam,
+    textbook: Textbook,
+    cursor: usize,
+    next_id: u32,
+    born: Vec<u32>,
+    features: Vec<Feature>,
+}
+
+impl Workload {
+    pub fn new(n: usize) -> Self {
+        let seq = build_filter(n, UpdateMode::Sequential);
+        let joint = build_filter(n, UpdateMode::Joint);
+        let textbook = Textbook::new(&seq, n / 2);
+        Workload { n, seq, joint, textbook, cursor: 0, next_id: n as u32, born: Vec::new(), features: Vec::new() }
+    }
+
+    /// The next landmark slot to observe: a stride through the map, so successive
+    /// updates touch different landmarks.
+    fn next_slot(&mut self) -> usize {
+        self.cursor = (self.cursor + 7) % self.n;
+        self.cursor
+    }
+
+    pub fn update(&mut self) {
+        let slot = self.next_slot();
+        let z = sighting(&self.seq, slot, self.cursor);
+        self.seq.observe(&[z]).expect("a valid update");
+    }
+
+    pub fn predict(&mut self) {
+        self.seq.predict(CONTROL.0, CONTROL.1, CONTROL.2).expect("a valid control");
+    }
+
+    /// One birth at the end of the map; [`Workload::retire_born`] undoes it, untimed.
+    pub fn birth(&mut self) {
+        let (r, b) = birth_feature(self.born.len(), MAX_BIRTHS_PER_SAMPLE);
+        self.seq.observe(&[Feature::known(r, b, self.next_id)]).expect("a birth within the cap");
+        self.born.push(self.next_id);
+        self.next_id += 1;
+    }
+
+    /// Removes the bench's births, last first, so the map is back to N landmarks.
+    pub fn retire_born(&mut self) {
+        while let Some(id) = self.born.pop() {
+            self.seq.retire_landmark(id).expect("a landmark the bench gave birth to");
+        }
+    }
+
+    fn step(&mut self, joint: bool) {
+        let n = self.n;
+        let base = self.next_slot();
+        let f = if joint { &mut self.joint } else { &mut self.seq };
+        f.predict(CONTROL.0, CONTROL.1, CONTROL.2).expect("a valid control");
+        self.features.clear();
+        let k = STEP_OBSERVATIONS.min(n);
+        for o in 0..k {
+            // Four landmarks spread over the map.
+            let slot = (base + o * n / k) % n;
+            self.features.push(sighting(f, slot, base + o));
+        }
+        f.observe(&self.features).expect("a valid frame");
+    }
+
+    pub fn step_joint(&mut self) {
+        self.step(true)
+    }
+    pub fn step_sequential(&mut self) {
+        self.step(false)
+    }
+    pub fn textbook(&mut self) {
+        self.textbook.update()
+    }
+    pub fn probe(&mut self) {
+        self.textbook.probe()
+    }
+
+    fn run(&mut self, quantity: &str, iters: usize) {
+        for _ in 0..iters {
+            match quantity {
+                "update" => self.update(),
+                "textbook" => self.textbook(),
+                "probe" => self.probe(),
+                "predict" => self.predict(),
+                "birth" => self.birth(),
+                "step_joint" => self.step_joint(),
+                "step_sequential" => self.step_sequential(),
+                _ => unreachable!("the quantities are fixed"),
+            }
+        }
+    }
+
+    /// One timed sample: milliseconds per operation over `iters` operations.
+    fn sample(&mut self, quantity: &str, iters: usize, clock: &mut dyn Clock) -> f64 {
+        let t0 = clock.now_ms();
+        self.run(quantity, iters);
+        let dt = clock.now_ms() - t0;
+        if quantity == "birth" {
+            self.retire_born();
+        }
+        dt / iters as f64
+    }
+
+    /// The median per-operation time of every quantity over `rounds` interleaved rounds.
+    pub fn measure(&mut self, rounds: usize, clock: &mut dyn Clock) -> Vec<(&'static str, f64)> {
+        // Calibration: one warm-up operation each (which also grows the scratch buffers),
+        // then as many operations per sample as fit in TARGET_SAMPLE_MS.
+        let mut iters = [1usize; QUANTITIES.len()];
+        for (q, it) in QUANTITIES.iter().zip(iters.iter_mut()) {
+            let one = self.sample(q, 1, clock).max(1e-4);
+            let cap = if *q == "birth" { MAX_BIRTHS_PER_SAMPLE } else { 100_000 };
+            *it = ((TARGET_SAMPLE_MS / one) as usize).clamp(1, cap);
+        }
+        let mut samples: Vec<Vec<f64>> = vec![Vec::with_capacity(rounds); QUANTITIES.len()];
+        for r in 0..rounds {
+            for o in 0..QUANTITIES.len() {
+                // Rotate the order from round to round as well.
+                let q = (o + r) % QUANTITIES.len();
+                samples[q].push(self.sample(QUANTITIES[q], iters[q], clock));
+            }
+        }
+        QUANTITIES.iter().zip(samples).map(|(q, s)| (*q, median(s))).collect()
+    }
+}
+
+pub fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
+    }
+}
+
+/// Rounds per map size: more where samples are cheap.
+pub fn rounds_for(n: usize) -> usize {
+    if n <= 500 {
+        11
+    } else {
+        7
+    }
+}
+
+/// The filter-only memory phase at N landmarks, with the default `max_landmarks` (the
+/// issue's 2000): grow a map to N by births, then update, predict and step, with nothing
+/// else alive — once in each update mode, one filter at a time. Returns Σ's packed size
+/// in bytes, for comparison with the peak the caller reads off its allocator (natively)
+/// or off the wasm memory's size.
+pub fn memory_phase(n: usize) -> usize {
+    let mut sigma_bytes = 0;
+    for mode in [UpdateMode::Sequential, UpdateMode::Joint] {
+        let mut f = build_filter_capped(n, mode, Config::default().max_landmarks);
+        for i in 0..3 {
+            f.predict(CONTROL.0, CONTROL.1, CONTROL.2).expect("a valid control");
+            f.observe(&[sighting(&f, i, i)]).expect("a valid update");
+            let slots = [i, n / 3 + i, 2 * n / 3 + i, n - 1 - i];
+            let z: Vec<Feature> = slots.iter().enumerate().map(|(o, &s)| sighting(&f, s, o)).collect();
+            f.observe(&z).expect("a valid frame");
+        }
+        sigma_bytes = packed_len(f.dim()) * core::mem::size_of::<f64>();
+    }
+    sigma_bytes
+}
+
+/// Joint versus sequential folding of one frame, the numbers the README documents.
+#[derive(Debug, Clone, Copy)]
+pub struct Folding {
+    pub landmarks: usize,
+    pub observations: usize,
+    /// max |μ_joint − μ_seq| with the sequential fold re-linearizing after each
+    /// observation (the chapter's Table 10.1), and the same for Σ.
+    pub relinearized_mean: f64,
+    pub relinearized_cov: f64,
+    /// The same against sequential linear-KF updates that hold every Jacobian at the
+    /// frame's prior estimate: equal to the joint update up to rounding.
+    pub fixed_mean: f64,
+    pub fixed_cov: f64,
+    /// For scale: the prior pose standard deviations (x, y in m; θ in rad), and the
+    /// largest change the frame made to μ.
+    pub prior_pose_sd: [f64; 3],
+    pub update_size: f64,
+    /// FNV-1a of the bits of μ and Σ after the joint frame: equal natively and in wasm
+    /// when the two platforms compute bit for bit the same.
+    pub checksum: u64,
+}
+
+/// One frame of four observations after a stretch of dead reckoning (so the pose is
+/// uncertain and the linearization point matters), folded three ways.
+pub fn folding(n: usize) -> Folding {
+    let mut base = build_filter(n, UpdateMode::Joint);
+    for _ in 0..20 {
+        base.predict(CONTROL.0, CONTROL.1, CONTROL.2).expect("a valid control");
+    }
+    // Measurements a 1σ-ish distance from what the filter expects.
+    let r = base.config().noise.sigma_r;
+    let p = base.config().noise.sigma_phi;
+    let slots = [0, n / 4, n / 2, 3 * n / 4];
+    let frame: Vec<Feature> = slots
+        .iter()
+        .enumerate()
+        .map(|(o, &s)| {
+            let z = sighting(&base, s, 0);
+            let sign = if o % 2 == 0 { 1.0 } else { -1.0 };
+            Feature::known(z.range + sign * r, z.bearing - sign * p, z.id.expect("known"))
+        })
+        .collect();
+    let prior = base.clone();
+    let mut joint = base.clone();
+    joint.observe(&frame).expect("a valid frame");
+    let mut seq_cfg = base.config().clone();
+    seq_cfg.update_mode = UpdateMode::Sequential;
+    let mut seq = EkfSlam::from_state({
+        let mut s = base.export_state();
+        s.config = seq_cfg;
+        s
+    })
+    .expect("the same state in sequential mode");
+    seq.observe(&frame).expect("a valid frame");
+    let mut fixed = base;
+    fixed.fold_at_fixed_linearization(&frame).expect("a valid frame");
+    let max_diff = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for v in joint.mean().iter().chain(joint.packed_covariance()) {
+        for byte in v.to_bits().to_le_bytes() {
+            h ^= byte as u64;
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    let sd = |i: usize| prior.covariance_entry(i, i).expect("a pose index").sqrt();
+    Folding {
+        landmarks: n,
+        observations: frame.len(),
+        relinearized_mean: max_diff(joint.mean(), seq.mean()),
+        relinearized_cov: max_diff(joint.packed_covariance(), seq.packed_covariance()),
+        fixed_mean: max_diff(joint.mean(), fixed.mean()),
+        fixed_cov: max_diff(joint.packed_covariance(), fixed.packed_covariance()),
+        prior_pose_sd: [sd(0), sd(1), sd(2)],
+        update_size: max_diff(joint.mean(), prior.mean()),
+        checksum: h,
+    }
+}
+
+/// A minimal JSON writer for the flat maps the bench emits (no serde dependency natively).
+pub fn json_number(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:.6e}").parse::<f64>().map(|x| format!("{x}")).unwrap_or_else(|_| "null".into())
+    } else {
+        "null".into()
+    }
+}
+
+/// The platform's JSON object: `{ "<quantity>": { "<N>": ms }, "peak_memory_bytes": {…},
+/// … }` from the per-size results.
+pub fn platform_json(
+    results: &[(usize, Vec<(&'static str, f64)>)],
+    peak_memory: (usize, f64, usize),
+    folding: &Folding,
+) -> String {
+    let mut out = String::from("{\n");
+    for q in QUANTITIES {
+        let entries: Vec<String> = results
+            .iter()
+            .filter_map(|(n, v)| {
+                v.iter().find(|(k, _)| *k == q).map(|(_, ms)| format!("\"{n}\": {}", json_number(*ms)))
+            })
+            .collect();
+        out += &format!("    \"{q}\": {{ {} }},\n", entries.join(", "));
+    }
+    let (n, peak, sigma_bytes) = peak_memory;
+    out += &format!("    \"peak_memory_bytes\": {{ \"{n}\": {} }},\n", json_number(peak));
+    out += &format!("    \"sigma_bytes\": {{ \"{n}\": {sigma_bytes} }},\n");
+    out += &format!(
+        "    \"folding\": {{ \"landmarks\": {}, \"observations\": {}, \"relinearized_mean\": {}, \"relinearized_cov\": {}, \"fixed_mean\": {}, \"fixed_cov\": {}, \"prior_pose_sd\": [{}, {}, {}], \"update_size\": {}, \"checksum\": \"{:016x}\" }}\n",
+        folding.landmarks,
+        folding.observations,
+        json_number(folding.relinearized_mean),
+        json_number(folding.relinearized_cov),
+        json_number(folding.fixed_mean),
+        json_number(folding.fixed_cov),
+        json_number(folding.prior_pose_sd[0]),
+        json_number(folding.prior_pose_sd[1]),
+        json_number(folding.prior_pose_sd[2]),
+        json_number(folding.update_size),
+        folding.checksum
+    );
+    out += "  }";
+    out
+}

@@ -1,0 +1,170 @@
+//! Correctness of the performance work (issue 5): the fast downdate against its portable
+//! reference, the joint update against sequential updates at a fixed linearization, and
+//! Σ's growth (amortised births, capped capacity, the landmark cap checked first).
+
+use ekf_slam::filter::{packed_len, PackedSymmetric, UpdateMode};
+use ekf_slam::{Config, EkfSlam, Feature, SlamError};
+use nalgebra::DMatrix;
+
+/// A deterministic, well-spread value in (−1, 1) for index i and a salt.
+fn val(i: usize, salt: u64) -> f64 {
+    let mut x = (i as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ salt.wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    x ^= x >> 31;
+    x = x.wrapping_mul(0x94d0_49bb_1331_11eb);
+    x ^= x >> 29;
+    (x >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+}
+
+fn packed(n: usize, salt: u64) -> PackedSymmetric {
+    PackedSymmetric::from_packed(n, (0..packed_len(n)).map(|i| val(i, salt)).collect()).unwrap()
+}
+
+#[test]
+fn the_fast_downdate_equals_the_reference_bit_for_bit() {
+    // Every pair count the blocked kernel splits into (1..4 pairs per sweep, then the
+    // remainder), odd and even row lengths, and sizes around the vector width.
+    for n in [1usize, 2, 3, 4, 5, 7, 8, 9, 31, 64, 203] {
+        for comps in [2usize, 4, 6, 8, 10, 12, 16, 18] {
+            let salt = (n * 100 + comps) as u64;
+            let k: Vec<f64> = (0..comps * n).map(|i| val(i, salt + 1)).collect();
+            let p: Vec<f64> = (0..comps * n).map(|i| val(i, salt + 2)).collect();
+            let mut fast = packed(n, salt);
+            let mut reference = fast.clone();
+            fast.downdate(&k, &p, comps);
+            reference.downdate_reference(&k, &p, comps);
+            let differ =
+                fast.as_packed().iter().zip(reference.as_packed()).filter(|(a, b)| a.to_bits() != b.to_bits()).count();
+            assert_eq!(differ, 0, "n = {n}, {comps} components: {differ} entries differ");
+            // And it did something: the update is not a no-op.
+            assert_ne!(fast, packed(n, salt), "n = {n}, {comps} components");
+        }
+    }
+}
+
+#[test]
+fn the_downdate_is_the_dense_rank_m_update() {
+    let n = 37;
+    let comps = 8;
+    let mut s = packed(n, 7);
+    let dense = s.to_dense();
+    let k = DMatrix::from_fn(n, comps, |i, c| val(c * n + i, 8));
+    let p = DMatrix::from_fn(n, comps, |i, c| val(c * n + i, 9));
+    s.downdate(k.as_slice(), p.as_slice(), comps);
+    // The kernel writes the lower triangle of Σ − K Pᵀ.
+    let expect = &dense - &k * p.transpose();
+    for i in 0..n {
+        for j in 0..=i {
+            assert!((s.get(i, j) - expect[(i, j)]).abs() < 1e-13, "({i}, {j})");
+        }
+    }
+}
+
+/// A filter with `n` known landmarks around the robot, after some driving, so every
+/// block of Σ is correlated.
+fn filter_with(n: usize, mode: UpdateMode) -> EkfSlam {
+    let mut f = EkfSlam::new(Config { update_mode: mode, ..Config::default() }).unwrap();
+    for j in 0..n {
+        let bearing = -3.0 + 6.0 * (j as f64 + 0.5) / n as f64;
+        f.observe(&[Feature::known(1.0 + 0.04 * j as f64, bearing, j as u32)]).unwrap();
+        f.predict(0.3, 0.15, 0.1).unwrap();
+    }
+    for _ in 0..10 {
+        f.predict(0.3, 0.15, 0.1).unwrap();
+    }
+    f
+}
+
+/// Four sightings of landmarks spread over the map, a fraction of a σ off what the
+/// filter expects.
+fn frame(f: &EkfSlam, slots: &[usize]) -> Vec<Feature> {
+    let m = f.mean();
+    slots
+        .iter()
+        .enumerate()
+        .map(|(o, &s)| {
+            let l = 3 + 2 * s;
+            let (dx, dy) = (m[l] - m[0], m[l + 1] - m[1]);
+            let r = (dx * dx + dy * dy).sqrt();
+            let b = dy.atan2(dx) - m[2];
+            let sign = if o % 2 == 0 { 1.0 } else { -1.0 };
+            Feature::known(r + sign * 0.05, b - sign * 0.02, f.landmark_ids()[s])
+        })
+        .collect()
+}
+
+fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+}
+
+#[test]
+fn the_joint_update_equals_sequential_updates_at_one_linearization_point() {
+    for (n, slots) in [(6usize, vec![0, 2, 5]), (40, vec![1, 12, 25, 39]), (40, vec![3, 4])] {
+        let mut joint = filter_with(n, UpdateMode::Joint);
+        let z = frame(&joint, &slots);
+        let mut fixed = joint.clone();
+        let prior = joint.clone();
+        joint.observe(&z).unwrap();
+        fixed.fold_at_fixed_linearization(&z).unwrap();
+        let dm = max_abs_diff(joint.mean(), fixed.mean());
+        let dc = max_abs_diff(joint.packed_covariance(), fixed.packed_covariance());
+        assert!(dm < 1e-10 && dc < 1e-10, "n = {n}: |Δμ| = {dm:e}, |ΔΣ| = {dc:e}");
+        // Not vacuous: the frame moved the state by far more than the tolerance, and the
+        // sequential fold that re-linearizes after each observation does differ.
+        let moved = max_abs_diff(joint.mean(), prior.mean());
+        assert!(moved > 1e-3, "n = {n}: the frame moved μ by only {moved:e}");
+        let mut relinearized = EkfSlam::from_state({
+            let mut s = prior.export_state();
+            s.config.update_mode = UpdateMode::Sequential;
+            s
+        })
+        .unwrap();
+        relinearized.observe(&z).unwrap();
+        let dr = max_abs_diff(joint.mean(), relinearized.mean());
+        assert!(dr > 1e3 * dm.max(1e-16), "n = {n}: re-linearizing changed μ by only {dr:e}");
+    }
+}
+
+#[test]
+fn births_reallocate_sigma_a_logarithmic_number_of_times() {
+    let max = 600;
+    let mut f = EkfSlam::new(Config { max_landmarks: max, ..Config::default() }).unwrap();
+    let mut reallocations = 0;
+    let mut cap = f.covariance_capacity_bytes();
+    for j in 0..max {
+        let bearing = -3.0 + 6.0 * (j as f64 + 0.5) / max as f64;
+        f.observe(&[Feature::known(1.0 + 0.003 * j as f64, bearing, j as u32)]).unwrap();
+        let now = f.covariance_capacity_bytes();
+        if now != cap {
+            reallocations += 1;
+            assert!(
+                now >= 2 * cap || now == packed_len(3 + 2 * max) * 8,
+                "growth from {cap} to {now} is not geometric"
+            );
+            cap = now;
+        }
+    }
+    // Doubling from 6 entries to 3·2²⁰-ish takes about log₂(packed_len) steps; one
+    // reallocation per birth would be 600.
+    let bound = (packed_len(3 + 2 * max) as f64).log2().ceil() as usize + 1;
+    assert!(reallocations <= bound, "{reallocations} reallocations for {max} births (bound {bound})");
+    // At the cap the buffer is exactly Σ: no doubling slack beyond max_landmarks.
+    assert_eq!(f.covariance_capacity_bytes(), packed_len(3 + 2 * max) * 8);
+}
+
+#[test]
+fn the_landmark_cap_is_enforced_before_anything_is_allocated() {
+    let mut f = EkfSlam::new(Config { max_landmarks: 5, ..Config::default() }).unwrap();
+    for j in 0..5u32 {
+        f.observe(&[Feature::known(1.0 + 0.1 * j as f64, 0.3 * j as f64 - 0.6, j)]).unwrap();
+    }
+    let before = f.clone();
+    let cap = f.covariance_capacity_bytes();
+    // A sixth landmark, alone or next to a valid update of a known one.
+    for features in [vec![Feature::known(2.0, 0.1, 99)], vec![Feature::known(1.0, -0.6, 0), Feature::bare(2.5, 0.2)]] {
+        let err = f.observe(&features).unwrap_err();
+        assert_eq!(err, SlamError::CapacityExceeded { max_landmarks: 5, requested: 6 });
+        assert_eq!(f, before, "a refused frame changed the filter");
+        assert_eq!(f.covariance_capacity_bytes(), cap, "a refused frame reserved memory");
+    }
+}
