@@ -602,6 +602,49 @@ impl EkfSlam {
         true
     }
 
+    /// Test and benchmark hook, not part of the API: folds the known-landmark features
+    /// of one frame in one after another as *linear* Kalman updates whose Jacobians all
+    /// stay where the frame began: H_i fixed at the prior μ₀, innovation
+    /// ν_i − H_i(μ − μ₀). In exact arithmetic that is the joint update of
+    /// [`UpdateMode::Joint`], so comparing the two checks the stacked S, K and downdate.
+    /// Only for the additive corrections (not the right-invariant retraction); nothing of
+    /// `observe` besides the updates happens (no births, existence or frame count).
+    #[doc(hidden)]
+    pub fn fold_at_fixed_linearization(&mut self, features: &[Feature]) -> Result<()> {
+        if self.config.linearization == Linearization::RightInvariant {
+            return Err(SlamError::InvalidConfig {
+                field: "linearization",
+                reason: "the fixed-linearization fold is defined for additive corrections only".into(),
+            });
+        }
+        let mut lins = Vec::with_capacity(features.len());
+        for f in features {
+            finite("range", f.range)?;
+            finite("bearing", f.bearing)?;
+            let id = f.id.ok_or(SlamError::UnknownLandmark { id: u32::MAX })?;
+            let slot = self.index_of(id).ok_or(SlamError::UnknownLandmark { id })?;
+            lins.push(self.linearize(slot, &f.z()).ok_or(SlamError::NotPositiveDefinite { what: "S" })?);
+        }
+        // Work on a copy so that an S that stops being positive definite halfway leaves
+        // `self` untouched.
+        let mut work = self.clone();
+        let q = self.config.noise.measurement_covariance();
+        for lin in &lins {
+            let idx = self.block_indices(lin.slot);
+            let mut d = nalgebra::Vector5::from_fn(|r, _| work.mu[idx[r]] - self.mu[idx[r]]);
+            d[2] = wrap_angle(d[2]);
+            let block = nalgebra::Matrix5::from_fn(|r, c| work.sigma.get(idx[r], idx[c]));
+            let s = lin.h * block * lin.h.transpose() + q;
+            let s = 0.5 * (s + s.transpose());
+            let s_chol = Cholesky::new(s).ok_or(SlamError::NotPositiveDefinite { what: "S" })?;
+            let nu = lin.nu - lin.h * d;
+            let nis = nu.dot(&s_chol.solve(&nu));
+            work.apply_update(&Linearized { slot: lin.slot, h: lin.h, s, s_chol, nu, nis });
+        }
+        *self = work;
+        Ok(())
+    }
+
     // ---------------------------------------------------------------- birth (D2) and retirement
 
     /// Creates a landmark from a feature by inverting the measurement at the current
@@ -626,6 +669,9 @@ impl EkfSlam {
             self.scratch.p[n + j] = c[1];
         }
         let off = 0.5 * (sjj[(0, 1)] + sjj[(1, 0)]);
+        // Geometric growth capped at the largest Σ max_landmarks allows. A failed
+        // reservation (out of memory) is left to push_row, which then grows by itself.
+        let _ = self.sigma.try_reserve_rows_capped(2, landmark_index(self.config.max_landmarks));
         let row0 = self.scratch.p[..n].iter().copied().chain([sjj[(0, 0)]]);
         self.sigma.push_row(row0);
         let row1 = self.scratch.p[n..2 * n].iter().copied().chain([off, sjj[(1, 1)]]);
