@@ -19,11 +19,11 @@
 //! stadium driven counter-clockwise: an outbound straight along y = 0 from x = 0 to
 //! x = L (L = `straight_length_m`, "the loop length"), a half turn of radius r about
 //! (L, r), the return straight along y = 2r, and a half turn about (0, r) back to the
-//! start. The apartment's 8 beacons form a west cluster (x ≈ −1.4…1.2) and an east
-//! cluster (x ≈ 10…12.4), at y ≈ −2.0…−2.5 (2–2.5 m south of the outbound lane) and
-//! y ≈ +2.0…+2.5 (between the lanes). The corridor between the clusters holds no
-//! beacon, and the 2.9 m detector cannot see across it: crossing it is the blind
-//! stretch that the loop closure ends.
+//! start. The apartment's 8 beacons form a west cluster (x ≈ −1.4…1.2, y = ±2, around
+//! the start) and an east cluster (x ≈ 10…12.4, y ≈ −2.0…−2.5, south of the outbound
+//! lane); see [`CHAPTER_BEACONS`]. The corridor between the clusters holds no beacon,
+//! and the 3 m detector cannot see across it: the east turn and the return straight
+//! are the blind stretch that the loop closure ends.
 //!
 //! **Randomness.** [`Rng`] is ChaCha8 (the same stream on every platform) with
 //! Box–Muller normals and Knuth's Poisson sampler written with [`crate::math`]'s libm
@@ -143,18 +143,33 @@ pub struct WorldConfig {
 
 /// The apartment's beacons: a west cluster around the start and an east cluster
 /// across the blind corridor.
+///
+/// The west beacons sit 2 m either side of the outbound lane, so the start sees all
+/// four and the return lane (y = 3) sees the two between the lanes, 1 m away: that is
+/// where the loop closes. The east beacons all sit south of the outbound lane, 2–2.5 m
+/// from it and 4–4.5 m from the return lane, beyond the detector's 3 m: the robot maps
+/// them once per lap and then drives the east turn and the whole return straight
+/// blind, so its ellipse swells until a west beacon comes back into view.
 pub const CHAPTER_BEACONS: [[f64; 2]; 8] = [
     // west
-    [-1.4, 2.2],
-    [-0.6, -2.1],
-    [0.4, 2.0],
-    [1.2, -2.4],
+    [-1.4, 2.0],
+    [-0.3, -2.0],
+    [0.5, 2.0],
+    [1.2, -2.0],
     // east
-    [10.0, 2.3],
-    [10.8, -2.0],
-    [11.6, 2.5],
-    [12.4, -2.2],
+    [10.0, -2.0],
+    [10.8, -2.4],
+    [11.6, -2.1],
+    [12.4, -2.5],
 ];
+
+/// The detector's field of view: 270°, so beacons abeam and somewhat behind stay in
+/// view (and the start pose sees every west beacon).
+pub const CHAPTER_FIELD_OF_VIEW: f64 = 1.5 * PI;
+
+/// The detector's range (m): it cannot see across the 8.8 m corridor between the
+/// clusters, nor from the return lane to the east beacons.
+pub const CHAPTER_MAX_RANGE: f64 = 3.0;
 
 impl Default for WorldConfig {
     fn default() -> Self {
@@ -166,7 +181,7 @@ impl Default for WorldConfig {
             dt: 0.1,
             lookahead_m: 0.5,
             noise: NoiseConfig::default(),
-            sensor: SensorConfig { max_range: 2.9, field_of_view: PI },
+            sensor: SensorConfig { max_range: CHAPTER_MAX_RANGE, field_of_view: CHAPTER_FIELD_OF_VIEW },
             clutter_rate: 0.0,
             detection_probability: 1.0,
             initial_sigma: [0.05, 0.05, 0.02],
