@@ -491,7 +491,9 @@ pub fn fit_sensor_bias(res: &[Residual]) -> SensorBias {
 /// The residuals left after removing a bias: (range, bearing).
 pub fn corrected(res: &[Residual], bias: &SensorBias) -> (Vec<f64>, Vec<f64>) {
     res.iter()
-        .map(|r| (r.range_error - bias.range_error(r.range, r.bearing), r.bearing_error - bias.bearing_error(r.bearing)))
+        .map(|r| {
+            (r.range_error - bias.range_error(r.range, r.bearing), r.bearing_error - bias.bearing_error(r.bearing))
+        })
         .unzip()
 }
 
@@ -520,7 +522,9 @@ pub fn successive_correlation(res: &[Residual], bias: &SensorBias, max_gap: f64)
     let mut pairs_b = Vec::new();
     for i in 0..res.len() {
         // The next reading of the same landmark.
-        let Some(j) = (i + 1..res.len()).take_while(|&j| res[j].t - res[i].t <= max_gap).find(|&j| res[j].subject == res[i].subject)
+        let Some(j) = (i + 1..res.len())
+            .take_while(|&j| res[j].t - res[i].t <= max_gap)
+            .find(|&j| res[j].subject == res[i].subject)
         else {
             continue;
         };
@@ -547,4 +551,31 @@ fn correlation(pairs: &[(f64, f64)]) -> f64 {
     let sxx: f64 = keep.iter().map(|p| (p.0 - mx).powi(2)).sum();
     let syy: f64 = keep.iter().map(|p| (p.1 - my).powi(2)).sum();
     sxy / (sxx * syy).sqrt()
+}
+
+/// The camera's detection rate by true range: for every frame (an image in which the
+/// camera read something) and every landmark inside the field of view (|φ| ≤
+/// `half_fov`), whether the frame holds a reading of it. Returns (range bin start,
+/// landmarks in view, of which detected) for bins of `width` metres up to `max`.
+pub fn detection_rates(tl: &Timeline, half_fov: f64, width: f64, max: f64) -> Vec<(f64, usize, usize)> {
+    let bins = (max / width).ceil() as usize;
+    let mut out: Vec<(f64, usize, usize)> = (0..bins).map(|k| (k as f64 * width, 0, 0)).collect();
+    for f in &tl.frames {
+        let Some(pose) = tl.truth_at(f.t) else { continue };
+        for l in &tl.legend.landmarks {
+            let Some(em) = expected_measurement(&pose, &nalgebra::Vector2::new(l.x, l.y)) else { continue };
+            if em.z_hat[1].abs() > half_fov {
+                continue;
+            }
+            let k = (em.z_hat[0] / width) as usize;
+            if k >= bins {
+                continue;
+            }
+            out[k].1 += 1;
+            if f.readings.iter().any(|z| tl.legend.subject_of(z.barcode) == Some(Subject::Landmark(l.subject))) {
+                out[k].2 += 1;
+            }
+        }
+    }
+    out
 }

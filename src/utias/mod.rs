@@ -4,14 +4,19 @@
 //! Nothing here reads files: the loader parses text, so the wasm build can use every
 //! part of it. `examples/utias.rs` reads the CSV files and writes the report.
 
+pub mod compact;
 pub mod data;
 pub mod fit;
+mod json;
+pub mod player;
 pub mod replay;
 pub mod setup;
 pub mod timeline;
 
+pub use compact::{read_compact, write_compact};
 pub use data::{Dataset, Files, Legend, Subject, UtiasError};
 pub use fit::{fit_noise, FitSplit, NoiseFit};
+pub use player::{LandmarkSnapshot, Snapshot, UtiasReplay};
 pub use replay::{Mode, ReplayConfig, Replayer, Summary};
 pub use setup::{replay_config, Choices};
 pub use timeline::Timeline;

@@ -104,6 +104,8 @@ struct Sums {
     dr_se: f64,
     nees: f64,
     nees_inside: usize,
+    /// Position error at the last scored instant.
+    last_error: f64,
 }
 
 /// The scores of a replay, as the report prints them.
@@ -121,6 +123,7 @@ pub struct Summary {
     pub landmarks_in_filter: usize,
     pub mean_nees: f64,
     pub nees_inside_fraction: f64,
+    /// At the last instant inside the ground truth.
     pub final_position_error_m: f64,
     /// Correct matches / all matches (a match is correct when the reading's true subject
     /// is the matched landmark's identity).
@@ -229,6 +232,14 @@ impl Replayer {
     pub fn dead_reckoning(&self) -> Vector3<f64> {
         self.dead_reckoning
     }
+    /// Index of the next command change to consume.
+    pub fn next_command(&self) -> usize {
+        self.next_command
+    }
+    /// Index of the next frame to consume.
+    pub fn next_frame(&self) -> usize {
+        self.next_frame
+    }
     /// Events consumed so far.
     pub fn events_done(&self) -> usize {
         self.next_command + self.next_frame
@@ -308,8 +319,9 @@ impl Replayer {
             // The loader guarantees every barcode is in the legend.
             let Some(subject) = legend.subject_of(r.barcode) else { continue };
             let b = &self.config.bias;
-            let (range, bearing) = (r.range - b.range_error(r.range, r.bearing), r.bearing - b.bearing_error(r.bearing));
-            if !(range > 0.0) {
+            let (range, bearing) =
+                (r.range - b.range_error(r.range, r.bearing), r.bearing - b.bearing_error(r.bearing));
+            if range.is_nan() || range <= 0.0 {
                 continue;
             }
             match subject {
@@ -392,6 +404,7 @@ impl Replayer {
         self.sums.instants += 1;
         self.sums.pose_se += (p[0] - truth[0]).powi(2) + (p[1] - truth[1]).powi(2);
         self.sums.dr_se += (dr[0] - truth[0]).powi(2) + (dr[1] - truth[1]).powi(2);
+        self.sums.last_error = ((p[0] - truth[0]).powi(2) + (p[1] - truth[1]).powi(2)).sqrt();
         if let Ok(e) = self.filter.nees(&truth) {
             self.sums.nees += e;
             if e >= self.band.0 && e <= self.band.1 {
@@ -441,8 +454,11 @@ impl Replayer {
         }
         let identity_of = |id: u32| self.identity(id);
         let correct = self.matches.iter().filter(|&&(id, s)| identity_of(id) == Some(s)).count();
-        let correct_landmark =
-            self.matches.iter().filter(|&&(id, s)| matches!(s, Subject::Landmark(_)) && identity_of(id) == Some(s)).count();
+        let correct_landmark = self
+            .matches
+            .iter()
+            .filter(|&&(id, s)| matches!(s, Subject::Landmark(_)) && identity_of(id) == Some(s))
+            .count();
         let robot_to_landmark = self
             .matches
             .iter()
@@ -458,8 +474,6 @@ impl Replayer {
             .iter()
             .filter(|&&id| matches!(identity_of(id), Some(Subject::Landmark(_))) && !owners.iter().any(|o| o.0 == id))
             .count();
-        let final_truth = timeline.truth_at(self.t);
-        let p = self.filter.pose();
         let n = self.sums.instants.max(1) as f64;
         let ratio = |a: usize, b: usize| if b == 0 { 0.0 } else { a as f64 / b as f64 };
         Summary {
@@ -473,7 +487,7 @@ impl Replayer {
             landmarks_in_filter: alive.len(),
             mean_nees: self.sums.nees / n,
             nees_inside_fraction: self.sums.nees_inside as f64 / n,
-            final_position_error_m: final_truth.map_or(f64::NAN, |t| ((p[0] - t[0]).powi(2) + (p[1] - t[1]).powi(2)).sqrt()),
+            final_position_error_m: if self.sums.instants > 0 { self.sums.last_error } else { f64::NAN },
             precision: ratio(correct, self.matches.len()),
             strict_precision: ratio(correct_landmark, self.matches.len()),
             recall: ratio(correct_landmark, self.landmark_readings),

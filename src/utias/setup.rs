@@ -65,7 +65,8 @@ pub fn replay_config(fit: &NoiseFit, c: &Choices) -> ReplayConfig {
     } else {
         (fit.raw_range.std, fit.raw_bearing.std)
     };
-    let inflation = |rho: f64| if c.inflate_for_correlation { ((1.0 + rho) / (1.0 - rho)).max(1.0).sqrt() } else { 1.0 };
+    let inflation =
+        |rho: f64| if c.inflate_for_correlation { ((1.0 + rho) / (1.0 - rho)).max(1.0).sqrt() } else { 1.0 };
     let (sigma_r, sigma_phi) = (sigma_r * inflation(fit.correlation.0), sigma_phi * inflation(fit.correlation.1));
     let noise = NoiseConfig {
         along_track: o.along_track,

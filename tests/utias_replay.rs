@@ -1,0 +1,145 @@
+//! A CI-sized replay of the first 300 s of the UTIAS run, and the compact export's
+//! round trip.
+//!
+//! The thresholds are the full run's figures (docs/utias.md) with a margin of about a
+//! third: the replay is a single real run, and small changes in the filter's arithmetic
+//! move its figures by a few centimetres.
+
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+use ekf_slam::utias::*;
+
+fn data_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/utias-mrclam")
+}
+
+struct Fixture {
+    data: Dataset,
+    full: Timeline,
+    cfg: ReplayConfig,
+}
+
+fn fixture() -> &'static Fixture {
+    static F: OnceLock<Fixture> = OnceLock::new();
+    F.get_or_init(|| {
+        let t: Vec<String> = Files::NAMES
+            .iter()
+            .map(|n| {
+                let p = data_dir().join(n);
+                std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("the UTIAS data must be at {}: {e}", p.display()))
+            })
+            .collect();
+        let data = Dataset::parse(Files {
+            odometry: &t[0],
+            measurement: &t[1],
+            groundtruth: &t[2],
+            landmark_groundtruth: &t[3],
+            barcodes: &t[4],
+        })
+        .unwrap();
+        let full = Timeline::from_dataset(&data, 0.0).unwrap();
+        // The identification of the report: the first 40 % of the whole run.
+        let fit = fit_noise(&full, FitSplit::default());
+        let cfg = replay_config(&fit, &Choices::default());
+        Fixture { data, full, cfg }
+    })
+}
+
+const SLICE_S: f64 = 300.0;
+
+#[test]
+fn identified_parameters_are_physical() {
+    let f = fixture();
+    // The robot drives slower and turns less than commanded, and lags its commands.
+    assert!((0.8..1.0).contains(&f.cfg.velocity_scale), "{}", f.cfg.velocity_scale);
+    assert!((0.8..1.05).contains(&f.cfg.omega_scale), "{}", f.cfg.omega_scale);
+    assert!((0.0..0.5).contains(&f.cfg.command_delay), "{}", f.cfg.command_delay);
+    // The camera's range error depends on the bearing: it reads short at the edges.
+    assert!(f.cfg.bias.range[2] < -0.5, "{:?}", f.cfg.bias);
+    let n = &f.cfg.filter.noise;
+    assert!((0.02..0.3).contains(&n.sigma_r) && (0.003..0.03).contains(&n.sigma_phi), "{n:?}");
+    // The field of view comes from the bearings' extent (≈ ±0.55 rad).
+    assert!((1.0..1.2).contains(&f.cfg.filter.sensor.field_of_view));
+}
+
+#[test]
+fn known_correspondences_on_the_first_300_s() {
+    let f = fixture();
+    let tl = f.full.truncated(SLICE_S);
+    let mut r = Replayer::new(&tl, Mode::Known, &f.cfg).unwrap();
+    r.run(&tl).unwrap();
+    let s = r.summary(&tl);
+    assert!(s.instants > 5_000 && s.frames > 900, "{s:?}");
+    assert!(s.dead_reckoning_rmse_m > 1.0, "dead reckoning alone drifts: {}", s.dead_reckoning_rmse_m);
+    assert!(s.pose_rmse_m <= 0.3, "pose RMSE {}", s.pose_rmse_m);
+    assert!(s.pose_rmse_m <= s.dead_reckoning_rmse_m / 5.0, "{} vs DR {}", s.pose_rmse_m, s.dead_reckoning_rmse_m);
+    assert!(s.landmark_rmse_m <= 0.5, "landmark RMSE {}", s.landmark_rmse_m);
+    assert_eq!(s.landmarks_in_filter, s.landmarks_mapped);
+    assert!(s.landmarks_mapped >= 12, "{}", s.landmarks_mapped);
+    assert!(s.mean_nees.is_finite() && s.mean_nees > 0.5, "{}", s.mean_nees);
+    // Robots are dropped with known correspondences: nothing else is matched wrongly.
+    assert_eq!(s.precision, 1.0);
+    assert!(s.recall > 0.9, "{}", s.recall);
+}
+
+#[test]
+fn the_compact_export_replays_bit_identically() {
+    let f = fixture();
+    let export_tl = Timeline::from_dataset(&f.data, 0.1).unwrap();
+    let text = write_compact(&export_tl, &f.cfg);
+    assert!(text.len() < 3_000_000, "export is {} bytes", text.len());
+    let (back, cfg) = read_compact(&text).unwrap();
+    assert_eq!(cfg, f.cfg);
+    assert_eq!(back.commands, f.full.commands);
+    assert_eq!(back.frames, f.full.frames);
+    assert_eq!(back.initial_pose, f.full.initial_pose);
+
+    let mut player = UtiasReplay::from_compact(&text, Mode::Known).unwrap();
+    let mut native = Replayer::new(&f.full, Mode::Known, &f.cfg).unwrap();
+    let mut snap = player.step(0).unwrap();
+    assert_eq!(snap.events_done, 0);
+    while snap.t < 120.0 {
+        snap = player.step(250).unwrap();
+        for _ in 0..250 {
+            native.advance(&f.full).unwrap();
+        }
+        let a: Vec<u64> = native.filter().mean().iter().map(|v| v.to_bits()).collect();
+        let b: Vec<u64> = player.replayer().filter().mean().iter().map(|v| v.to_bits()).collect();
+        assert_eq!(a, b, "the two replays part at t = {}", snap.t);
+    }
+    // The snapshot shows what the filter holds, with the decimated truth beside it.
+    assert_eq!(snap.estimated_pose, [native.filter().pose()[0], native.filter().pose()[1], native.filter().pose()[2]]);
+    let truth = snap.true_pose.unwrap();
+    let full_truth = f.full.truth_at(snap.t).unwrap();
+    assert!((truth[0] - full_truth[0]).abs() < 0.02 && (truth[1] - full_truth[1]).abs() < 0.02);
+    assert_eq!(snap.landmarks.len(), native.filter().landmark_count());
+    assert!(snap.landmarks.iter().all(|l| l.identity == Some(Subject::Landmark(l.id))));
+    assert_eq!(player.truth_path().len(), 4 * export_tl.truth.len());
+    // run_until stops at the requested time; reset starts over.
+    let later = player.run_until(150.0).unwrap();
+    assert!(later.t <= 150.0 && later.t > 149.0, "{}", later.t);
+    player.reset(Mode::Unknown).unwrap();
+    assert_eq!(player.step(0).unwrap().events_done, 0);
+    assert_eq!(player.mode(), Mode::Unknown);
+}
+
+#[test]
+fn a_bad_export_is_refused_with_a_reason() {
+    let f = fixture();
+    let good = write_compact(&f.full.truncated(30.0), &f.cfg);
+    let cases = [
+        ("", "unexpected end"),
+        ("{\"format\":\"something else\"}", "not a"),
+        (&good.replace("\"commands\":[", "\"commands\":[1,"), "groups of 3"),
+        (&good.replace("\"sigma_r\":", "\"sigma_r\":-"), "sigma_r"),
+        (&good.replace("\"frames\":[", "\"frames\":[0,1,999,1,0,"), "barcode 999"),
+        (&good[..good.len() / 2], "compact export"),
+        (&"[".repeat(100), "nested too deeply"),
+    ];
+    for (text, needle) in cases {
+        let e = UtiasReplay::from_compact(text, Mode::Known).expect_err(needle);
+        assert!(e.to_string().contains(needle), "{e} should mention {needle}");
+    }
+    assert!(UtiasReplay::from_bytes(&[0xff, 0xfe], Mode::Known).is_err());
+}
