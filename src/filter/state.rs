@@ -82,6 +82,29 @@ impl EkfSlam {
         if state.mean.iter().chain(&state.covariance_packed).chain(&state.pose_first).any(|v| !v.is_finite()) {
             return Err(invalid("mean and covariance must be finite"));
         }
+        // The filter stores every angle wrapped to (−π, π]; an unwrapped heading would make
+        // innovations and NEES wrap differently from a filter that produced it.
+        let theta = state.mean[2];
+        if !(theta > -core::f64::consts::PI && theta <= core::f64::consts::PI) {
+            return Err(invalid(format!("heading {theta} is not wrapped to (−π, π]")));
+        }
+        for l in &state.landmarks {
+            if !l.existence.is_finite() || l.first_estimate.iter().any(|v| !v.is_finite()) {
+                return Err(invalid(format!("landmark {}: existence and first_estimate must be finite", l.id)));
+            }
+        }
+        for c in &state.candidates {
+            if c.position.iter().chain(c.covariance.iter()).any(|v| !v.is_finite()) {
+                return Err(invalid(format!("candidate {}: position and covariance must be finite", c.id)));
+            }
+            // A candidate from a later frame would underflow `frame − first_frame` at expiry.
+            if c.sightings == 0 || c.first_frame > c.last_frame || c.last_frame > state.frame {
+                return Err(invalid(format!(
+                    "candidate {}: needs sightings ≥ 1 and first_frame ≤ last_frame ≤ frame ({})",
+                    c.id, state.frame
+                )));
+            }
+        }
         let mut ids: Vec<u32> = state.landmarks.iter().map(|l| l.id).collect();
         ids.sort_unstable();
         if ids.windows(2).any(|w| w[0] == w[1]) {
