@@ -168,3 +168,22 @@ fn the_landmark_cap_is_enforced_before_anything_is_allocated() {
         assert_eq!(f.covariance_capacity_bytes(), cap, "a refused frame reserved memory");
     }
 }
+
+#[test]
+fn the_pose_column_transform_is_the_matrix_product_bit_for_bit() {
+    let n = 41;
+    let mut s = packed(n, 11);
+    let before = s.clone();
+    let g = nalgebra::Matrix3::from_fn(|r, c| val(r * 3 + c, 12));
+    s.transform_pose_columns(&g);
+    for i in 0..n {
+        for j in 0..=i {
+            let expect = if i >= 3 && j < 3 {
+                (g * nalgebra::Vector3::new(before.get(i, 0), before.get(i, 1), before.get(i, 2)))[j]
+            } else {
+                before.get(i, j)
+            };
+            assert_eq!(s.get(i, j).to_bits(), expect.to_bits(), "({i}, {j})");
+        }
+    }
+}

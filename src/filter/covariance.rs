@@ -161,6 +161,24 @@ impl PackedSymmetric {
         self.data.try_reserve_exact(target - self.data.len())
     }
 
+    /// Σ[i][0..3] ← G Σ[i][0..3] for every row i ≥ 3: the pose–map block Σxm ← G Σxm of a
+    /// prediction, and nothing else. One short write per row, walking the row offsets
+    /// incrementally; O(n), no allocation.
+    pub fn transform_pose_columns(&mut self, g: &nalgebra::Matrix3<f64>) {
+        let g =
+            [[g[(0, 0)], g[(0, 1)], g[(0, 2)]], [g[(1, 0)], g[(1, 1)], g[(1, 2)]], [g[(2, 0)], g[(2, 1)], g[(2, 2)]]];
+        let mut o = row_offset(3);
+        for i in 3..self.dim {
+            let r: &mut [f64; 3] =
+                (&mut self.data[o..o + 3]).try_into().expect("a row of Σ past the pose has ≥ 4 entries");
+            let s = *r;
+            for (t, gr) in r.iter_mut().zip(&g) {
+                *t = gr[0] * s[0] + gr[1] * s[1] + gr[2] * s[2];
+            }
+            o += i + 1;
+        }
+    }
+
     /// The symmetric downdate Σ ← Σ − Σ_c k_c p_cᵀ over the lower triangle, for pairs of
     /// component vectors `k = [k_0 k_1 …]`, `p = [p_0 p_1 …]` each of length n, stored
     /// component-major (`k[c * n + i]`).
@@ -221,7 +239,11 @@ impl PackedSymmetric {
 /// `P` is a constant so the pair loop unrolls and every slice is cut to the row's length
 /// up front: the j loop then has no bounds checks and no loop-carried dependence, and
 /// LLVM vectorises it (checked in the x86_64 assembly: `mulpd`/`subpd`, and in the wasm
-/// module: `f64x2.mul`/`f64x2.sub`).
+/// module: `f64x2.mul`/`f64x2.sub`). A hand-written `core::arch::wasm32` version (two
+/// `f64x2` per step, same operations) was tried and measured slower under Node 20 than
+/// this auto-vectorised loop (joint step at N = 1000: 5.0–5.4 ms against 4.3 ms, same
+/// session, interleaved), so there is no wasm-specific kernel: one code path, the same
+/// bits on every target.
 #[inline(always)]
 fn downdate_row<const P: usize>(row: &mut [f64], k: &[f64], p: &[f64], n: usize, i: usize, c0: usize) {
     let len = row.len();
