@@ -404,12 +404,7 @@ impl EkfSlam {
                 self.sigma.set(i, j, 0.5 * (sxx[(i, j)] + sxx[(j, i)]));
             }
         }
-        for i in 3..self.dim() {
-            let row = self.sigma.row_mut(i);
-            let s = Vector3::new(row[0], row[1], row[2]);
-            let t = g * s;
-            row[..3].copy_from_slice(t.as_slice());
-        }
+        self.sigma.transform_pose_columns(&g);
         self.mu[..3].copy_from_slice(next.as_slice());
         self.pose_first = next;
         self.entries_touched += (9 + 12 * self.landmarks.len()) as u64;
