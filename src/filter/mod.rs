@@ -760,6 +760,14 @@ impl EkfSlam {
         if requested > self.config.max_landmarks {
             return Err(SlamError::CapacityExceeded { max_landmarks: self.config.max_landmarks, requested });
         }
+        // Automatic ids count up from above every id in use. Once a caller has named
+        // u32::MAX none is left (next_auto_id saturates there), and a bare feature could
+        // only be born as a duplicate of that landmark.
+        if bare > 0 && self.index_of(self.next_auto_id).is_some() {
+            return Err(SlamError::InvalidState {
+                reason: format!("no automatic landmark id is left: id {} is taken", self.next_auto_id),
+            });
+        }
         // A feature that may give birth must give a finite landmark: a finite but absurd
         // range (1e200 m) overflows r²σ_φ² in Σjj and would poison Σ.
         for f in features.iter().filter(|f| f.id.is_none_or(|id| self.index_of(id).is_none())) {

@@ -110,7 +110,10 @@ impl EkfSlam {
         if ids.windows(2).any(|w| w[0] == w[1]) {
             return Err(invalid("landmark ids must be unique"));
         }
-        if ids.last().is_some_and(|&m| m >= state.next_auto_id) {
+        // …except in the exhausted state a filter reaches by itself: id u32::MAX taken and
+        // next_auto_id saturated at it (observe then refuses bare features).
+        let exhausted = ids.last() == Some(&u32::MAX) && state.next_auto_id == u32::MAX;
+        if ids.last().is_some_and(|&m| m >= state.next_auto_id) && !exhausted {
             return Err(invalid("next_auto_id must exceed every landmark id"));
         }
         let sigma =
