@@ -57,7 +57,7 @@ impl F1 {
     }
 }
 
-/// The means over seeds of the claim and of the RMSE after one lap.
+/// The claimed σ and the RMSE after one lap, each pooled (RMS) over seeds.
 pub fn f1(world: &WorldConfig, seeds: usize) -> Result<F1, SlamError> {
     let steps = world.steps_per_lap();
     let mut out = [Vec::new(), Vec::new(), Vec::new(), Vec::new()];
@@ -69,13 +69,16 @@ pub fn f1(world: &WorldConfig, seeds: usize) -> Result<F1, SlamError> {
             out[2 * k + 1].push(s.map_rmse_m);
         }
     }
+    // Pooled over seeds: the RMS of the per-seed RMS values is the RMS over seeds,
+    // landmarks and coordinates together (every seed maps the same landmarks).
+    let rms = |v: &[f64]| mean(&v.iter().map(|x| x * x).collect::<Vec<_>>()).sqrt();
     Ok(F1 {
         seeds,
         steps,
-        honest_claim_m: mean(&out[0]),
-        honest_rmse_m: mean(&out[1]),
-        ablated_claim_m: mean(&out[2]),
-        ablated_rmse_m: mean(&out[3]),
+        honest_claim_m: rms(&out[0]),
+        honest_rmse_m: rms(&out[1]),
+        ablated_claim_m: rms(&out[2]),
+        ablated_rmse_m: rms(&out[3]),
     })
 }
 
@@ -203,22 +206,31 @@ pub fn f3(world: &WorldConfig, seeds: usize) -> Result<F3, SlamError> {
 
 // ---------------------------------------------------------------------------- F4
 
-/// One loop length's 40-run NEES.
+/// One loop length's M-run NEES (one batch: run i uses `run_seed(seed, i)`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct NeesRun {
     pub loop_length_m: f64,
     pub runs: usize,
+    pub seed: u64,
     pub steps: usize,
+    /// Fraction of steps whose M-run mean lies inside the band.
     pub inside_fraction: f64,
+    /// Mean of the M-run mean over the last third of the steps.
     pub last_third_mean: f64,
-    /// The mean lies outside the band at every step of the last third.
+    /// The M-run mean lies outside the band at every step of the last third.
     pub leaves_and_stays_out: bool,
     pub mean_nees: Vec<f64>,
 }
 
-pub fn nees_run(world: &WorldConfig, loop_length_m: f64, runs: usize, laps: f64) -> Result<NeesRun, SlamError> {
+pub fn nees_run(
+    world: &WorldConfig,
+    loop_length_m: f64,
+    runs: usize,
+    laps: f64,
+    seed: u64,
+) -> Result<NeesRun, SlamError> {
     let world = WorldConfig { straight_length_m: loop_length_m, ..world.clone() };
-    let mut lab = NeesLab::new(NeesConfig { world, runs, laps, seed: 1, probability: 0.95 })?;
+    let mut lab = NeesLab::new(NeesConfig { world, runs, laps, seed, probability: 0.95 })?;
     lab.advance(usize::MAX);
     let band = lab.band();
     let m = lab.mean_nees();
@@ -226,6 +238,7 @@ pub fn nees_run(world: &WorldConfig, loop_length_m: f64, runs: usize, laps: f64)
     Ok(NeesRun {
         loop_length_m,
         runs,
+        seed,
         steps: m.len(),
         inside_fraction: inside_fraction(m, band),
         last_third_mean: mean(third),
@@ -234,59 +247,101 @@ pub fn nees_run(world: &WorldConfig, loop_length_m: f64, runs: usize, laps: f64)
     })
 }
 
-#[derive(Debug, Clone, PartialEq)]
-pub struct F4 {
-    pub runs: usize,
-    pub laps: f64,
-    pub band: (f64, f64),
-    pub single_band: (f64, f64),
-    pub short: NeesRun,
-    pub long: NeesRun,
-    /// Every loop length tried by the sweep, in order.
-    pub sweep: Vec<(f64, bool)>,
-    pub shortest_leaving_loop_m: Option<f64>,
-}
-
-/// F4 at the short and long loop lengths, and the sweep `sweep_from, +2, …, sweep_to`
-/// for the shortest loop that leaves the band and stays out.
-pub fn f4(
+/// The shortest loop length of `from, from + step, …, to` whose M-run mean NEES leaves
+/// the band and stays out (exercise 5), for one batch.
+pub fn shortest_leaving_loop(
     world: &WorldConfig,
     runs: usize,
     laps: f64,
-    short_m: f64,
-    long_m: f64,
-    sweep_from: f64,
-    sweep_to: f64,
-) -> Result<F4, SlamError> {
-    let short = nees_run(world, short_m, runs, laps)?;
-    let long = nees_run(world, long_m, runs, laps)?;
-    let mut sweep = Vec::new();
-    let mut shortest = None;
-    let mut length = sweep_from;
-    while length <= sweep_to + 1e-9 {
-        let out = if length == short_m {
-            short.leaves_and_stays_out
-        } else if length == long_m {
-            long.leaves_and_stays_out
-        } else {
-            nees_run(world, length, runs, laps)?.leaves_and_stays_out
-        };
-        sweep.push((length, out));
-        if out {
-            shortest = Some(length);
-            break;
+    seed: u64,
+    sweep: (f64, f64, f64),
+) -> Result<Option<f64>, SlamError> {
+    let (from, to, step) = sweep;
+    let mut k = 0;
+    loop {
+        let length = from + step * k as f64;
+        if length > to + 1e-9 {
+            return Ok(None);
         }
-        length += 2.0;
+        if nees_run(world, length, runs, laps, seed)?.leaves_and_stays_out {
+            return Ok(Some(length));
+        }
+        k += 1;
+    }
+}
+
+/// What F4 needs to know.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct F4Setup {
+    /// M, runs per batch (the chapter's 40).
+    pub runs: usize,
+    pub laps: f64,
+    /// Independent batches of M runs; batch b uses base seed b. One batch's curve is
+    /// one draw of the widget's chart: its level is set by M persistent errors, so the
+    /// figures report the median over batches, and every batch's value alongside.
+    pub batches: usize,
+    pub short_loop_m: f64,
+    pub long_loop_m: f64,
+    /// (from, to, step) of exercise 5's sweep.
+    pub sweep: (f64, f64, f64),
+    /// Batches the (costlier) sweep runs over.
+    pub sweep_batches: usize,
+}
+
+impl Default for F4Setup {
+    fn default() -> Self {
+        F4Setup {
+            runs: 40,
+            laps: 2.0,
+            batches: 20,
+            short_loop_m: 4.0,
+            long_loop_m: 30.0,
+            sweep: (2.0, 30.0, 2.0),
+            sweep_batches: 9,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct F4 {
+    pub setup: F4Setup,
+    pub band: (f64, f64),
+    pub single_band: (f64, f64),
+    pub short_inside_by_batch: Vec<f64>,
+    pub long_last_third_by_batch: Vec<f64>,
+    /// Per sweep batch; NaN where no loop of the sweep left the band.
+    pub shortest_by_batch: Vec<f64>,
+    /// Medians over batches.
+    pub short_loop_inside_fraction: f64,
+    pub long_loop_last_third_mean: f64,
+    pub shortest_leaving_loop_m: f64,
+}
+
+pub fn f4(world: &WorldConfig, setup: F4Setup) -> Result<F4, SlamError> {
+    let mut short = Vec::new();
+    let mut long = Vec::new();
+    let mut shortest = Vec::new();
+    for b in 1..=setup.batches as u64 {
+        short.push(nees_run(world, setup.short_loop_m, setup.runs, setup.laps, b)?.inside_fraction);
+        long.push(nees_run(world, setup.long_loop_m, setup.runs, setup.laps, b)?.last_third_mean);
+    }
+    for b in 1..=setup.sweep_batches as u64 {
+        let s = shortest_leaving_loop(world, setup.runs, setup.laps, b, setup.sweep)?;
+        shortest.push(s.unwrap_or(f64::NAN));
     }
     Ok(F4 {
-        runs,
-        laps,
-        band: mean_chi2_band(runs, 3, 0.95),
+        setup,
+        band: mean_chi2_band(setup.runs, 3, 0.95),
         single_band: mean_chi2_band(1, 3, 0.95),
-        short,
-        long,
-        sweep,
-        shortest_leaving_loop_m: shortest,
+        short_loop_inside_fraction: median(&mut short.clone()),
+        long_loop_last_third_mean: median(&mut long.clone()),
+        // A batch that never leaves sorts last (NaN is treated as longest).
+        shortest_leaving_loop_m: median(
+            &mut shortest.iter().map(|v| if v.is_nan() { f64::INFINITY } else { *v }).collect::<Vec<_>>(),
+        ),
+        short_inside_by_batch: short,
+        long_last_third_by_batch: long,
+        shortest_by_batch: shortest,
     })
 }
 
@@ -385,4 +440,397 @@ pub fn f6(counts: &[usize], clock: &mut dyn FnMut() -> f64) -> Result<F6, SlamEr
         points.push(meter.measure(n, clock)?);
     }
     Ok(F6 { points })
+}
+
+// ---------------------------------------------------------------------------- all figures
+
+/// Monte-Carlo sizes of one evaluation of every figure.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FigureSetup {
+    pub f1_seeds: usize,
+    pub f2_seeds: usize,
+    pub f3_seeds: usize,
+    pub f4: F4Setup,
+    pub f5_seeds: usize,
+    pub f5_clutter_rate: f64,
+    pub f5_clutter_steps: usize,
+}
+
+impl Default for FigureSetup {
+    /// The sizes `chapter_figures` reports.
+    fn default() -> Self {
+        FigureSetup {
+            f1_seeds: 20,
+            f2_seeds: 20,
+            f3_seeds: 10,
+            f4: F4Setup::default(),
+            f5_seeds: 40,
+            f5_clutter_rate: 0.5,
+            f5_clutter_steps: 500,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figures {
+    pub f1: F1,
+    pub f2: F2,
+    pub f3: F3,
+    pub f4: F4,
+    pub f5: F5,
+    pub f6: F6,
+}
+
+/// Every figure on `world` (the chapter's apartment by default); `clock` (ms) times F6.
+pub fn compute(world: &WorldConfig, setup: &FigureSetup, clock: &mut dyn FnMut() -> f64) -> Result<Figures, SlamError> {
+    Ok(Figures {
+        f1: f1(world, setup.f1_seeds)?,
+        f2: f2(world, setup.f2_seeds)?,
+        f3: f3(world, setup.f3_seeds)?,
+        f4: f4(world, setup.f4)?,
+        f5: f5(world, setup.f5_seeds, &F5_GATES, setup.f5_clutter_rate, setup.f5_clutter_steps)?,
+        f6: f6(&F6_COUNTS, clock)?,
+    })
+}
+
+/// One line of the figure table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    pub figure: &'static str,
+    pub quantity: String,
+    pub chapter: String,
+    pub ours: String,
+    pub target: String,
+    pub pass: bool,
+}
+
+fn argmax(v: &[f64]) -> Option<usize> {
+    (0..v.len()).max_by(|&a, &b| v[a].total_cmp(&v[b]))
+}
+
+fn fmt_list(v: &[f64], digits: usize) -> String {
+    v.iter().map(|x| format!("{x:.digits$}")).collect::<Vec<_>>().join(", ")
+}
+
+impl Figures {
+    /// The table: each figure's chapter value, ours, the target and whether we meet it.
+    pub fn rows(&self) -> Vec<Row> {
+        let row = |figure, quantity: &str, chapter: &str, ours: String, target: &str, pass| Row {
+            figure,
+            quantity: quantity.to_string(),
+            chapter: chapter.to_string(),
+            ours,
+            target: target.to_string(),
+            pass,
+        };
+        let (f1, f2, f3, f4, f5, f6) = (&self.f1, &self.f2, &self.f3, &self.f4, &self.f5, &self.f6);
+        let mut rows = vec![
+            row(
+                "F1",
+                "honest claimed map σ after one lap (m)",
+                "0.15",
+                format!("{:.3}", f1.honest_claim_m),
+                "[0.10, 0.22]",
+                (0.10..=0.22).contains(&f1.honest_claim_m),
+            ),
+            row(
+                "F1",
+                "honest map RMSE / claimed σ",
+                "0.36 / 0.15 = 2.4",
+                format!("{:.3} / {:.3} = {:.2}", f1.honest_rmse_m, f1.honest_claim_m, f1.honest_ratio()),
+                "[0.8, 3.0]",
+                (0.8..=3.0).contains(&f1.honest_ratio()),
+            ),
+            row(
+                "F1",
+                "diagonal-only claimed map σ (m)",
+                "0.006",
+                format!("{:.4}", f1.ablated_claim_m),
+                "< 0.02",
+                f1.ablated_claim_m < 0.02,
+            ),
+            row(
+                "F1",
+                "diagonal-only map RMSE / claimed σ",
+                "0.6 / 0.006 ≈ 100",
+                format!("{:.3} / {:.4} = {:.1}", f1.ablated_rmse_m, f1.ablated_claim_m, f1.ablated_ratio()),
+                "> 15",
+                f1.ablated_ratio() > 15.0,
+            ),
+            row(
+                "F2",
+                "west landmarks' σ per coordinate after two laps (m)",
+                "0.053",
+                format!("{:.3}–{:.3}", f2.west_sigma_min_m, f2.west_sigma_max_m),
+                "each in [0.050, 0.070]",
+                f2.west_sigma_min_m >= 0.050 && f2.west_sigma_max_m <= 0.070,
+            ),
+            row(
+                "F2",
+                "east landmarks' cross-corridor σ after two laps (m)",
+                "0.25–0.3",
+                format!("{:.3}", f2.east_cross_sigma_m),
+                "[0.20, 0.32]",
+                (0.20..=0.32).contains(&f2.east_cross_sigma_m),
+            ),
+            row(
+                "F3",
+                "pose-σ collapse at loop closure (median of 10 seeds)",
+                "≈ 5",
+                format!("{:.2}", f3.collapse_factor),
+                "≥ 3.5",
+                f3.collapse_factor >= 3.5,
+            ),
+            row(
+                "F4",
+                "40-run 95% NEES band",
+                "[2.29, 3.81]",
+                format!("[{:.3}, {:.3}]", f4.band.0, f4.band.1),
+                "χ² quantiles [2.289, 3.805]",
+                (f4.band.0 - 2.289).abs() < 1e-3 && (f4.band.1 - 3.805).abs() < 1e-3,
+            ),
+            row(
+                "F4",
+                "4 m loop: fraction of steps inside the band",
+                "inside",
+                format!("{:.3}", f4.short_loop_inside_fraction),
+                "≥ 0.95",
+                f4.short_loop_inside_fraction >= 0.95,
+            ),
+            row(
+                "F4",
+                "30 m loop: mean NEES over the last third",
+                "outside",
+                format!("{:.2}", f4.long_loop_last_third_mean),
+                "> 3.805",
+                f4.long_loop_last_third_mean > f4.band.1,
+            ),
+            row(
+                "F4",
+                "shortest loop that leaves the band and stays out (m)",
+                "exercise 5",
+                format!("{}", f4.shortest_leaving_loop_m),
+                "between the 4 m and 30 m loops",
+                f4.shortest_leaving_loop_m > f4.setup.short_loop_m
+                    && f4.shortest_leaving_loop_m <= f4.setup.long_loop_m,
+            ),
+        ];
+        let dup_max = argmax(&f5.duplicates_by_gate);
+        let wrong_max = argmax(&f5.wrong_associations_by_gate);
+        rows.push(row(
+            "F5",
+            &format!("duplicates after 3 laps, gates {}", fmt_list(&f5.gates, 2)),
+            "highest at the smallest gate",
+            fmt_list(&f5.duplicates_by_gate, 2),
+            "maximum at γ = 3.0",
+            dup_max == Some(0),
+        ));
+        rows.push(row(
+            "F5",
+            &format!("wrong associations in 3 laps, gates {}", fmt_list(&f5.gates, 2)),
+            "highest at the largest gate",
+            fmt_list(&f5.wrong_associations_by_gate, 1),
+            "maximum at γ = 20",
+            wrong_max == Some(f5.gates.len() - 1),
+        ));
+        let ratio = f5.false_landmarks_without_provisional / f5.false_landmarks_with_provisional.max(f64::MIN_POSITIVE);
+        rows.push(row(
+            "F5",
+            &format!(
+                "false landmarks after {} steps at clutter {}: with / without provisional list",
+                f5.clutter_steps, f5.clutter_rate
+            ),
+            "exercise 7",
+            format!(
+                "{:.2} / {:.2} ({:.1}× fewer)",
+                f5.false_landmarks_with_provisional, f5.false_landmarks_without_provisional, ratio
+            ),
+            "≥ 5× fewer with",
+            f5.false_landmarks_with_provisional * 5.0 <= f5.false_landmarks_without_provisional,
+        ));
+        let exact = f6.points.iter().all(|p| p.entries_per_update == ((3 + 2 * p.landmarks) as u64).pow(2));
+        let updates: Vec<String> =
+            f6.points.iter().map(|p| format!("N={}: {}", p.landmarks, p.entries_per_update)).collect();
+        rows.push(row("F6", "Σ entries per observation update", "(3+2N)²", updates.join(", "), "= (3+2N)²", exact));
+        let linear = f6.points.windows(3).all(|w| {
+            // Collinear in (N, entries): equal slopes between consecutive points.
+            let s = |a: &ScalingPoint, b: &ScalingPoint| {
+                (b.entries_per_prediction as f64 - a.entries_per_prediction as f64)
+                    / (b.landmarks as f64 - a.landmarks as f64)
+            };
+            s(&w[0], &w[1]) == s(&w[1], &w[2])
+        }) && f6.points.len() >= 3;
+        let preds: Vec<String> =
+            f6.points.iter().map(|p| format!("N={}: {}", p.landmarks, p.entries_per_prediction)).collect();
+        rows.push(row("F6", "Σ entries per prediction", "Θ(N)", preds.join(", "), "linear in N", linear));
+        rows
+    }
+
+    pub fn all_pass(&self) -> bool {
+        self.rows().iter().all(|r| r.pass)
+    }
+
+    /// One JSON object with keys F1…F6 (the numbers) and `rows` (the table).
+    pub fn to_json(&self) -> String {
+        let (f1, f2, f3, f4, f5, f6) = (&self.f1, &self.f2, &self.f3, &self.f4, &self.f5, &self.f6);
+        let mut j = Json::default();
+        j.open();
+        j.key("F1");
+        j.open();
+        j.num("honest_claim_m", f1.honest_claim_m);
+        j.num("honest_rmse_m", f1.honest_rmse_m);
+        j.num("honest_ratio", f1.honest_ratio());
+        j.num("ablated_claim_m", f1.ablated_claim_m);
+        j.num("ablated_rmse_m", f1.ablated_rmse_m);
+        j.num("ablated_ratio", f1.ablated_ratio());
+        j.num("seeds", f1.seeds as f64);
+        j.num("steps", f1.steps as f64);
+        j.close();
+        j.key("F2");
+        j.open();
+        j.num("west_sigma_m", f2.west_sigma_m);
+        j.num("west_sigma_min_m", f2.west_sigma_min_m);
+        j.num("west_sigma_max_m", f2.west_sigma_max_m);
+        j.num("east_cross_sigma_m", f2.east_cross_sigma_m);
+        j.nums("west_sigma_x_m", &f2.west.iter().map(|w| w.1).collect::<Vec<_>>());
+        j.nums("west_sigma_y_m", &f2.west.iter().map(|w| w.2).collect::<Vec<_>>());
+        j.nums("east_sigma_y_m", &f2.east.iter().map(|e| e.1).collect::<Vec<_>>());
+        j.num("seeds", f2.seeds as f64);
+        j.num("steps", f2.steps as f64);
+        j.close();
+        j.key("F3");
+        j.open();
+        j.num("collapse_factor", f3.collapse_factor);
+        j.nums("factors", &f3.factors);
+        j.nums("closure_steps", &f3.closure_steps.iter().map(|&s| s as f64).collect::<Vec<_>>());
+        j.num("seeds", f3.seeds as f64);
+        j.close();
+        j.key("F4");
+        j.open();
+        j.nums("band", &[f4.band.0, f4.band.1]);
+        j.nums("single_band", &[f4.single_band.0, f4.single_band.1]);
+        j.num("runs", f4.setup.runs as f64);
+        j.num("laps", f4.setup.laps);
+        j.num("batches", f4.setup.batches as f64);
+        j.num("short_loop_m", f4.setup.short_loop_m);
+        j.num("short_loop_inside_fraction", f4.short_loop_inside_fraction);
+        j.nums("short_loop_inside_fraction_by_batch", &f4.short_inside_by_batch);
+        j.num("long_loop_m", f4.setup.long_loop_m);
+        j.num("long_loop_last_third_mean", f4.long_loop_last_third_mean);
+        j.nums("long_loop_last_third_mean_by_batch", &f4.long_last_third_by_batch);
+        j.num("shortest_leaving_loop_m", f4.shortest_leaving_loop_m);
+        j.nums("shortest_leaving_loop_m_by_batch", &f4.shortest_by_batch);
+        j.close();
+        j.key("F5");
+        j.open();
+        j.nums("gates", &f5.gates);
+        j.num("new_over_gate", PoisonedConfig::default().new_over_gate);
+        j.nums("duplicates_by_gate", &f5.duplicates_by_gate);
+        j.nums("wrong_associations_by_gate", &f5.wrong_associations_by_gate);
+        j.num("laps", f5.laps);
+        j.num("clutter_rate", f5.clutter_rate);
+        j.num("clutter_steps", f5.clutter_steps as f64);
+        j.num("false_landmarks_with_provisional", f5.false_landmarks_with_provisional);
+        j.num("false_landmarks_without_provisional", f5.false_landmarks_without_provisional);
+        j.num("seeds", f5.seeds as f64);
+        j.close();
+        j.key("F6");
+        j.open();
+        j.nums("landmarks", &f6.points.iter().map(|p| p.landmarks as f64).collect::<Vec<_>>());
+        j.nums("entries_per_update", &f6.points.iter().map(|p| p.entries_per_update as f64).collect::<Vec<_>>());
+        j.nums(
+            "entries_per_prediction",
+            &f6.points.iter().map(|p| p.entries_per_prediction as f64).collect::<Vec<_>>(),
+        );
+        j.nums("ms_per_update", &f6.points.iter().map(|p| p.ms_per_update).collect::<Vec<_>>());
+        j.close();
+        j.key("rows");
+        j.out.push('[');
+        for (i, r) in self.rows().iter().enumerate() {
+            if i > 0 {
+                j.out.push(',');
+            }
+            j.first = true;
+            j.open();
+            j.text("figure", r.figure);
+            j.text("quantity", &r.quantity);
+            j.text("chapter", &r.chapter);
+            j.text("ours", &r.ours);
+            j.text("target", &r.target);
+            j.key("pass");
+            j.out.push_str(if r.pass { "true" } else { "false" });
+            j.close();
+        }
+        j.out.push(']');
+        j.first = false;
+        j.key("all_pass");
+        j.out.push_str(if self.all_pass() { "true" } else { "false" });
+        j.close();
+        j.out
+    }
+}
+
+/// A minimal JSON writer: objects, numbers (NaN and ±∞ as null), strings.
+#[derive(Default)]
+struct Json {
+    out: String,
+    first: bool,
+}
+
+impl Json {
+    fn open(&mut self) {
+        self.out.push('{');
+        self.first = true;
+    }
+    fn close(&mut self) {
+        self.out.push('}');
+        self.first = false;
+    }
+    fn key(&mut self, k: &str) {
+        if !self.first {
+            self.out.push(',');
+        }
+        self.first = false;
+        self.string(k);
+        self.out.push(':');
+    }
+    fn string(&mut self, s: &str) {
+        self.out.push('"');
+        for c in s.chars() {
+            match c {
+                '"' => self.out.push_str("\\\""),
+                '\\' => self.out.push_str("\\\\"),
+                c if (c as u32) < 0x20 => self.out.push_str(&format!("\\u{:04x}", c as u32)),
+                c => self.out.push(c),
+            }
+        }
+        self.out.push('"');
+    }
+    fn value(&mut self, v: f64) {
+        if v.is_finite() {
+            // Rust's shortest round-trip representation; integers print without ".0".
+            self.out.push_str(&format!("{v}"));
+        } else {
+            self.out.push_str("null");
+        }
+    }
+    fn num(&mut self, k: &str, v: f64) {
+        self.key(k);
+        self.value(v);
+    }
+    fn nums(&mut self, k: &str, v: &[f64]) {
+        self.key(k);
+        self.out.push('[');
+        for (i, x) in v.iter().enumerate() {
+            if i > 0 {
+                self.out.push(',');
+            }
+            self.value(*x);
+        }
+        self.out.push(']');
+    }
+    fn text(&mut self, k: &str, v: &str) {
+        self.key(k);
+        self.string(v);
+    }
 }

@@ -28,8 +28,8 @@
 //! **Randomness.** [`Rng`] is ChaCha8 (the same stream on every platform) with
 //! Box–Muller normals and Knuth's Poisson sampler written with [`crate::math`]'s libm
 //! functions, so the wasm build reproduces native runs bit for bit. Motion, sensor
-//! noise and clutter use three independent streams of one seed, so turning the clutter
-//! up does not change the trajectory.
+//! noise, clutter and the detections' order use four independent streams of one seed,
+//! so turning the clutter up does not change the trajectory.
 
 use core::f64::consts::PI;
 
@@ -139,6 +139,9 @@ pub struct WorldConfig {
     pub detection_probability: f64,
     /// σ₀ = (σx, σy, σθ) of the prior the true start pose is drawn from.
     pub initial_sigma: [f64; 3],
+    /// Report each frame's detections in a random order (a detector's output order
+    /// carries no identity); `false` lists beacons by index, then clutter.
+    pub shuffle_detections: bool,
 }
 
 /// The apartment's beacons: a west cluster around the start and an east cluster
@@ -149,17 +152,19 @@ pub struct WorldConfig {
 /// where the loop closes. The east beacons all sit south of the outbound lane, 2–2.5 m
 /// from it and 4–4.5 m from the return lane, beyond the detector's 3 m: the robot maps
 /// them once per lap and then drives the east turn and the whole return straight
-/// blind, so its ellipse swells until a west beacon comes back into view.
+/// blind, so its ellipse swells until a west beacon comes back into view. The east
+/// beacons come in two pairs 0.54 m apart, close enough that a wide association gate
+/// (γ = 20) confuses them once the pose has drifted (exercise 6's right-hand branch).
 pub const CHAPTER_BEACONS: [[f64; 2]; 8] = [
     // west
     [-1.4, 2.0],
     [-0.3, -2.0],
     [0.5, 2.0],
     [1.2, -2.0],
-    // east
+    // east: two pairs, each 0.54 m apart, which a wide gate confuses
     [10.0, -2.0],
-    [10.8, -2.4],
-    [11.6, -2.1],
+    [10.5, -2.2],
+    [11.9, -2.3],
     [12.4, -2.5],
 ];
 
@@ -185,6 +190,7 @@ impl Default for WorldConfig {
             clutter_rate: 0.0,
             detection_probability: 1.0,
             initial_sigma: [0.05, 0.05, 0.02],
+            shuffle_detections: true,
         }
     }
 }
@@ -355,6 +361,7 @@ pub struct Simulator {
     motion_rng: Rng,
     sensor_rng: Rng,
     clutter_rng: Rng,
+    order_rng: Rng,
     pose: Vector3<f64>,
     /// Unwrapped path progress (m): laps = progress / perimeter.
     progress: f64,
@@ -383,6 +390,7 @@ impl Simulator {
             motion_rng,
             sensor_rng: Rng::with_stream(seed, 1),
             clutter_rng: Rng::with_stream(seed, 2),
+            order_rng: Rng::with_stream(seed, 3),
             pose,
             progress,
             frame,
@@ -482,6 +490,14 @@ impl Simulator {
             let range = sensor.max_range * (1.0 - self.clutter_rng.uniform()).sqrt();
             let bearing = wrap_angle((self.clutter_rng.uniform() - 0.5) * sensor.field_of_view);
             self.frame.detections.push(Detection { range, bearing, beacon: None });
+        }
+        if self.config.shuffle_detections {
+            // Fisher–Yates, from its own stream so the noise draws do not depend on it.
+            let d = &mut self.frame.detections;
+            for i in (1..d.len()).rev() {
+                let j = (self.order_rng.next_u64() % (i as u64 + 1)) as usize;
+                d.swap(i, j);
+            }
         }
     }
 }
