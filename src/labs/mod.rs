@@ -97,9 +97,11 @@ mod poisoned;
 mod scaling;
 
 pub use loop_lab::{LoopConfig, LoopLab, LoopSnapshot};
-pub use nees::{NeesConfig, NeesLab, NeesSnapshot};
-pub use poisoned::{LandmarkStatus, PoisonedConfig, PoisonedSnapshot, PoisonedWeb, WebEvent};
-pub use scaling::{build_dense_filter, ScalingConfig, ScalingFit, ScalingMeter, ScalingPoint, MAX_SCALING_LANDMARKS};
+pub use nees::{NeesConfig, NeesLab, NeesSnapshot, MAX_LAPS, MAX_RUNS};
+pub use poisoned::{chi2_2_probability, LandmarkStatus, PoisonedConfig, PoisonedSnapshot, PoisonedWeb, WebEvent};
+pub use scaling::{
+    build_dense_filter, fit_points, ScalingConfig, ScalingFit, ScalingMeter, ScalingPoint, MAX_SCALING_LANDMARKS,
+};
 
 pub use crate::sim::{Detection, Simulator, WorldConfig};
 pub use crate::{EkfSlam, Event, SlamError};
