@@ -10,6 +10,7 @@
 pub mod bench;
 pub mod config;
 pub mod convert;
+pub mod labs;
 pub mod slam;
 pub mod types;
 

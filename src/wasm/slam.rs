@@ -248,6 +248,9 @@ impl WasmEkfSlam {
     pub fn inner(&self) -> &EkfSlam {
         &self.inner
     }
+    pub fn from_filter(inner: EkfSlam) -> Self {
+        WasmEkfSlam { inner }
+    }
 }
 
 #[wasm_bindgen(js_class = EkfSlam)]
@@ -438,6 +441,13 @@ impl WasmEkfSlam {
     #[wasm_bindgen(js_name = importState)]
     pub fn import_state(json: &str) -> Result<WasmEkfSlam, JsError> {
         Ok(WasmEkfSlam { inner: import_state_json(json)? })
+    }
+
+    /// FNV-1a over the bits of μ and packed Σ, as 16 hex digits: two filters hash equal
+    /// only if their states are bit-identical, on any platform.
+    #[wasm_bindgen(js_name = stateHash)]
+    pub fn state_hash(&self) -> String {
+        super::labs::hash_hex(&self.inner)
     }
 
     /// An independent copy.

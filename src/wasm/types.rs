@@ -5,62 +5,89 @@ use wasm_bindgen::prelude::*;
 
 #[wasm_bindgen(typescript_custom_section)]
 const TS_FILTER_TYPES: &'static str = r#"
-/** The filter's config: one flat object, every field optional (the default in brackets). */
+/** The filter's config: one flat object, every field optional, `@default` the chapter's lab. */
 export interface SlamConfig {
-  /** Along-track odometry standard deviation per metre travelled, m/m [0.02]. */
+  /** Along-track odometry standard deviation per metre travelled, m/m.
+   *  @default 0.02 */
   alongTrack?: number;
-  /** Cross-track odometry standard deviation per metre travelled, m/m [0.01]. */
+  /** Cross-track odometry standard deviation per metre travelled, m/m.
+   *  @default 0.01 */
   crossTrack?: number;
-  /** Heading standard deviation per metre travelled, rad/m [0.08]. */
+  /** Heading standard deviation per metre travelled, rad/m.
+   *  @default 0.08 */
   headingPerMetre?: number;
-  /** Heading standard deviation per radian turned, rad/rad [0.02]. */
+  /** Heading standard deviation per radian turned, rad/rad.
+   *  @default 0.02 */
   headingPerRadian?: number;
-  /** Range standard deviation σ_r, m [0.1]. */
+  /** Range standard deviation σ_r, m.
+   *  @default 0.1 */
   sigmaR?: number;
-  /** Bearing standard deviation σ_φ, rad [0.05]. */
+  /** Bearing standard deviation σ_φ, rad.
+   *  @default 0.05 */
   sigmaPhi?: number;
-  /** Sensor range limit, m [3]. */
+  /** Sensor range limit, m.
+   *  @default 3 */
   maxRange?: number;
-  /** Full field of view centred on the heading, rad, in (0, 2π] [π]. */
+  /** Full field of view centred on the heading, rad, in (0, 2π].
+   *  @default Math.PI */
   fieldOfView?: number;
-  /** Probability whose χ²(2) quantile is the gate γ_gate [0.99 → 9.210]. */
+  /** Probability whose χ²(2) quantile is the gate γ_gate (see the `gate` getter).
+   *  @default 0.99 */
   gateProbability?: number;
-  /** Probability whose χ²(2) quantile is χ²_new, the new-landmark threshold [0.999 → 13.816]. */
+  /** Probability whose χ²(2) quantile is χ²_new, the new-landmark threshold (see `newThreshold`).
+   *  @default 0.999 */
   newProbability?: number;
-  /** Ranking of gated hypotheses: π_k ('mahalanobis') or π_k + log det S_k ('likelihood') ['likelihood']. */
+  /** Ranking of gated hypotheses: π_k ('mahalanobis') or π_k + log det S_k ('likelihood').
+   *  @default 'likelihood' */
   metric?: 'mahalanobis' | 'likelihood';
-  /** Hold unmatched features on a provisional list before birth [true]. */
+  /** Hold unmatched features on a provisional list before birth.
+   *  @default true */
   provisional?: boolean;
-  /** Consistent sightings that promote a candidate to a landmark [3]. */
+  /** Consistent sightings that promote a candidate to a landmark.
+   *  @default 3 */
   promoteAfter?: number;
-  /** Frames within which a candidate must collect them [10]. */
+  /** Frames within which a candidate must collect them.
+   *  @default 10 */
   candidateWindow?: number;
-  /** Existence log-odds of a newborn landmark [1]. */
+  /** Existence log-odds of a newborn landmark.
+   *  @default 1 */
   existenceInitial?: number;
-  /** Added to the log-odds on a match [0.5]. */
+  /** Added to the log-odds on a match.
+   *  @default 0.5 */
   existenceHit?: number;
-  /** Subtracted when expected in view and missed [0.4]. */
+  /** Subtracted when expected in view and missed.
+   *  @default 0.4 */
   existenceMiss?: number;
-  /** Cap of the log-odds [3]. */
+  /** Cap of the log-odds.
+   *  @default 3 */
   existenceMax?: number;
-  /** Below this a landmark is retired [-1]. */
+  /** Below this a landmark is retired.
+   *  @default -1 */
   existenceFloor?: number;
-  /** "Expected in view" only this far inside maxRange, m [0.3]. */
+  /** "Expected in view" only this far inside maxRange, m.
+   *  @default 0.3 */
   viewMarginRange?: number;
-  /** …and this far inside the field of view's edges, rad [0.15]. */
+  /** …and this far inside the field of view's edges, rad.
+   *  @default 0.15 */
   viewMarginAngle?: number;
-  /** μ₀'s pose [x, y, θ] [[0, 0, 0]]. */
+  /** μ₀'s pose [x, y, θ].
+   *  @default [0, 0, 0] */
   initialPose?: [number, number, number] | number[];
-  /** Σxx,0, 3 × 3 row-major, symmetric PSD [diag(0.05², 0.05², 0.02²)]. */
+  /** Σxx,0, 3 × 3 row-major, symmetric positive semi-definite.
+   *  @default [0.05 ** 2, 0, 0, 0, 0.05 ** 2, 0, 0, 0, 0.02 ** 2] */
   initialCovariance?: number[];
-  /** Hard cap on the number of landmarks [2000]. */
+  /** Hard cap on the number of landmarks.
+   *  @default 2000 */
   maxLandmarks?: number;
-  /** Largest accepted dt, s [10]. */
+  /** Largest accepted dt, s.
+   *  @default 10 */
   maxDt?: number;
   /** Where the models are linearized: at the current estimate ('standard'), first-estimates
-   *  Jacobians ('firstEstimates'), or the right-invariant EKF ('rightInvariant') ['standard']. */
+   *  Jacobians ('firstEstimates'), or the right-invariant EKF ('rightInvariant').
+   *  @default 'standard' */
   linearization?: 'standard' | 'firstEstimates' | 'rightInvariant';
-  /** One observation after another, or all matched observations of a frame in one stacked update ['sequential']. */
+  /** One observation after another, or all matched observations of a frame in one stacked update.
+   *  @default 'sequential' */
   updateMode?: 'sequential' | 'joint';
 }
 
@@ -98,6 +125,210 @@ export interface CandidateInfo {
 }
 "#;
 
+#[wasm_bindgen(typescript_custom_section)]
+const TS_LAB_TYPES: &'static str = r#"
+/** The simulated world every lab but the scaling meter drives in. Every field is optional;
+ *  the defaults are the chapter's apartment (read them back with a lab's `world()`).
+ *  Noise and sensor fields are shared by the simulator and the filter ("rigged in the filter's favour"). */
+export interface WorldConfig {
+  /** Beacon positions [[x, y], …], m; beacon j is landmark id j. */
+  beacons?: [number, number][];
+  /** Length of each of the stadium's two straights, m: the loop length. */
+  straightLengthM?: number;
+  /** Radius of the two half turns, m. */
+  turnRadiusM?: number;
+  /** Commanded forward speed, m/s. */
+  speed?: number;
+  /** Time step, s. */
+  dt?: number;
+  /** Pure-pursuit look-ahead along the path, m. */
+  lookaheadM?: number;
+  alongTrack?: number;
+  crossTrack?: number;
+  headingPerMetre?: number;
+  headingPerRadian?: number;
+  sigmaR?: number;
+  sigmaPhi?: number;
+  maxRange?: number;
+  fieldOfView?: number;
+  /** Expected false detections per frame (Poisson). */
+  clutterRate?: number;
+  /** Probability that a beacon in view is detected. */
+  detectionProbability?: number;
+  /** σ₀ = [σx, σy, σθ] of the prior the true start pose is drawn from (and the filter's Σxx,0). */
+  initialSigma?: [number, number, number];
+}
+
+export interface LoopLabConfig extends WorldConfig {
+  /** Seed of the world's noise (a non-negative integer below 2⁵³). */
+  seed?: number;
+  /** The ablation: cut every off-diagonal block of Σ after every observation update. */
+  diagonalOnly?: boolean;
+}
+
+export interface NeesLabConfig extends WorldConfig {
+  /** Run i uses a seed derived from this one. */
+  seed?: number;
+  /** M, the number of Monte-Carlo runs. */
+  runs?: number;
+  /** Laps each run drives. */
+  laps?: number;
+  /** Probability of the acceptance bands. */
+  probability?: number;
+}
+
+export interface ScalingMeterConfig {
+  /** The schedule of N that `step()` walks through. */
+  landmarkCounts?: number[];
+  /** Observation updates timed per point (their mean is reported). */
+  updatesPerPoint?: number;
+  seed?: number;
+}
+
+export interface PoisonedWebConfig extends WorldConfig {
+  seed?: number;
+  /** γ_gate as a χ²(2) value. */
+  gate?: number;
+  /** χ²_new = newOverGate × γ_gate. */
+  newOverGate?: number;
+  /** Hold unmatched features on the provisional list before birth. */
+  provisional?: boolean;
+  metric?: 'mahalanobis' | 'likelihood';
+}
+
+/** One detection of the last frame: range, bearing and the true beacon (absent for clutter). */
+export interface Detection {
+  r: number;
+  phi: number;
+  beacon?: number;
+}
+
+export interface LoopSnapshot {
+  /** Frames done. */
+  step: number;
+  /** Laps done along the path (fractional). */
+  laps: number;
+  truePose: [number, number, number];
+  /** μx. */
+  pose: [number, number, number];
+  /** Σxx, 3 × 3 row-major. */
+  poseCovariance: number[];
+  /** √((σx² + σy²)/2), m. */
+  poseSigmaM: number;
+  headingSigmaRad: number;
+  /** RMS over landmarks and coordinates of the marginal σ, m. */
+  claimedMapSigmaM: number;
+  /** RMS over landmarks and coordinates of the map's error against the truth, m. */
+  mapRmseM: number;
+  landmarkCount: number;
+  /** Pose NEES against the true pose (NaN if Σxx is not positive definite). */
+  nees: number;
+  entriesTouched: number;
+  /** Consecutive frames, up to this one, without a detection. */
+  blindSteps: number;
+  /** Frames whose observations the filter refused (its state was left unchanged). */
+  rejectedFrames: number;
+  /** The last frame's detections. */
+  detections: Detection[];
+  /** The filter's events over every frame of this call, in order. */
+  events: SlamEvent[];
+}
+
+export interface NeesSnapshot {
+  /** Time steps completed by every run. */
+  stepsDone: number;
+  stepsPerRun: number;
+  /** Run-steps done over run-steps in total, in [0, 1]. */
+  progress: number;
+  /** Mean NEES over the runs at the last completed step (NaN before the first). */
+  meanNees: number;
+  /** Run 0's NEES at its last step (NaN before the first). */
+  singleNees: number;
+  /** [lo, hi], the acceptance band of the M-run mean. */
+  band: [number, number];
+  /** [lo, hi], the acceptance band of a single run. */
+  singleBand: [number, number];
+  /** Fraction of completed steps whose mean lies inside `band`. */
+  insideFraction: number;
+}
+
+export interface ScalingPoint {
+  landmarks: number;
+  /** 3 + 2N. */
+  dim: number;
+  /** Σ entries one observation update wrote: dim². */
+  entriesPerUpdate: number;
+  /** Σ entries one prediction wrote. */
+  entriesPerPrediction: number;
+  /** Mean wall time of one observation update, ms, by the clock given. */
+  msPerUpdate: number;
+  updates: number;
+  /** Bytes of Σ's packed storage. */
+  covarianceBytes: number;
+}
+
+/** ms ≈ c0 + c1 N + c2 N², and the log-log slope of time against N. */
+export interface ScalingFit {
+  c0: number;
+  c1: number;
+  c2: number;
+  exponent: number;
+}
+
+/** A filter event labelled by the truth: `beacon` behind it (absent for clutter), `wrong` if it misassociated. */
+export type WebEvent = SlamEvent & { beacon?: number; wrong: boolean };
+
+export interface PoisonedSnapshot {
+  step: number;
+  laps: number;
+  truePose: [number, number, number];
+  pose: [number, number, number];
+  /** γ_gate. */
+  gate: number;
+  /** χ²_new. */
+  newThreshold: number;
+  landmarkCount: number;
+  candidateCount: number;
+  /** Landmarks that duplicate another's beacon. */
+  duplicates: number;
+  /** Landmarks born from clutter. */
+  falseLandmarks: number;
+  wrongAssociations: number;
+  retirements: number;
+  births: number;
+  matches: number;
+  rejections: number;
+  rejectedFrames: number;
+  detections: Detection[];
+  events: WebEvent[];
+}
+
+export interface LandmarkStatus {
+  id: number;
+  /** The beacon whose detection gave it birth (absent: clutter). */
+  origin?: number;
+  /** The beacon nearest its estimate. */
+  nearestBeacon?: number;
+  duplicate: boolean;
+  falseLandmark: boolean;
+  /** Existence log-odds. */
+  existence: number;
+}
+
+/** The world a lab drives in, for drawing. */
+export interface World {
+  beacons: [number, number][];
+  straightLengthM: number;
+  turnRadiusM: number;
+  /** Length of one lap, m. */
+  perimeterM: number;
+  stepsPerLap: number;
+  dt: number;
+  maxRange: number;
+  fieldOfView: number;
+}
+"#;
+
 #[wasm_bindgen]
 extern "C" {
     /// A `SlamConfig` object from JS.
@@ -112,4 +343,29 @@ extern "C" {
     pub type EventArray;
     #[wasm_bindgen(typescript_type = "CandidateInfo[]")]
     pub type CandidateArray;
+
+    #[wasm_bindgen(typescript_type = "LoopLabConfig")]
+    pub type LoopConfigArg;
+    #[wasm_bindgen(typescript_type = "NeesLabConfig")]
+    pub type NeesConfigArg;
+    #[wasm_bindgen(typescript_type = "ScalingMeterConfig")]
+    pub type ScalingConfigArg;
+    #[wasm_bindgen(typescript_type = "PoisonedWebConfig")]
+    pub type PoisonedConfigArg;
+    #[wasm_bindgen(typescript_type = "LoopSnapshot")]
+    pub type LoopSnapshotObject;
+    #[wasm_bindgen(typescript_type = "NeesSnapshot")]
+    pub type NeesSnapshotObject;
+    #[wasm_bindgen(typescript_type = "ScalingPoint")]
+    pub type ScalingPointObject;
+    #[wasm_bindgen(typescript_type = "ScalingPoint[]")]
+    pub type ScalingPointArray;
+    #[wasm_bindgen(typescript_type = "ScalingFit")]
+    pub type ScalingFitObject;
+    #[wasm_bindgen(typescript_type = "PoisonedSnapshot")]
+    pub type PoisonedSnapshotObject;
+    #[wasm_bindgen(typescript_type = "LandmarkStatus[]")]
+    pub type LandmarkStatusArray;
+    #[wasm_bindgen(typescript_type = "World")]
+    pub type WorldObject;
 }
