@@ -47,9 +47,11 @@ describe('the chapter page', () => {
 
   test('loop lab: the diagonal-only ablation shrinks the claimed map σ at least tenfold', async () => {
     const lab = 'ekf-loop-lab';
-    for (let i = 0; i < 4; i++) await clickButton(w.page, lab, '+100 steps');
+    // Two laps (the widget's default run length; +100 stops at its end): the chapter
+    // reads its numbers after the loop has closed.
+    for (let i = 0; i < 10; i++) await clickButton(w.page, lab, '+100 steps');
     const step = await num(w.page, lab, 'data-step');
-    assert.ok(step >= 400, `step ${step}`);
+    assert.ok(step >= 900, `step ${step}`);
     const honest = await num(w.page, lab, 'data-claimed-sigma');
     const honestRmse = await num(w.page, lab, 'data-map-rmse');
     await shot(w.page, lab, 'loop-lab');
@@ -99,12 +101,12 @@ describe('the chapter page', () => {
     const el = 'ekf-scaling-meter';
     // A lower stopping time than the page's 100 ms keeps this stage short; it is the
     // widget's own max-ms parameter.
-    await w.page.evaluate((s) => document.querySelector(s).setAttribute('max-ms', '25'), el);
+    await w.page.evaluate((s) => document.querySelector(s).setAttribute('max-ms', '8'), el);
     await clickButton(w.page, el, 'Measure');
     await waitState(w.page, el, ['done'], 240000);
     const points = await num(w.page, el, 'data-points');
     const p = await num(w.page, el, 'data-exponent');
-    console.log(`scaling: ${points} points, exponent ${p}`);
+    console.log(`scaling: ${points} points, exponent ${p}; [N, ms, updates]: ${await w.page.getAttribute(el, 'data-series')}`);
     assert.ok(points >= 6, `points ${points}`);
     assert.ok(p >= 1.6 && p <= 2.4, `exponent ${p}`);
     await shot(w.page, el, 'scaling-meter');
@@ -136,6 +138,46 @@ describe('the chapter page', () => {
       assert.ok(s.distinct >= 64, `${name}.png has only ${s.distinct} colours`);
     }
     assert.deepEqual(w.problems, []);
+  });
+});
+
+describe('keyboard', () => {
+  test('every control is reachable with Tab', async () => {
+    const k = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
+    await k.page.goto(server.url);
+    for (const tag of WIDGETS) await waitState(k.page, tag, ['ready', 'idle']);
+    const reached = new Set();
+    for (let i = 0; i < 80; i++) {
+      await k.page.keyboard.press('Tab');
+      const id = await k.page.evaluate(() => {
+        const host = document.activeElement;
+        const inner = host?.shadowRoot?.activeElement;
+        if (!inner) return null;
+        const label = inner.closest('label')?.textContent?.trim() || inner.getAttribute('aria-label') || inner.textContent?.trim();
+        return `${host.localName}: ${label}`;
+      });
+      if (id) reached.add(id);
+    }
+    const want = [
+      ['ekf-loop-lab', 'Play'],
+      ['ekf-loop-lab', 'Step'],
+      ['ekf-loop-lab', 'Speed'],
+      ['ekf-loop-lab', 'Seed'],
+      ['ekf-loop-lab', 'Reset'],
+      ['ekf-loop-lab', 'Diagonal only'],
+      ['ekf-nees-chart', 'Loop length'],
+      ['ekf-nees-chart', 'Run Monte Carlo'],
+      ['ekf-nees-chart', 'Show'],
+      ['ekf-scaling-meter', 'Measure'],
+      ['ekf-poisoned-web', 'Clutter'],
+      ['ekf-poisoned-web', 'Gate'],
+      ['ekf-poisoned-web', 'Provisional list'],
+    ];
+    const list = [...reached];
+    for (const [tag, label] of want)
+      assert.ok(list.some((r) => r.startsWith(`${tag}: ${label}`)), `${tag} "${label}" never got focus; reached: ${list.join(' | ')}`);
+    assert.deepEqual(k.problems, []);
+    await k.context.close();
   });
 });
 

@@ -23,11 +23,14 @@ export function fitQuadratic(ns: number[], ts: number[]): { a: number; c: number
   return { a, c, eval: (n: number) => a + c * (3 + 2 * n) ** 2 };
 }
 
-/** Slope of ln t against ln N over the larger half of the points (at least 3): the
- * empirical exponent once the fixed overhead no longer dominates. */
+/** Slope of ln t against ln N over the points where one update costs at least ten times
+ * the cheapest one measured: there the fixed per-call overhead (which the cheapest point
+ * is nearly all of) is under a tenth, and what is left is the work that grows with N.
+ * Falls back to the largest three points when fewer qualify. */
 export function fitExponent(ns: number[], ts: number[]): number {
-  const k = Math.max(3, Math.ceil(ns.length / 2));
-  const idx = ns.map((_, i) => i).sort((i, j) => ns[i] - ns[j]).slice(-k);
+  const floor = 10 * Math.min(...ts);
+  let idx = ns.map((_, i) => i).filter((i) => ts[i] >= floor);
+  if (idx.length < 3) idx = ns.map((_, i) => i).sort((i, j) => ns[i] - ns[j]).slice(-3);
   const xs = idx.map((i) => Math.log(ns[i]));
   const ys = idx.map((i) => Math.log(ts[i]));
   const mx = xs.reduce((s, v) => s + v, 0) / xs.length;

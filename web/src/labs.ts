@@ -1,74 +1,122 @@
 // Adapters from the wasm package's lab classes to the small shapes the widgets draw.
 // This is the one file that knows the wasm API's names; it converts, it never estimates.
 import type { Ekf } from './wasm';
+import type {
+  LoopLab,
+  LoopSnapshot,
+  PoisonedWeb,
+  PoisonedSnapshot,
+  World,
+  LandmarkStatus,
+  CandidateInfo,
+  ScalingPoint as WasmScalingPoint,
+} from '../../pkg/ekf_slam.js';
 
 export type Pose = { x: number; y: number; theta: number };
 export type Landmark = { id: number; x: number; y: number; cxx: number; cxy: number; cyy: number };
 export type Point = { x: number; y: number };
+export type Box = { xmin: number; xmax: number; ymin: number; ymax: number };
 
-/* eslint-disable @typescript-eslint/no-explicit-any */
-type Any = any;
+const pose = (p: ArrayLike<number>): Pose => ({ x: p[0], y: p[1], theta: p[2] });
+
+/** The area worth drawing: every beacon and the whole stadium lap, plus a margin. The
+ * lap's straights run along y = 0 and y = 2r from x = 0 to L, its turns bulge by r. */
+export function worldBox(w: World, margin = 0.8): Box {
+  const xs = [-w.turnRadiusM, w.straightLengthM + w.turnRadiusM, ...w.beacons.map((b) => b[0])];
+  const ys = [0, 2 * w.turnRadiusM, ...w.beacons.map((b) => b[1])];
+  return {
+    xmin: Math.min(...xs) - margin,
+    xmax: Math.max(...xs) + margin,
+    ymin: Math.min(...ys) - margin,
+    ymax: Math.max(...ys) + margin,
+  };
+}
+
+/** The stadium lap as a polyline, for a faint guide on the map. */
+export function lapPath(w: World): { x: number[]; y: number[] } {
+  const L = w.straightLengthM;
+  const r = w.turnRadiusM;
+  const x: number[] = [];
+  const y: number[] = [];
+  for (let i = 0; i <= 20; i++) (x.push((L * i) / 20), y.push(0));
+  for (let i = 0; i <= 24; i++) {
+    const a = (Math.PI * i) / 24;
+    x.push(L + r * Math.sin(a));
+    y.push(r - r * Math.cos(a));
+  }
+  for (let i = 0; i <= 20; i++) (x.push(L - (L * i) / 20), y.push(2 * r));
+  for (let i = 0; i <= 24; i++) {
+    const a = (Math.PI * i) / 24;
+    x.push(-r * Math.sin(a));
+    y.push(r + r * Math.cos(a));
+  }
+  return { x, y };
+}
+
+function landmarksOf(lab: LoopLab | PoisonedWeb): Landmark[] {
+  const mu = lab.mean();
+  const ids = lab.landmarkIds();
+  const out: Landmark[] = [];
+  for (let j = 0; j < ids.length; j++) {
+    const c = lab.landmarkCovariance(j);
+    out.push({ id: ids[j], x: mu[3 + 2 * j], y: mu[4 + 2 * j], cxx: c[0], cxy: c[1], cyy: c[3] });
+  }
+  return out;
+}
+
+// ------------------------------------------------------------------ w14.1
 
 export interface LoopFrame {
   step: number;
-  lap: number;
+  laps: number;
   truth: Pose;
   pose: Pose;
   /** Σxx, row-major 3×3. */
-  poseCov: Float64Array;
+  poseCov: ArrayLike<number>;
   landmarks: Landmark[];
   claimedSigma: number;
   mapRmse: number;
   poseSigma: number;
-  /** Ids of the landmarks measured this step. */
+  headingSigma: number;
+  blindSteps: number;
+  /** Ids (= beacon indices) of the landmarks detected in the last frame. */
   seen: number[];
 }
 
 export class LoopLabView {
-  private lab: Any;
-  readonly beacons: Point[];
+  private lab: LoopLab;
+  readonly world: World;
 
   constructor(ekf: Ekf, cfg: { seed: number; loopLength: number; diagonalOnly: boolean }) {
-    const E = ekf as Any;
-    this.lab = new E.LoopLab({ seed: cfg.seed, loopLength: cfg.loopLength, diagonalOnly: cfg.diagonalOnly });
-    this.beacons = toPoints(this.lab.beacons());
+    this.lab = new ekf.LoopLab({ seed: cfg.seed, straightLengthM: cfg.loopLength, diagonalOnly: cfg.diagonalOnly });
+    this.world = this.lab.world();
   }
 
-  /** Advances k steps and returns the snapshot of the last one. */
-  step(k: number): LoopFrame {
-    const s = this.lab.step(k);
-    return this.frame(s);
-  }
-
-  frame(s: Any): LoopFrame {
-    const mu: Float64Array = this.lab.mean();
-    const ids: Uint32Array = this.lab.landmarkIds();
-    const landmarks: Landmark[] = [];
-    for (let j = 0; j < ids.length; j++) {
-      const c: Float64Array = this.lab.landmarkCovariance(j);
-      landmarks.push({ id: ids[j], x: mu[3 + 2 * j], y: mu[4 + 2 * j], cxx: c[0], cxy: c[1], cyy: c[3] });
-    }
+  /** Advances k frames (0: just reads); `full` also reads the map's blocks. */
+  step(k: number, full: boolean): LoopFrame {
+    const s: LoopSnapshot = this.lab.step(k);
     return {
       step: s.step,
-      lap: s.lap ?? 0,
-      truth: toPose(s.truth),
-      pose: toPose(s.pose),
-      poseCov: this.lab.poseCovariance(),
-      landmarks,
-      claimedSigma: s.claimedMapSigma,
-      mapRmse: s.mapRmse,
-      poseSigma: s.poseSigma,
-      seen: Array.from(s.seen ?? []),
+      laps: s.laps,
+      truth: pose(s.truePose),
+      pose: pose(s.pose),
+      poseCov: s.poseCovariance,
+      landmarks: full ? landmarksOf(this.lab) : [],
+      claimedSigma: s.claimedMapSigmaM,
+      mapRmse: s.mapRmseM,
+      poseSigma: s.poseSigmaM,
+      headingSigma: s.headingSigmaRad,
+      blindSteps: s.blindSteps,
+      seen: s.detections.filter((d) => d.beacon !== undefined).map((d) => d.beacon as number),
     };
   }
 
-  correlation(): { dim: number; data: Float64Array } {
-    const data: Float64Array = this.lab.correlation();
-    return { dim: Math.round(Math.sqrt(data.length)), data };
+  landmarks(): Landmark[] {
+    return landmarksOf(this.lab);
   }
 
-  get stepsPerLap(): number {
-    return this.lab.stepsPerLap;
+  correlation(): { dim: number; data: Float64Array } {
+    return { dim: this.lab.dim, data: this.lab.correlation() };
   }
 
   free(): void {
@@ -76,25 +124,7 @@ export class LoopLabView {
   }
 }
 
-function toPose(p: Any): Pose {
-  if (Array.isArray(p) || ArrayBuffer.isView(p)) {
-    const a = p as ArrayLike<number>;
-    return { x: a[0], y: a[1], theta: a[2] };
-  }
-  return { x: p.x, y: p.y, theta: p.theta };
-}
-
-function toPoints(a: Any): Point[] {
-  if (ArrayBuffer.isView(a)) {
-    const f = a as Float64Array;
-    const out: Point[] = [];
-    for (let i = 0; i + 1 < f.length; i += 2) out.push({ x: f[i], y: f[i + 1] });
-    return out;
-  }
-  return (a as Any[]).map((p) => (Array.isArray(p) ? { x: p[0], y: p[1] } : { x: p.x, y: p.y }));
-}
-
-export { toPose, toPoints };
+// ------------------------------------------------------------------ w14.2
 
 export interface NeesRequest {
   id: number;
@@ -107,108 +137,63 @@ export interface NeesResult {
   steps: Float64Array;
   /** Mean pose NEES over the runs, per step. */
   mean: Float64Array;
-  /** One run's NEES per step (run 0). */
+  /** Run 0's NEES per step. */
   single: Float64Array;
   /** 95% band of the M-run mean of χ²(3), and of a single run. */
   band: [number, number];
   singleBand: [number, number];
+  /** Fraction of steps whose M-run mean lies in its band (the lab's own count). */
   insideFraction: number;
-  singleInsideFraction: number;
-  lastThirdMean: number;
 }
 
 /** Runs the NeesLab to completion in chunks of about 40 ms, reporting progress. */
 export function neesRun(ekf: Ekf, req: NeesRequest, progress: (f: number) => void): NeesResult {
-  const E = ekf as Any;
-  const lab = new E.NeesLab({ seed: req.seed, loopLength: req.loopLength, runs: req.runs });
+  const lab = new ekf.NeesLab({ seed: req.seed, straightLengthM: req.loopLength, runs: req.runs });
   try {
-    let budget = 200;
+    let budget = 500;
     let fraction = 0;
     while (fraction < 1) {
       const t = performance.now();
       fraction = lab.advance(budget);
       progress(fraction);
       const dt = performance.now() - t;
-      // Keep chunks near 40 ms: long enough to amortise the message, short enough for a
-      // smooth bar.
-      if (dt > 0) budget = Math.max(10, Math.min(100000, Math.round((budget * 40) / dt)));
+      // Chunks near 40 ms: long enough to amortise the message, short enough for a
+      // smooth bar (the worker's clock is coarse, so grow the budget when it reads 0).
+      budget = dt > 1 ? Math.max(50, Math.min(1_000_000, Math.round((budget * 40) / dt))) : budget * 2;
     }
-    const mean: Float64Array = lab.meanNees();
-    const single: Float64Array = lab.runNees(0);
+    const mean = lab.meanNees();
+    const single = lab.singleRunNees();
     const steps = new Float64Array(mean.length).map((_, i) => i + 1);
     const band = Array.from(lab.band()) as [number, number];
-    const singleBand = Array.from(lab.singleRunBand()) as [number, number];
-    return {
-      steps,
-      mean,
-      single,
-      band,
-      singleBand,
-      insideFraction: lab.insideFraction(),
-      singleInsideFraction: lab.singleInsideFraction(),
-      lastThirdMean: lab.lastThirdMean(),
-    };
+    const singleBand = Array.from(lab.singleBand()) as [number, number];
+    return { steps, mean, single, band, singleBand, insideFraction: lab.snapshot().insideFraction };
   } finally {
     lab.free();
   }
 }
 
-export interface ScalingPoint {
-  n: number;
-  dim: number;
-  /** Seconds per observation update, median of repeated timings. */
-  seconds: number;
-  /** Σ entries the update wrote (the Rust counter). */
-  entries: number;
-  /** Bytes the filter's Σ occupies. */
-  sigmaBytes: number;
-  reps: number;
-}
+// ------------------------------------------------------------------ w14.3
 
-/** Builds the Rust ScalingMeter at N landmarks and times its observation update with the
- * browser's clock until at least `minMs` have elapsed (the clock is coarse: 0.1 ms in a
- * page that is not cross-origin isolated, so small N are repeated many times). */
-export function scalingPoint(ekf: Ekf, n: number, seed: number, minMs: number): ScalingPoint {
-  const E = ekf as Any;
-  const meter = new E.ScalingMeter({ landmarks: n, seed });
+export type ScalingPoint = WasmScalingPoint;
+
+/** Builds the Rust ScalingMeter's dense filter at N landmarks and times `updates`
+ * observation updates with this thread's performance.now(), `repeats` times over; the
+ * fastest repeat is kept, because anything else sharing the machine only ever adds time. */
+export function scalingPoint(ekf: Ekf, n: number, seed: number, updates: number, repeats = 3): ScalingPoint {
+  const meter = new ekf.ScalingMeter({ landmarkCounts: [n], updatesPerPoint: updates, seed });
   try {
-    const dim: number = meter.dim;
-    meter.update(); // warm-up: first touch of the pages, JIT tiers
-    const samples: number[] = [];
-    let reps = 0;
-    let total = 0;
-    let entries = 0;
-    while (total < minMs || samples.length < 3) {
-      const e0 = Number(meter.entriesTouched);
-      let k = 0;
-      const t0 = performance.now();
-      let t1 = t0;
-      // Batch updates until the clock has moved by a few ms, so one sample is far above
-      // its resolution.
-      while (t1 - t0 < Math.min(5, minMs)) {
-        meter.update();
-        k++;
-        t1 = performance.now();
-      }
-      entries = (Number(meter.entriesTouched) - e0) / k;
-      samples.push((t1 - t0) / k);
-      reps += k;
-      total += t1 - t0;
-      if (samples.length >= 9) break;
+    let best: ScalingPoint | null = null;
+    for (let i = 0; i < repeats; i++) {
+      const p = meter.measure(n);
+      if (!best || p.msPerUpdate < best.msPerUpdate) best = p;
     }
-    samples.sort((a, b) => a - b);
-    return {
-      n,
-      dim,
-      seconds: samples[samples.length >> 1] / 1000,
-      entries,
-      sigmaBytes: Number(meter.sigmaBytes),
-      reps,
-    };
+    return best!;
   } finally {
     meter.free();
   }
 }
+
+// ------------------------------------------------------------------ w14.4
 
 export interface WebLandmark extends Landmark {
   existence: number;
@@ -239,9 +224,10 @@ export interface WebEventLine {
 
 export interface PoisonedFrame {
   step: number;
+  laps: number;
   truth: Pose;
   pose: Pose;
-  poseCov: Float64Array;
+  poseCov: ArrayLike<number>;
   gate: number;
   newThreshold: number;
   landmarks: WebLandmark[];
@@ -258,7 +244,7 @@ export interface PoisonedFrame {
     rejections: number;
   };
   events: WebEventLine[];
-  /** Detections of this step in the robot frame, with their true label (null: clutter). */
+  /** The last frame's detections in the robot frame, with their true label (null: clutter). */
   detections: { r: number; phi: number; beacon: number | null }[];
 }
 
@@ -271,55 +257,50 @@ export interface PoisonedSettings {
 }
 
 export class PoisonedView {
-  private lab: Any;
-  readonly beacons: Point[];
+  private lab: PoisonedWeb;
+  readonly world: World;
 
   constructor(ekf: Ekf, cfg: PoisonedSettings) {
-    const E = ekf as Any;
-    this.lab = new E.PoisonedWeb({
+    this.lab = new ekf.PoisonedWeb({
       seed: cfg.seed,
-      loopLength: cfg.loopLength,
+      straightLengthM: cfg.loopLength,
       clutterRate: cfg.clutterRate,
       gate: cfg.gate,
       provisional: cfg.provisional,
     });
-    this.beacons = toPoints(this.lab.beacons());
+    this.world = this.lab.world();
   }
 
-  /** Advances one step and returns its snapshot; `full` also reads the map. */
-  step(): PoisonedFrame {
-    const s = this.lab.step(1);
-    const mu: Float64Array = this.lab.mean();
-    const status: Any[] = this.lab.landmarks();
-    const landmarks: WebLandmark[] = status.map((st: Any, j: number) => {
-      const c: Float64Array = this.lab.landmarkCovariance(j);
-      return {
-        id: st.id,
-        x: mu[3 + 2 * j],
-        y: mu[4 + 2 * j],
-        cxx: c[0],
-        cxy: c[1],
-        cyy: c[3],
-        existence: st.existence,
-        duplicate: st.duplicate,
-        falseLandmark: st.falseLandmark,
-        origin: st.origin ?? null,
-      };
-    });
-    const candidates: Candidate[] = (this.lab.candidates() as Any[]).map((c: Any) => ({
-      id: c.id,
-      x: c.position[0],
-      y: c.position[1],
-      cxx: c.covariance[0],
-      cxy: c.covariance[1],
-      cyy: c.covariance[3],
-      sightings: c.sightings,
-    }));
+  /** Advances k frames (0: just reads); `full` also reads the map and the candidates. */
+  step(k: number, full: boolean): PoisonedFrame {
+    const s: PoisonedSnapshot = this.lab.step(k);
+    let landmarks: WebLandmark[] = [];
+    let candidates: Candidate[] = [];
+    if (full) {
+      const status: LandmarkStatus[] = this.lab.landmarks();
+      landmarks = landmarksOf(this.lab).map((m, j) => ({
+        ...m,
+        existence: status[j].existence,
+        duplicate: status[j].duplicate,
+        falseLandmark: status[j].falseLandmark,
+        origin: status[j].origin ?? null,
+      }));
+      candidates = this.lab.candidates().map((c: CandidateInfo) => ({
+        id: c.id,
+        x: c.position[0],
+        y: c.position[1],
+        cxx: c.covariance[0],
+        cxy: c.covariance[1],
+        cyy: c.covariance[3],
+        sightings: c.sightings,
+      }));
+    }
     return {
       step: s.step,
-      truth: toPose(s.truePose),
-      pose: toPose(s.pose),
-      poseCov: this.lab.poseCovariance(),
+      laps: s.laps,
+      truth: pose(s.truePose),
+      pose: pose(s.pose),
+      poseCov: full ? this.lab.poseCovariance() : [],
       gate: s.gate,
       newThreshold: s.newThreshold,
       landmarks,
@@ -335,21 +316,17 @@ export class PoisonedView {
         matches: s.matches,
         rejections: s.rejections,
       },
-      events: (s.events as Any[]).map((e: Any) => ({
+      events: s.events.map((e) => ({
         step: s.step,
         kind: e.kind,
-        landmark: e.landmark,
-        candidate: e.candidate,
-        nis: e.nis,
+        landmark: 'landmark' in e ? e.landmark : undefined,
+        candidate: 'candidate' in e ? e.candidate : undefined,
+        nis: 'nis' in e ? e.nis : undefined,
         beacon: e.beacon ?? null,
-        wrong: !!e.wrong,
+        wrong: e.wrong,
       })),
-      detections: (s.detections as Any[]).map((d: Any) => ({ r: d.r ?? d.range, phi: d.phi ?? d.bearing, beacon: d.beacon ?? null })),
+      detections: s.detections.map((d) => ({ r: d.r, phi: d.phi, beacon: d.beacon ?? null })),
     };
-  }
-
-  get stepsPerLap(): number {
-    return this.lab.stepsPerLap;
   }
 
   free(): void {

@@ -7,7 +7,7 @@
 // frame, 2), diagonal-only, autoplay (ignored under prefers-reduced-motion).
 import uPlot from 'uplot';
 import { initWasm, type Ekf } from './wasm';
-import { LoopLabView, type LoopFrame, type Point } from './labs';
+import { LoopLabView, worldBox, lapPath, type LoopFrame } from './labs';
 import { Widget, Ticker, h, slider, checkbox, metres, reducedMotion } from './ui';
 import { Viewport, fitCanvas, ellipsePath, robot, polyline, heatmap, colourBar } from './draw';
 
@@ -104,7 +104,7 @@ export class EkfLoopLab extends Widget {
   }
 
   private get maxSteps(): number {
-    return Math.round(this.num('laps', 2, 1, 20) * (this.lab?.stepsPerLap ?? 500));
+    return Math.round(this.num('laps', 2, 1, 20) * (this.lab?.world.stepsPerLap ?? 500));
   }
 
   /** Rebuilds the lab (seed, ablation) and replays it silently to `toStep`. */
@@ -121,7 +121,19 @@ export class EkfLoopLab extends Widget {
     this.estTrail = { x: [], y: [] };
     this.sigmaSeries = [[], []];
     this.frame = null;
-    this.advance(toStep === 0 ? 1 : toStep);
+    this.record(this.lab.step(0, toStep === 0));
+    if (toStep > 0) this.advance(toStep);
+    else this.draw(true);
+  }
+
+  private record(f: LoopFrame): void {
+    this.frame = f;
+    this.trueTrail.x.push(f.truth.x);
+    this.trueTrail.y.push(f.truth.y);
+    this.estTrail.x.push(f.pose.x);
+    this.estTrail.y.push(f.pose.y);
+    this.sigmaSeries[0].push(f.step);
+    this.sigmaSeries[1].push(f.poseSigma);
   }
 
   private tick(): boolean {
@@ -134,15 +146,11 @@ export class EkfLoopLab extends Widget {
     if (!this.lab) return;
     const end = Math.min(this.maxSteps, (this.frame?.step ?? 0) + k);
     try {
+      // One frame at a time, so the trails and the σ chart get every step; only the
+      // last one reads the map's blocks.
       while ((this.frame?.step ?? 0) < end) {
-        const f = this.lab.step(1);
-        this.frame = f;
-        this.trueTrail.x.push(f.truth.x);
-        this.trueTrail.y.push(f.truth.y);
-        this.estTrail.x.push(f.pose.x);
-        this.estTrail.y.push(f.pose.y);
-        this.sigmaSeries[0].push(f.step);
-        this.sigmaSeries[1].push(f.poseSigma);
+        const last = (this.frame?.step ?? 0) + 1 >= end;
+        this.record(this.lab.step(1, last));
       }
     } catch (e) {
       this.ticker?.stop();
@@ -155,7 +163,7 @@ export class EkfLoopLab extends Widget {
   private draw(full: boolean): void {
     const f = this.frame;
     if (!f || !this.lab) return;
-    this.drawMap(f, this.lab.beacons);
+    this.drawMap(f);
     // The heatmap is the only O(N²) read per frame; while playing it refreshes at 10 Hz.
     const now = performance.now();
     if (full || now - this.lastCorrDraw > 100) {
@@ -168,15 +176,22 @@ export class EkfLoopLab extends Widget {
     this.drawChart();
   }
 
-  private drawMap(f: LoopFrame, beacons: Point[]): void {
+  private drawMap(f: LoopFrame): void {
     const c = this.ui.map;
-    const box = bounds(beacons, this.trueTrail);
+    const world = this.lab!.world;
+    const beacons = world.beacons;
+    const box = worldBox(world);
     const width = c.clientWidth || 320;
     const height = Math.min(420, Math.max(160, Viewport.heightFor(box, width)));
     const ctx = fitCanvas(c, height);
     const v = new Viewport(box, width, height);
     ctx.clearRect(0, 0, width, height);
 
+    const lap = lapPath(world);
+    ctx.lineWidth = 6;
+    ctx.strokeStyle = 'rgba(0,0,0,0.04)';
+    polyline(ctx, v, lap.x, lap.y);
+    ctx.stroke();
     ctx.lineWidth = 1;
     ctx.strokeStyle = 'rgba(34,34,34,0.35)';
     polyline(ctx, v, this.trueTrail.x, this.trueTrail.y);
@@ -187,7 +202,7 @@ export class EkfLoopLab extends Widget {
 
     // True beacons: black squares.
     ctx.fillStyle = '#222';
-    for (const b of beacons) ctx.fillRect(v.x(b.x) - 3.5, v.y(b.y) - 3.5, 7, 7);
+    for (const [bx, by] of beacons) ctx.fillRect(v.x(bx) - 3.5, v.y(by) - 3.5, 7, 7);
     // Estimated landmarks with their 95% ellipses; measured this step in orange.
     const seen = new Set(f.seen);
     for (const m of f.landmarks) {
@@ -229,9 +244,8 @@ export class EkfLoopLab extends Widget {
     this.setAttribute('data-claimed-sigma', String(f.claimedSigma));
     this.setAttribute('data-map-rmse', String(f.mapRmse));
     this.setAttribute('data-pose-sigma', String(f.poseSigma));
-    const lap = this.lab ? f.step / this.lab.stepsPerLap : 0;
     this.ui.readouts.replaceChildren(
-      h('div', {}, 'step ', h('b', {}, `${f.step}`), ` (lap ${lap.toFixed(2)})`),
+      h('div', {}, 'step ', h('b', {}, `${f.step}`), ` (lap ${f.laps.toFixed(2)})`),
       h('div', {}, 'landmarks ', h('b', {}, `${f.landmarks.length}`), ` · dim Σ ${3 + 2 * f.landmarks.length}`),
       h('div', {}, 'claimed map σ ', h('b', {}, metres(f.claimedSigma))),
       h('div', {}, 'actual map RMSE ', h('b', {}, metres(f.mapRmse))),
@@ -262,19 +276,6 @@ export class EkfLoopLab extends Widget {
       this.chart.setData(this.sigmaSeries);
     }
   }
-}
-
-function bounds(beacons: Point[], trail: { x: number[]; y: number[] }) {
-  let xmin = Infinity, xmax = -Infinity, ymin = Infinity, ymax = -Infinity;
-  const add = (x: number, y: number) => {
-    xmin = Math.min(xmin, x); xmax = Math.max(xmax, x);
-    ymin = Math.min(ymin, y); ymax = Math.max(ymax, y);
-  };
-  for (const b of beacons) add(b.x, b.y);
-  for (let i = 0; i < trail.x.length; i++) add(trail.x[i], trail.y[i]);
-  if (!Number.isFinite(xmin)) return { xmin: -1, xmax: 1, ymin: -1, ymax: 1 };
-  const m = 0.8;
-  return { xmin: xmin - m, xmax: xmax + m, ymin: ymin - m, ymax: ymax + m };
 }
 
 function legend(): HTMLElement {

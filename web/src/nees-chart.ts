@@ -28,6 +28,7 @@ export class EkfNeesChart extends Widget {
     progress: h('progress', { max: 1, value: 0, 'aria-label': 'Monte Carlo progress' }),
     status: h('span', { class: 'note', 'aria-live': 'polite' }),
     chart: h('div', { class: 'chart', role: 'img', 'aria-label': 'NEES over time with acceptance band' }),
+    legend: h('div', { class: 'legend' }),
     readouts: h('div', { class: 'readouts', 'aria-live': 'polite' }),
   };
 
@@ -48,6 +49,7 @@ export class EkfNeesChart extends Widget {
         u.status,
       ),
       u.chart,
+      u.legend,
       u.readouts,
       h(
         'p',
@@ -151,18 +153,25 @@ export class EkfNeesChart extends Widget {
         axes: [{ label: 'step' }, { label: 'pose NEES', size: 50 }],
         series,
         bands,
-        legend: { show: true, live: false },
+        legend: { show: false },
         cursor: { drag: { x: false, y: false } },
       },
       data,
       this.ui.chart,
     );
-    // Hide the duplicate legend entries of the band edges.
-    this.ui.chart.querySelectorAll('.u-legend .u-series').forEach((row, i) => {
-      const label = series[i]?.label ?? '';
-      if (/ hi$/.test(String(label)) || i === 0) (row as HTMLElement).style.display = 'none';
-    });
+    this.ui.legend.replaceChildren(
+      ...(single
+        ? [
+            swatch(SINGLE, 'line', 'NEES of run 1'),
+            swatch('rgba(230,97,1,0.25)', 'box', `single-run 95% band [${slo.toFixed(2)}, ${shi.toFixed(2)}]`),
+          ]
+        : [swatch(MEAN, 'line', `mean NEES of ${runs} runs`)]),
+      swatch('rgba(123,63,179,0.3)', 'box', `${runs}-run 95% band [${lo.toFixed(2)}, ${hi.toFixed(2)}]`),
+    );
     const mean = (a: Float64Array) => a.reduce((s, v) => s + v, 0) / a.length;
+    const inside = (a: Float64Array, [l, u]: [number, number]) => a.filter((v) => v >= l && v <= u).length / a.length;
+    // Exercise 5 asks whether the mean leaves the band *and stays out*: its last third.
+    const lastThird = r.mean.subarray(Math.floor((2 * n) / 3));
     this.setAttribute('data-mode', single ? 'single' : 'mean');
     this.setAttribute('data-steps', String(n));
     this.setAttribute('data-band', `${lo},${hi}`);
@@ -173,8 +182,9 @@ export class EkfNeesChart extends Widget {
       h('div', {}, `${runs}-run band `, h('b', {}, `[${lo.toFixed(2)}, ${hi.toFixed(2)}]`)),
       h('div', {}, 'single-run band ', h('b', {}, `[${slo.toFixed(2)}, ${shi.toFixed(2)}]`)),
       h('div', {}, 'mean inside its band ', h('b', {}, pct(r.insideFraction))),
-      h('div', {}, 'run 1 inside its band ', h('b', {}, pct(r.singleInsideFraction))),
-      h('div', {}, 'mean NEES, last third ', h('b', {}, r.lastThirdMean.toFixed(2))),
+      h('div', {}, 'run 1 inside the mean’s band ', h('b', {}, pct(inside(r.single, r.band)))),
+      h('div', {}, 'run 1 inside its band ', h('b', {}, pct(inside(r.single, r.singleBand)))),
+      h('div', {}, 'mean NEES, last third ', h('b', {}, mean(lastThird).toFixed(2))),
     );
   }
 
@@ -183,6 +193,11 @@ export class EkfNeesChart extends Widget {
     const width = Math.max(240, this.ui.chart.clientWidth || 320);
     if (Math.abs(this.chart.width - width) > 2) this.chart.setSize({ width, height: 260 });
   }
+}
+
+function swatch(colour: string, kind: 'line' | 'box', text: string): HTMLElement {
+  const style = kind === 'line' ? `background:${colour};height:3px;width:16px` : `background:${colour}`;
+  return h('span', {}, h('span', { class: 'sw', style }), text);
 }
 
 customElements.get('ekf-nees-chart') ?? customElements.define('ekf-nees-chart', EkfNeesChart);

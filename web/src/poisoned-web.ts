@@ -5,7 +5,7 @@
 // Attributes: seed (1), loop-length (14), clutter (false detections per step, 0.5),
 // gate (χ²(2) value, 9.21), provisional (true), laps (3), speed (2), autoplay.
 import { initWasm, type Ekf } from './wasm';
-import { PoisonedView, type PoisonedFrame, type Point, type WebEventLine } from './labs';
+import { PoisonedView, worldBox, lapPath, type PoisonedFrame, type WebEventLine } from './labs';
 import { Widget, Ticker, h, slider, checkbox, reducedMotion } from './ui';
 import { Viewport, fitCanvas, ellipsePath, robot, polyline } from './draw';
 
@@ -109,7 +109,7 @@ export class EkfPoisonedWeb extends Widget {
   }
 
   private get maxSteps(): number {
-    return Math.round(this.num('laps', 3, 1, 20) * (this.lab?.stepsPerLap ?? 500));
+    return Math.round(this.num('laps', 3, 1, 20) * (this.lab?.world.stepsPerLap ?? 500));
   }
 
   private reset(toStep: number): void {
@@ -129,7 +129,20 @@ export class EkfPoisonedWeb extends Widget {
     this.trail = { x: [], y: [] };
     this.log = [];
     this.candidateEvents = 0;
-    this.advance(toStep === 0 ? 1 : toStep);
+    this.record(this.lab.step(0, toStep === 0));
+    if (toStep > 0) this.advance(toStep);
+    else this.draw();
+  }
+
+  private record(f: PoisonedFrame): void {
+    this.frame = f;
+    this.trail.x.push(f.pose.x);
+    this.trail.y.push(f.pose.y);
+    for (const e of f.events) {
+      if (e.kind === 'candidate') this.candidateEvents++;
+      this.log.push(e);
+    }
+    if (this.log.length > 2 * LOG_LINES) this.log.splice(0, this.log.length - LOG_LINES);
   }
 
   private tick(): boolean {
@@ -142,15 +155,8 @@ export class EkfPoisonedWeb extends Widget {
     const end = Math.min(this.maxSteps, (this.frame?.step ?? 0) + k);
     try {
       while ((this.frame?.step ?? 0) < end) {
-        const f = this.lab.step();
-        this.frame = f;
-        this.trail.x.push(f.pose.x);
-        this.trail.y.push(f.pose.y);
-        for (const e of f.events) {
-          if (e.kind === 'candidate') this.candidateEvents++;
-          this.log.push(e);
-        }
-        if (this.log.length > 2 * LOG_LINES) this.log.splice(0, this.log.length - LOG_LINES);
+        const last = (this.frame?.step ?? 0) + 1 >= end;
+        this.record(this.lab.step(1, last));
       }
     } catch (e) {
       this.ticker?.stop();
@@ -163,20 +169,27 @@ export class EkfPoisonedWeb extends Widget {
   private draw(): void {
     const f = this.frame;
     if (!f || !this.lab) return;
-    this.drawMap(f, this.lab.beacons);
+    this.drawMap(f);
     this.drawCounters(f);
     this.drawLog();
   }
 
-  private drawMap(f: PoisonedFrame, beacons: Point[]): void {
+  private drawMap(f: PoisonedFrame): void {
     const c = this.ui.map;
-    const box = bounds(beacons);
+    const world = this.lab!.world;
+    const beacons = world.beacons;
+    const box = worldBox(world, 1.2);
     const width = c.clientWidth || 320;
     const height = Math.min(420, Math.max(160, Viewport.heightFor(box, width)));
     const ctx = fitCanvas(c, height);
     const v = new Viewport(box, width, height);
     ctx.clearRect(0, 0, width, height);
 
+    const lap = lapPath(world);
+    ctx.lineWidth = 6;
+    ctx.strokeStyle = 'rgba(0,0,0,0.04)';
+    polyline(ctx, v, lap.x, lap.y);
+    ctx.stroke();
     ctx.strokeStyle = 'rgba(123,63,179,0.35)';
     ctx.lineWidth = 1;
     polyline(ctx, v, this.trail.x, this.trail.y);
@@ -196,9 +209,9 @@ export class EkfPoisonedWeb extends Widget {
 
     ctx.fillStyle = '#222';
     ctx.font = '10px system-ui, sans-serif';
-    beacons.forEach((b, i) => {
-      ctx.fillRect(v.x(b.x) - 3.5, v.y(b.y) - 3.5, 7, 7);
-      ctx.fillText(String(i), v.x(b.x) + 5, v.y(b.y) - 5);
+    beacons.forEach(([bx, by], i) => {
+      ctx.fillRect(v.x(bx) - 3.5, v.y(by) - 3.5, 7, 7);
+      ctx.fillText(String(i), v.x(bx) + 5, v.y(by) - 5);
     });
 
     // Candidates: hollow teal diamonds, the shadow map no update touches.
@@ -260,9 +273,8 @@ export class EkfPoisonedWeb extends Widget {
     set('false-landmarks', c.falseLandmarks);
     set('wrong-associations', c.wrongAssociations);
     const item = (label: string, v: number | string, cls = '') => h('div', { class: cls }, `${label} `, h('b', {}, String(v)));
-    const lap = this.lab ? (f.step / this.lab.stepsPerLap).toFixed(2) : '';
     this.ui.counters.replaceChildren(
-      item('step', `${f.step} (lap ${lap})`),
+      item('step', `${f.step} (lap ${f.laps.toFixed(2)})`),
       item('γ_gate / χ²_new', `${f.gate.toFixed(2)} / ${f.newThreshold.toFixed(2)}`),
       item('live landmarks', c.landmarks),
       item('candidates', c.candidates),
@@ -297,17 +309,6 @@ export class EkfPoisonedWeb extends Widget {
       }),
     );
   }
-}
-
-function bounds(beacons: Point[]) {
-  let xmin = Infinity, xmax = -Infinity, ymin = Infinity, ymax = -Infinity;
-  for (const b of beacons) {
-    xmin = Math.min(xmin, b.x); xmax = Math.max(xmax, b.x);
-    ymin = Math.min(ymin, b.y); ymax = Math.max(ymax, b.y);
-  }
-  if (!Number.isFinite(xmin)) return { xmin: -1, xmax: 1, ymin: -1, ymax: 1 };
-  const m = 1.5;
-  return { xmin: xmin - m, xmax: xmax + m, ymin: ymin - m, ymax: ymax + m };
 }
 
 function legend(): HTMLElement {

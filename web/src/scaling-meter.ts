@@ -103,9 +103,10 @@ export class EkfScalingMeter extends Widget {
   }
 
   private update(): void {
-    const ns = this.points.map((p) => p.n);
-    const ts = this.points.map((p) => p.seconds);
+    const ns = this.points.map((p) => p.landmarks);
+    const ts = this.points.map((p) => p.msPerUpdate / 1000);
     this.setAttribute('data-points', String(this.points.length));
+    this.setAttribute('data-series', JSON.stringify(this.points.map((p) => [p.landmarks, p.msPerUpdate, p.updates])));
     if (this.points.length >= 3) {
       const fit = fitQuadratic(ns, ts);
       const p = fitExponent(ns, ts);
@@ -116,7 +117,8 @@ export class EkfScalingMeter extends Widget {
         h('div', {}, 'fitted exponent ', h('b', {}, p.toFixed(2))),
         h('div', {}, 'cost per Σ entry ', h('b', {}, `${(fit.c * 1e9).toFixed(2)} ns`)),
         h('div', {}, 'overhead per update ', h('b', {}, seconds(fit.a))),
-        h('div', {}, `entries written at N = ${last.n} `, h('b', {}, `${last.entries.toLocaleString('en')}`)),
+        h('div', {}, `Σ entries one update wrote at N = ${last.landmarks} `, h('b', {}, `${last.entriesPerUpdate.toLocaleString('en')}`)),
+        h('div', {}, 'Σ storage there ', h('b', {}, bytes(last.covarianceBytes))),
       );
       this.table(fit.eval);
     }
@@ -124,9 +126,9 @@ export class EkfScalingMeter extends Widget {
   }
 
   private plot(): void {
-    const ns = this.points.map((p) => p.n);
-    const ts = this.points.map((p) => p.seconds * 1000);
-    const fit = this.points.length >= 3 ? fitQuadratic(ns, this.points.map((p) => p.seconds)) : null;
+    const ns = this.points.map((p) => p.landmarks);
+    const ts = this.points.map((p) => p.msPerUpdate);
+    const fit = this.points.length >= 3 ? fitQuadratic(ns, this.points.map((p) => p.msPerUpdate / 1000)) : null;
     // One x grid: the measured N plus a fine geometric grid for the fitted curve.
     const grid = new Set(ns);
     if (fit) {
@@ -171,7 +173,7 @@ export class EkfScalingMeter extends Widget {
       const dim = 3 + 2 * n;
       // The downdate Σ ← Σ − K(ΣHᵀ)ᵀ adds two products into each of the dim² entries.
       const macs = 2 * dim * dim;
-      const measured = this.points.find((p) => p.n === n);
+      const measured = this.points.find((p) => p.landmarks === n);
       return h(
         'tr',
         {},
@@ -180,7 +182,7 @@ export class EkfScalingMeter extends Widget {
         h('td', {}, bytes(dim * dim * 8)),
         h('td', {}, sci(macs)),
         h('td', {}, model ? seconds(model(n)) : '—'),
-        h('td', {}, measured ? seconds(measured.seconds) : ''),
+        h('td', {}, measured ? seconds(measured.msPerUpdate / 1000) : ''),
       );
     });
     this.ui.table.replaceChildren(

@@ -25,8 +25,7 @@ input[type=range] { width: 120px; }
 .panes { display: flex; flex-wrap: wrap; gap: 12px; }
 .pane { flex: 1 1 300px; min-width: 0; }
 canvas.view { width: 100%; display: block; background: #fbfbfd; border: 1px solid #e3e3ea; border-radius: 4px; }
-.readouts { display: grid; grid-template-columns: repeat(auto-fill, minmax(150px, 1fr)); gap: 4px 12px;
-  margin: 8px 0; font-variant-numeric: tabular-nums; }
+.readouts { display: flex; flex-wrap: wrap; gap: 4px 18px; margin: 8px 0; font-variant-numeric: tabular-nums; }
 .readouts div { white-space: nowrap; }
 .readouts b { font-weight: 600; }
 .legend { display: flex; flex-wrap: wrap; gap: 4px 12px; font-size: 12px; color: var(--muted); margin-top: 4px; }

@@ -1,6 +1,7 @@
 // The w14.3 measurement, off the main thread: for N = 10, 14, 20, … (factors of about √2)
-// build a realistic filter with N landmarks in Rust and time one observation update with
-// this browser's clock; stop once an update takes `maxMs` or the next Σ would pass `maxMb`.
+// the Rust ScalingMeter builds a filter with N landmarks by running it and times
+// observation updates with this worker's performance.now(); the schedule stops once one
+// update takes `maxMs` or the next dense Σ would pass `maxMb`.
 import { initWasm } from '../wasm';
 import { scalingPoint } from '../labs';
 
@@ -12,34 +13,40 @@ export interface ScalingRequest {
   maxN: number;
 }
 
-/** Bytes of Σ at N landmarks as this filter stores it: the packed lower triangle of f64. */
-const packedBytes = (n: number) => {
-  const d = 3 + 2 * n;
-  return ((d * (d + 1)) / 2) * 8;
-};
+/** The meter's own cap (MAX_SCALING_LANDMARKS in the Rust lab). */
+const RUST_MAX_N = 4000;
+/** Timed work per point: the clock of a page that is not cross-origin isolated ticks in
+ * 0.1 ms, so small N repeat the update until the timed span is far above that. */
+const TARGET_MS = 30;
+
+const denseBytes = (n: number) => (3 + 2 * n) ** 2 * 8;
 
 self.onmessage = async (ev: MessageEvent<ScalingRequest>) => {
   const req = ev.data;
   try {
     const ekf = await initWasm();
     let reason = '';
+    let predictedMs = 0.002;
     for (let i = 0; ; i++) {
       const n = Math.round(10 * Math.SQRT2 ** i);
-      if (n > req.maxN) {
-        reason = `reached N = ${req.maxN}`;
+      if (n > Math.min(req.maxN, RUST_MAX_N)) {
+        reason = `reached the largest N, ${Math.min(req.maxN, RUST_MAX_N)}`;
         break;
       }
-      if (packedBytes(n) > req.maxMb * 1e6) {
-        reason = `Σ at N = ${n} would pass ${req.maxMb} MB`;
+      if (denseBytes(n) > req.maxMb * 1e6) {
+        reason = `a dense Σ at N = ${n} would pass ${req.maxMb} MB`;
         break;
       }
+      const updates = Math.max(3, Math.min(100000, Math.ceil(TARGET_MS / predictedMs)));
       self.postMessage({ type: 'measuring', id: req.id, n });
-      const p = scalingPoint(ekf, n, req.seed, Math.max(30, 3 * Math.min(req.maxMs, 30)));
+      const p = scalingPoint(ekf, n, req.seed, updates);
       self.postMessage({ type: 'point', id: req.id, point: p });
-      if (p.seconds * 1000 >= req.maxMs) {
-        reason = `one update took ${(p.seconds * 1000).toFixed(0)} ms ≥ ${req.maxMs} ms`;
+      if (p.msPerUpdate >= req.maxMs) {
+        reason = `one update took ${p.msPerUpdate.toFixed(0)} ms at N = ${n}`;
         break;
       }
+      const next = Math.round(10 * Math.SQRT2 ** (i + 1));
+      predictedMs = Math.max(1e-4, p.msPerUpdate) * ((3 + 2 * next) / (3 + 2 * n)) ** 2;
     }
     self.postMessage({ type: 'done', id: req.id, reason });
   } catch (e) {
