@@ -91,14 +91,26 @@ fn run() -> Result<(), String> {
     let known = replay(&tl, Mode::Known, &cfg).map_err(|e| e.to_string())?;
     let unknown = replay(&tl, Mode::Unknown, &cfg).map_err(|e| e.to_string())?;
     let runtime = start.elapsed().as_secs_f64();
+    // Diagnostics and ablations, not results: what the robots cost the unknown mode,
+    // and what two identified corrections buy the known mode.
+    let no_robots = replay(&tl.without_robots(), Mode::Unknown, &cfg).map_err(|e| e.to_string())?.summary;
+    let no_bias = replay(&tl, Mode::Known, &replay_config(&fit, &Choices { correct_bias: false, ..choices }))
+        .map_err(|e| e.to_string())?
+        .summary;
+    let no_inflation =
+        replay(&tl, Mode::Known, &replay_config(&fit, &Choices { inflate_for_correlation: false, ..choices }))
+            .map_err(|e| e.to_string())?
+            .summary;
 
     let report_json = to_json(&known.summary, &unknown.summary, &fit, &cfg, runtime);
     let table = results_table(&known.summary, &unknown.summary);
+    let extra = diagnostics_table(&no_robots, &no_bias, &no_inflation);
     if json {
         println!("{report_json}");
     } else {
         println!("{}", identified_table(&fit, &cfg));
         println!("{table}");
+        println!("{extra}");
         println!("runtime {runtime:.2} s (parse, identification, both replays)");
     }
     if write {
@@ -113,12 +125,14 @@ fn run() -> Result<(), String> {
         let doc = root.join("docs/utias.md");
         if let Ok(text) = std::fs::read_to_string(&doc) {
             let block = format!(
-                "{}\n{}\n{}\n\nRuntime: {runtime:.2} s (parse, identification and both replays, release build). \
-                 Compact export: {} bytes.\n\n```json\n{report_json}\n```\n",
+                "{}\n{}\n{}\nRuntime: {runtime:.2} s (parse, identification and both replays, release build). \
+                 Compact export: {} bytes.\n\n```json\n{report_json}\n```\n\n\
+                 Diagnostics and ablations (not results; same identification):\n\n{}",
                 identified_table(&fit, &cfg),
                 detection_table(&tl, &fit),
                 table,
-                export.len()
+                export.len(),
+                extra
             );
             std::fs::write(&doc, replace_block(&text, "utias-results", &block)).map_err(|e| e.to_string())?;
         }
@@ -300,6 +314,33 @@ fn results_table(k: &Summary, u: &Summary) -> String {
         format!("{} / {}", u.instants, u.frames),
         "",
     );
+    s
+}
+
+fn diagnostics_table(no_robots: &Summary, no_bias: &Summary, no_inflation: &Summary) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "| run | pose RMSE (m) | landmark RMSE (m) | mean NEES | precision | recall | mapped / in filter |"
+    );
+    let _ = writeln!(s, "| --- | --- | --- | --- | --- | --- | --- |");
+    for (name, r) in [
+        ("unknown correspondences, robot readings removed (uses the barcodes)", no_robots),
+        ("known correspondences, camera bias and clock offset not corrected", no_bias),
+        ("known correspondences, σ not inflated for correlated readings", no_inflation),
+    ] {
+        let _ = writeln!(
+            s,
+            "| {name} | {} | {} | {} | {} | {} | {} / {} |",
+            f(r.pose_rmse_m, 3),
+            f(r.landmark_rmse_m, 3),
+            f(r.mean_nees, 2),
+            f(r.precision, 4),
+            f(r.recall, 4),
+            r.landmarks_mapped,
+            r.landmarks_in_filter
+        );
+    }
     s
 }
 

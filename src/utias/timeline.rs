@@ -120,6 +120,18 @@ impl Timeline {
         }
     }
 
+    /// The same run with every robot reading removed: a diagnostic of what the other
+    /// robots cost the unknown-correspondence filter (it uses the barcodes, so it is
+    /// not a result of that mode).
+    pub fn without_robots(&self) -> Timeline {
+        let mut t = self.clone();
+        for f in &mut t.frames {
+            f.readings.retain(|z| matches!(self.legend.subject_of(z.barcode), Some(super::data::Subject::Landmark(_))));
+        }
+        t.frames.retain(|f| !f.readings.is_empty());
+        t
+    }
+
     /// Events (command changes and frames) in time order.
     pub fn event_count(&self) -> usize {
         self.commands.len() + self.frames.len()
