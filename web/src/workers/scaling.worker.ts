@@ -1,4 +1,5 @@
-// The w14.3 measurement, off the main thread: for N = 10, 14, 20, … (factors of about √2)
+// The w14.3 measurement, off the main thread: for N = 10, 14, 20, 30, 50, 70, 100, …
+// (steps of about √2 that land on the table's 10², 10³, so those rows get a measurement)
 // the Rust ScalingMeter builds a filter with N landmarks by running it and times
 // observation updates with this worker's performance.now(); the schedule stops once one
 // update takes `maxMs` or the next dense Σ would pass `maxMb`.
@@ -19,6 +20,9 @@ const RUST_MAX_N = 4000;
  * 0.1 ms, so small N repeat the update until the timed span is far above that. */
 const TARGET_MS = 30;
 
+const MANTISSAS = [1, 1.4, 2, 3, 5, 7];
+const schedule = (i: number) => Math.round(10 * MANTISSAS[i % 6] * 10 ** Math.floor(i / 6));
+
 const denseBytes = (n: number) => (3 + 2 * n) ** 2 * 8;
 
 self.onmessage = async (ev: MessageEvent<ScalingRequest>) => {
@@ -28,13 +32,13 @@ self.onmessage = async (ev: MessageEvent<ScalingRequest>) => {
     let reason = '';
     let predictedMs = 0.002;
     for (let i = 0; ; i++) {
-      const n = Math.round(10 * Math.SQRT2 ** i);
-      if (n > Math.min(req.maxN, RUST_MAX_N)) {
-        reason = `reached the largest N, ${Math.min(req.maxN, RUST_MAX_N)}`;
-        break;
-      }
+      const n = schedule(i);
       if (denseBytes(n) > req.maxMb * 1e6) {
         reason = `a dense Σ at N = ${n} would pass ${req.maxMb} MB`;
+        break;
+      }
+      if (n > Math.min(req.maxN, RUST_MAX_N)) {
+        reason = `reached the largest N, ${Math.min(req.maxN, RUST_MAX_N)}`;
         break;
       }
       const updates = Math.max(3, Math.min(100000, Math.ceil(TARGET_MS / predictedMs)));
@@ -45,7 +49,7 @@ self.onmessage = async (ev: MessageEvent<ScalingRequest>) => {
         reason = `one update took ${p.msPerUpdate.toFixed(0)} ms at N = ${n}`;
         break;
       }
-      const next = Math.round(10 * Math.SQRT2 ** (i + 1));
+      const next = schedule(i + 1);
       predictedMs = Math.max(1e-4, p.msPerUpdate) * ((3 + 2 * next) / (3 + 2 * n)) ** 2;
     }
     self.postMessage({ type: 'done', id: req.id, reason });
