@@ -149,7 +149,7 @@ pub struct WorldConfig {
 ///
 /// The west beacons sit 2 m either side of the outbound lane, so the start sees all
 /// four and the return lane (y = 3) sees the two between the lanes, 1 m away: that is
-/// where the loop closes. The east beacons all sit south of the outbound lane, 2–2.5 m
+/// where the loop closes. No beacon lies within 0.5 m of the path. The east beacons all sit south of the outbound lane, 2–2.5 m
 /// from it and 4–4.5 m from the return lane, beyond the detector's 3 m: the robot maps
 /// them once per lap and then drives the east turn and the whole return straight
 /// blind, so its ellipse swells until a west beacon comes back into view. The east
@@ -157,8 +157,8 @@ pub struct WorldConfig {
 /// (γ = 20) confuses them once the pose has drifted (exercise 6's right-hand branch).
 pub const CHAPTER_BEACONS: [[f64; 2]; 8] = [
     // west
-    [-1.4, 2.0],
-    [-0.3, -2.0],
+    [-0.8, 2.0],
+    [-1.4, -2.0],
     [0.5, 2.0],
     [1.2, -2.0],
     // east: two pairs, each 0.54 m apart, which a wide gate confuses
