@@ -12,7 +12,7 @@ fn bits(v: &[f64]) -> Vec<u64> {
 /// `labs::state_hash` of the loop lab, seed 7, after 1000 frames (two laps), natively.
 /// If the world, the sim or the filter changes on purpose, this number changes; the wasm
 /// parity fixture (`tests/fixtures/lab_state_hashes.txt`, "loop 7 1000") must change with it.
-const LOOP_SEED_7_FRAMES_1000: u64 = 0x08a8_bb3a_3d70_e855;
+const LOOP_SEED_7_FRAMES_1000: u64 = 0x97d8_b219_2385_3405;
 
 #[test]
 fn the_simulator_repeats_itself_bit_for_bit() {
