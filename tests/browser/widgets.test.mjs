@@ -95,6 +95,17 @@ describe('the chapter page', () => {
     const s = pngStats(png, { band: [234, 224, 243], mean: [123, 63, 179] }, 10);
     assert.ok(s.counts.band > 2000, `band pixels: ${s.counts.band}`);
     assert.ok(s.counts.mean > 300, `mean-line pixels: ${s.counts.mean}`);
+
+    // Single-run mode: run 1's trace with the single-run band drawn beside the M-run band.
+    await w.page.locator(el).getByLabel('Show').selectOption('single');
+    await w.page.waitForFunction((sel) => document.querySelector(sel).getAttribute('data-mode') === 'single', el);
+    const one = pngStats(await shot(w.page, el, 'nees-chart-single'), {
+      singleBand: [252, 239, 230],
+      line: [230, 97, 1],
+    }, 6);
+    assert.ok(one.counts.singleBand > 2000, `single-run band pixels: ${one.counts.singleBand}`);
+    assert.ok(one.counts.line > 300, `single-run line pixels: ${one.counts.line}`);
+    await w.page.locator(el).getByLabel('Show').selectOption('mean');
   });
 
   test('scaling meter: ≥ 6 timed points, fitted exponent in [1.6, 2.4]', async () => {

@@ -21,7 +21,7 @@ export class EkfNeesChart extends Widget {
     run: h('button', { type: 'button' }, 'Run Monte Carlo'),
     mode: h(
       'select',
-      { 'aria-label': 'mode' },
+      {},
       h('option', { value: 'mean' }, 'mean of all runs'),
       h('option', { value: 'single' }, 'a single run'),
     ),
