@@ -969,8 +969,10 @@ impl EkfSlam {
         let Some(em) = self.measurement_model(slot) else { return false };
         let a = &self.config.association;
         let s = &self.config.sensor;
+        // A 2π field of view has no edges to keep a margin from: everything in range is in view.
+        let omnidirectional = s.field_of_view >= 2.0 * core::f64::consts::PI;
         em.z_hat[0] <= s.max_range - a.view_margin_range
-            && em.z_hat[1].abs() <= 0.5 * s.field_of_view - a.view_margin_angle
+            && (omnidirectional || em.z_hat[1].abs() <= 0.5 * s.field_of_view - a.view_margin_angle)
     }
 
     /// The binary Bayes filter per landmark: +Δ⁺ when matched, −Δ⁻ when expected in
