@@ -429,3 +429,30 @@ fn retire_landmark_deletes_exactly_two_rows_and_columns() {
     assert!(matches!(events[..], [Event::Matched { landmark: 42, .. }]));
     let _: Option<FilterState> = None;
 }
+
+/// With an omnidirectional sensor (field of view 2π) there are no edges to keep a margin
+/// from: a landmark behind the robot that stops being seen is missed like any other.
+#[test]
+fn an_omnidirectional_sensor_expects_landmarks_behind_the_robot() {
+    let config = Config { sensor: SensorConfig { max_range: 3.0, field_of_view: 2.0 * PI }, ..Config::default() };
+    let a = config.association;
+    let mut f = EkfSlam::new(config).unwrap();
+    let behind = Vector2::new(-2.0, 0.05);
+    let ahead = Vector2::new(2.0, 0.3);
+    for _ in 0..a.promote_after {
+        let frame: Vec<Feature> =
+            [behind, ahead].iter().map(|&p| sight(&f, p)).map(|(r, b)| Feature::bare(r, b)).collect();
+        f.observe(&frame).unwrap();
+    }
+    assert_eq!(f.landmark_count(), 2);
+    assert!(sight(&f, behind).1.abs() > PI - a.view_margin_angle);
+    assert!(f.expected_in_view(0) && f.expected_in_view(1));
+    let id = f.landmark_ids()[0];
+    let k = misses_to_retire(&a, a.existence_initial);
+    for miss in 1..=k {
+        let events = f.observe(&[Feature::bare(sight(&f, ahead).0, sight(&f, ahead).1)]).unwrap();
+        let retired = events.contains(&Event::Retired { landmark: id });
+        assert_eq!(retired, miss == k, "miss {miss} of {k}: {events:?}");
+    }
+    assert_eq!(f.landmark_count(), 1);
+}
