@@ -2,6 +2,9 @@
 //! filter's R_t, its sensor noise exactly Q, its prior exactly Σxx,0, its clutter
 //! Poisson over the footprint, its corridor blind.
 
+// Statistics accumulate per component; indexing by the component reads like the math.
+#![allow(clippy::needless_range_loop)]
+
 use core::f64::consts::PI;
 
 use ekf_slam::filter::models::{motion, process_noise_body};
