@@ -245,6 +245,20 @@ impl Config {
         if self.max_landmarks == 0 {
             return Err(SlamError::InvalidConfig { field: "max_landmarks", reason: "must be at least 1".into() });
         }
+        // Σ at the cap, n(n+1)/2 f64 entries with n = 3 + 2N, must be addressable: otherwise
+        // the size arithmetic overflows (on wasm32, usize is 32 bits: N of about 23,000).
+        let bytes = self
+            .max_landmarks
+            .checked_mul(2)
+            .and_then(|d| d.checked_add(3))
+            .and_then(|n| n.checked_mul(n.checked_add(1)?))
+            .and_then(|nn| (nn / 2).checked_mul(core::mem::size_of::<f64>()));
+        if bytes.is_none_or(|b| b > isize::MAX as usize) {
+            return Err(SlamError::InvalidConfig {
+                field: "max_landmarks",
+                reason: format!("Σ for {} landmarks would not fit in the address space", self.max_landmarks),
+            });
+        }
         positive("max_dt", self.max_dt)?;
         Ok(())
     }
