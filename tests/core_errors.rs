@@ -301,6 +301,10 @@ fn every_invalid_config_field_is_refused_by_name() {
         }),
     ));
     cases.push(("max_landmarks", Box::new(|c: &mut Config| c.max_landmarks = 0)));
+    // So large that the size of Σ at the cap, (3+2N)(4+2N)/2 entries, overflows usize.
+    cases.push(("max_landmarks", Box::new(|c: &mut Config| c.max_landmarks = usize::MAX)));
+    cases.push(("max_landmarks", Box::new(|c: &mut Config| c.max_landmarks = usize::MAX / 2 - 1)));
+    cases.push(("max_landmarks", Box::new(|c: &mut Config| c.max_landmarks = 1usize << (usize::BITS / 2))));
     assert!(cases.len() > 70, "{}", cases.len());
     for (field, edit) in &cases {
         let mut c = base.clone();
@@ -324,6 +328,11 @@ fn every_invalid_config_field_is_refused_by_name() {
     c.sensor.field_of_view = 2.0 * core::f64::consts::PI;
     c.initial_covariance = Matrix3::zeros();
     c.validate().unwrap();
+    // A large but addressable cap is valid, and a birth under it reserves only what it needs.
+    let big = (1usize << (usize::BITS / 2 - 2)) / 2;
+    let mut f = EkfSlam::new(Config { max_landmarks: big, ..base.clone() }).unwrap();
+    f.observe(&[Feature::known(2.0, 0.1, 1)]).unwrap();
+    assert!(f.covariance_capacity_bytes() < 1 << 20, "{}", f.covariance_capacity_bytes());
 }
 
 /// An error in the middle of a run leaves a filter that continues exactly as one that
