@@ -86,7 +86,8 @@ fn run() -> Result<(), String> {
     let data = load(&dir)?;
     let tl = Timeline::from_dataset(&data, 0.0).map_err(|e| e.to_string())?;
     let fit = fit_noise(&tl, FitSplit::default());
-    let choices = Choices::default();
+    let (gate, gate_sweep) = select_outlier_gate(&tl, &fit, &Choices::default()).map_err(|e| e.to_string())?;
+    let choices = Choices { known_outlier_probability: gate, ..Choices::default() };
     let cfg = replay_config(&fit, &choices);
     let known = replay(&tl, Mode::Known, &cfg).map_err(|e| e.to_string())?;
     let unknown = replay(&tl, Mode::Unknown, &cfg).map_err(|e| e.to_string())?;
@@ -104,7 +105,9 @@ fn run() -> Result<(), String> {
 
     let report_json = to_json(&known.summary, &unknown.summary, &fit, &cfg, runtime);
     let table = results_table(&known.summary, &unknown.summary);
-    let extra = diagnostics_table(&no_robots, &no_bias, &no_inflation);
+    let mut extra = diagnostics_table(&no_robots, &no_bias, &no_inflation);
+    extra.push('\n');
+    extra.push_str(&gate_table(&tl, &fit, &choices, &gate_sweep)?);
     if json {
         println!("{report_json}");
     } else {
@@ -315,6 +318,33 @@ fn results_table(k: &Summary, u: &Summary) -> String {
         "",
     );
     s
+}
+
+/// The outlier-gate sweep: on the fit part (where it is chosen) and, for the record, on
+/// the whole run.
+fn gate_table(tl: &Timeline, fit: &NoiseFit, choices: &Choices, sweep: &[(f64, Summary)]) -> Result<String, String> {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "| known-correspondence outlier gate χ²₂(p), p | fit part: pose RMSE / landmark RMSE / NEES | whole run: pose RMSE / landmark RMSE / NEES |"
+    );
+    let _ = writeln!(s, "| --- | --- | --- |");
+    for (p, part) in sweep {
+        let cfg = replay_config(fit, &Choices { known_outlier_probability: *p, ..*choices });
+        let whole = replay(tl, Mode::Known, &cfg).map_err(|e| e.to_string())?.summary;
+        let mark = if *p == choices.known_outlier_probability { " (chosen)" } else { "" };
+        let _ = writeln!(
+            s,
+            "| {p}{mark} | {} / {} / {} | {} / {} / {} |",
+            f(part.pose_rmse_m, 3),
+            f(part.landmark_rmse_m, 3),
+            f(part.mean_nees, 2),
+            f(whole.pose_rmse_m, 3),
+            f(whole.landmark_rmse_m, 3),
+            f(whole.mean_nees, 2)
+        );
+    }
+    Ok(s)
 }
 
 fn diagnostics_table(no_robots: &Summary, no_bias: &Summary, no_inflation: &Summary) -> String {

@@ -1,9 +1,9 @@
 //! A CI-sized replay of the first 300 s of the UTIAS run, and the compact export's
 //! round trip.
 //!
-//! The thresholds are the full run's figures (docs/utias.md) with a margin of about a
-//! third: the replay is a single real run, and small changes in the filter's arithmetic
-//! move its figures by a few centimetres.
+//! The thresholds are the targets for the full run, tightened towards what the
+//! full run reaches (the results table of docs/utias.md), with a margin of about half
+//! again for this shorter slice.
 
 use std::path::PathBuf;
 use std::sync::OnceLock;
@@ -41,7 +41,8 @@ fn fixture() -> &'static Fixture {
         let full = Timeline::from_dataset(&data, 0.0).unwrap();
         // The identification of the report: the first 40 % of the whole run.
         let fit = fit_noise(&full, FitSplit::default());
-        let cfg = replay_config(&fit, &Choices::default());
+        let (gate, _) = select_outlier_gate(&full, &fit, &Choices::default()).unwrap();
+        let cfg = replay_config(&fit, &Choices { known_outlier_probability: gate, ..Choices::default() });
         Fixture { data, full, cfg }
     })
 }
@@ -72,12 +73,15 @@ fn known_correspondences_on_the_first_300_s() {
     let s = r.summary(&tl);
     assert!(s.instants > 5_000 && s.frames > 900, "{s:?}");
     assert!(s.dead_reckoning_rmse_m > 1.0, "dead reckoning alone drifts: {}", s.dead_reckoning_rmse_m);
-    assert!(s.pose_rmse_m <= 0.3, "pose RMSE {}", s.pose_rmse_m);
-    assert!(s.pose_rmse_m <= s.dead_reckoning_rmse_m / 5.0, "{} vs DR {}", s.pose_rmse_m, s.dead_reckoning_rmse_m);
-    assert!(s.landmark_rmse_m <= 0.5, "landmark RMSE {}", s.landmark_rmse_m);
+    // The map's rotation is decided in the first minute and the figures are bimodal in
+    // it (docs/utias.md): the other mode (≈ 0.2 m pose, ≈ 0.35 m landmarks) fails these.
+    assert!(s.pose_rmse_m <= 0.15, "pose RMSE {}", s.pose_rmse_m);
+    assert!(s.pose_rmse_m <= s.dead_reckoning_rmse_m / 10.0, "{} vs DR {}", s.pose_rmse_m, s.dead_reckoning_rmse_m);
+    assert!(s.landmark_rmse_m <= 0.25, "landmark RMSE {}", s.landmark_rmse_m);
+    assert!((1.0..8.0).contains(&s.mean_nees), "mean NEES {}", s.mean_nees);
+    assert!(s.nees_inside_fraction >= 0.8, "NEES inside the band {}", s.nees_inside_fraction);
     assert_eq!(s.landmarks_in_filter, s.landmarks_mapped);
     assert!(s.landmarks_mapped >= 12, "{}", s.landmarks_mapped);
-    assert!(s.mean_nees.is_finite() && s.mean_nees > 0.5, "{}", s.mean_nees);
     // Robots are dropped with known correspondences: nothing else is matched wrongly.
     assert_eq!(s.precision, 1.0);
     assert!(s.recall > 0.9, "{}", s.recall);

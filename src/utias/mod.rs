@@ -18,5 +18,5 @@ pub use data::{Dataset, Files, Legend, Subject, UtiasError};
 pub use fit::{fit_noise, FitSplit, NoiseFit};
 pub use player::{LandmarkSnapshot, Snapshot, UtiasReplay};
 pub use replay::{Mode, ReplayConfig, Replayer, Summary};
-pub use setup::{replay_config, Choices};
+pub use setup::{replay_config, select_outlier_gate, Choices, OUTLIER_GATE_CANDIDATES};
 pub use timeline::Timeline;

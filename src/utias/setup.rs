@@ -1,8 +1,10 @@
 //! From the identified noise to the replay's configuration: the only place where the
 //! replay's settings are chosen.
 
+use super::data::Result;
 use super::fit::NoiseFit;
-use super::replay::ReplayConfig;
+use super::replay::{Mode, ReplayConfig, Replayer, Summary};
+use super::timeline::Timeline;
 use crate::filter::{chi2_quantile, AssociationConfig, Config, NoiseConfig, SensorConfig};
 
 /// Settings of the replay that are choices, not measurements (documented in
@@ -19,7 +21,8 @@ pub struct Choices {
     pub candidate_window: u32,
     pub gate_probability: f64,
     pub new_probability: f64,
-    /// Known correspondences: the χ²(2) probability beyond which a reading is an outlier.
+    /// Known correspondences: the χ²(2) probability beyond which a reading is an outlier
+    /// (the report chooses it on the fit part, see [`select_outlier_gate`]).
     pub known_outlier_probability: f64,
     pub step: f64,
     /// Correct the identified range and bearing biases (medians of the residuals).
@@ -99,4 +102,30 @@ pub fn replay_config(fit: &NoiseFit, c: &Choices) -> ReplayConfig {
         time_offset: if c.correct_bias { fit.time_offset } else { 0.0 },
         known_outlier_nis: chi2_quantile(2.0, c.known_outlier_probability),
     }
+}
+
+/// The outlier-gate probabilities [`select_outlier_gate`] tries.
+pub const OUTLIER_GATE_CANDIDATES: [f64; 6] = [0.95, 0.98, 0.99, 0.995, 0.999, 0.9999];
+
+/// Chooses the known-correspondence outlier gate on the fit part of the run (t <
+/// `fit.split_t`): the candidate whose replay of that part has the smallest pose RMSE.
+/// Returns the choice and every candidate's summary on the fit part.
+///
+/// The gate matters more than it should: the map's global rotation is decided in the
+/// run's first minute by a handful of readings, so the figures are bimodal in it. It is
+/// therefore chosen, like the noise, on the fit part only, and the report prints the sweep.
+pub fn select_outlier_gate(tl: &Timeline, fit: &NoiseFit, choices: &Choices) -> Result<(f64, Vec<(f64, Summary)>)> {
+    let part = tl.truncated(fit.split_t);
+    let mut sweep = Vec::new();
+    for &p in &OUTLIER_GATE_CANDIDATES {
+        let cfg = replay_config(fit, &Choices { known_outlier_probability: p, ..*choices });
+        let mut r = Replayer::new(&part, Mode::Known, &cfg)?;
+        r.run(&part)?;
+        sweep.push((p, r.summary(&part)));
+    }
+    let best = sweep
+        .iter()
+        .min_by(|a, b| a.1.pose_rmse_m.total_cmp(&b.1.pose_rmse_m))
+        .map_or(choices.known_outlier_probability, |b| b.0);
+    Ok((best, sweep))
 }
