@@ -473,6 +473,8 @@ impl Default for FigureSetup {
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Figures {
+    /// The world every figure ran on.
+    pub world: WorldConfig,
     pub f1: F1,
     pub f2: F2,
     pub f3: F3,
@@ -484,6 +486,7 @@ pub struct Figures {
 /// Every figure on `world` (the chapter's apartment by default); `clock` (ms) times F6.
 pub fn compute(world: &WorldConfig, setup: &FigureSetup, clock: &mut dyn FnMut() -> f64) -> Result<Figures, SlamError> {
     Ok(Figures {
+        world: world.clone(),
         f1: f1(world, setup.f1_seeds)?,
         f2: f2(world, setup.f2_seeds)?,
         f3: f3(world, setup.f3_seeds)?,
@@ -743,6 +746,38 @@ impl Figures {
             &f6.points.iter().map(|p| p.entries_per_prediction as f64).collect::<Vec<_>>(),
         );
         j.nums("ms_per_update", &f6.points.iter().map(|p| p.ms_per_update).collect::<Vec<_>>());
+        j.close();
+        let w = &self.world;
+        j.key("world");
+        j.open();
+        j.num("straight_length_m", w.straight_length_m);
+        j.num("turn_radius_m", w.turn_radius_m);
+        j.num("lap_length_m", w.lap_length_m());
+        j.num("steps_per_lap", w.steps_per_lap() as f64);
+        j.num("speed", w.speed);
+        j.num("dt", w.dt);
+        j.num("max_range_m", w.sensor.max_range);
+        j.num("field_of_view_deg", w.sensor.field_of_view.to_degrees());
+        j.num("along_track", w.noise.along_track);
+        j.num("cross_track", w.noise.cross_track);
+        j.num("heading_per_metre", w.noise.heading_per_metre);
+        j.num("heading_per_radian", w.noise.heading_per_radian);
+        j.num("sigma_r", w.noise.sigma_r);
+        j.num("sigma_phi", w.noise.sigma_phi);
+        j.nums("initial_sigma", &w.initial_sigma);
+        j.key("beacons");
+        j.out.push('[');
+        for (i, b) in w.beacons.iter().enumerate() {
+            if i > 0 {
+                j.out.push(',');
+            }
+            j.out.push('[');
+            j.value(b[0]);
+            j.out.push(',');
+            j.value(b[1]);
+            j.out.push(']');
+        }
+        j.out.push(']');
         j.close();
         j.key("rows");
         j.out.push('[');
