@@ -66,16 +66,15 @@ fn d4_landmark_variance_floors_at_the_initial_vehicle_variance() {
     for step in 0..400 {
         f.observe(&[Feature::known(2.0, 0.0, 0)]).unwrap();
         let now = [f.covariance_entry(l, l).unwrap(), f.covariance_entry(l + 1, l + 1).unwrap()];
-        for c in 0..2 {
+        for (&var, &prev) in now.iter().zip(&previous) {
             // (i) monotone decrease (up to rounding), (iii) never below σ₀² (up to the
             // heading pin, which contributes r²·1e-10 = 4e-10).
-            assert!(now[c] <= previous[c] + 1e-15, "step {step}: {} rose to {}", previous[c], now[c]);
-            assert!(now[c] >= sigma0_sq - 1e-9, "step {step}: {} fell below the floor", now[c]);
+            assert!(var <= prev + 1e-15, "step {step}: {prev} rose to {var}");
+            assert!(var >= sigma0_sq - 1e-9, "step {step}: {var} fell below the floor");
         }
         previous = now;
     }
-    for c in 0..2 {
-        let var = previous[c];
+    for (c, &var) in previous.iter().enumerate() {
         assert!((var - sigma0_sq).abs() < 1e-3, "landmark variance {var} not within 1e-3 of {sigma0_sq}");
         // (ii) pose–landmark correlation → 1.
         let rho = f.correlation_coefficient(c, l + c).unwrap();
