@@ -36,6 +36,7 @@ for (const n of sizes) {
   console.error(`wasm   N = ${String(n).padStart(4)}: ` + Object.entries(r).map(([q, ms]) => `${q} ${ms.toFixed(4)}`).join('  '));
 }
 const wasmJson = JSON.parse(wasm.benchReport());
+wasmJson.memory_at_start_bytes = before;
 if (!existsSync(nativePath)) throw new Error(`${nativePath} is missing: run the native half first (scripts/bench.sh)`);
 const nativeJson = JSON.parse(readFileSync(nativePath, 'utf8'));
 
@@ -47,7 +48,7 @@ const bench = {
     node: process.version,
     cpu: cpus()[0]?.model ?? 'unknown',
     cores: cpus().length,
-    method: 'median over interleaved rounds of the per-operation time; each sample runs the operation enough times to last about 4 ms',
+    method: 'median over interleaved rounds of the per-operation time; each sample runs the operation once untimed, then enough times to last about 4 ms',
   },
 };
 

@@ -17,9 +17,9 @@
 //! - `predict`, `birth` (one landmark appended), and `step_joint` / `step_sequential`
 //!   (predict + 4 observations, stacked into one update or folded one by one).
 //!
-//! Method: a sample runs an operation `iters` times (calibrated so that a sample lasts
-//! about [`TARGET_SAMPLE_MS`]) and the reported value is the median over the rounds of
-//! the per-operation time. Rounds interleave the variants (update, textbook, probe, …
+//! Method: a sample runs an operation once untimed, then `iters` times timed
+//! (calibrated so that a sample lasts about [`TARGET_SAMPLE_MS`]), and the reported value
+//! is the median over the rounds of the per-operation time. Rounds interleave the variants (update, textbook, probe, …
 //! then again), so a slow phase of the machine hits all of them alike.
 
 use std::hint::black_box;
@@ -42,7 +42,7 @@ pub const TARGET_SAMPLE_MS: f64 = 4.0;
 const MAX_BIRTHS_PER_SAMPLE: usize = 16;
 /// The bench config's landmark cap: the sizes go up to the default cap of 2000,
 /// and the `birth` benchmark appends a few more on top of the largest map.
-const BENCH_MAX_LANDMARKS: usize = 2000 + 2 * MAX_BIRTHS_PER_SAMPLE;
+const BENCH_MAX_LANDMARKS: usize = 2000 + 2 * (MAX_BIRTHS_PER_SAMPLE + 1);
 
 /// The quantities of the JSON file, in its order.
 pub const QUANTITIES: [&str; 7] = ["update", "textbook", "probe", "predict", "birth", "step_joint", "step_sequential"];
@@ -92,7 +92,7 @@ fn build_filter_capped(n: usize, mode: UpdateMode, max_landmarks: usize) -> EkfS
 }
 
 /// A measurement of slot `slot` as the filter expects it, nudged by a deterministic
-/// offset (a few centimetres, a few milliradians) so that the innovation is not zero.
+/// offset (1 % of the range, 4 mrad) so that the innovation is not zero.
 fn sighting(f: &EkfSlam, slot: usize, salt: usize) -> Feature {
     let m = f.mean();
     let l = landmark_index(slot);
@@ -100,7 +100,8 @@ fn sighting(f: &EkfSlam, slot: usize, salt: usize) -> Feature {
     let em = expected_measurement(&pose, &Vector2::new(m[l], m[l + 1])).expect("landmarks sit off the robot");
     let sign = if salt % 2 == 0 { 1.0 } else { -1.0 };
     let id = f.landmark_ids()[slot];
-    Feature::known(em.z_hat[0] + sign * 0.03, em.z_hat[1] - sign * 0.004, id)
+    // A relative range offset keeps the range positive when the robot passes close by.
+    Feature::known(em.z_hat[0] * (1.0 + sign * 0.01), em.z_hat[1] - sign * 0.004, id)
 }
 
 /// The textbook update of one landmark observation on a dense Σ, with nalgebra.
@@ -261,8 +262,11 @@ impl Workload {
         }
     }
 
-    /// One timed sample: milliseconds per operation over `iters` operations.
+    /// One timed sample: milliseconds per operation over `iters` operations, after one
+    /// untimed operation of the same kind, so that every sample starts with the caches as
+    /// that operation leaves them rather than as the previous variant did.
     fn sample(&mut self, quantity: &str, iters: usize, clock: &mut dyn Clock) -> f64 {
+        self.run(quantity, 1);
         let t0 = clock.now_ms();
         self.run(quantity, iters);
         let dt = clock.now_ms() - t0;
@@ -307,9 +311,9 @@ pub fn median(mut v: Vec<f64>) -> f64 {
 /// Rounds per map size: more where samples are cheap.
 pub fn rounds_for(n: usize) -> usize {
     if n <= 500 {
-        11
+        21
     } else {
-        7
+        15
     }
 }
 

@@ -137,18 +137,19 @@ fn births_reallocate_sigma_a_logarithmic_number_of_times() {
         let now = f.covariance_capacity_bytes();
         if now != cap {
             reallocations += 1;
+            // In entries: the new capacity is at least the old one and half of it again.
             assert!(
-                now >= 2 * cap || now == packed_len(3 + 2 * max) * 8,
+                now / 8 >= cap / 8 + cap / 16 || now == packed_len(3 + 2 * max) * 8,
                 "growth from {cap} to {now} is not geometric"
             );
             cap = now;
         }
     }
-    // Doubling from 6 entries to 3·2²⁰-ish takes about log₂(packed_len) steps; one
-    // reallocation per birth would be 600.
-    let bound = (packed_len(3 + 2 * max) as f64).log2().ceil() as usize + 1;
+    // Growing by half from 6 entries to packed_len takes about log_1.5(packed_len / 6)
+    // steps (≈ 30 here); one reallocation per birth would be 600.
+    let bound = ((packed_len(3 + 2 * max) as f64 / 6.0).ln() / 1.5f64.ln()).ceil() as usize + 1;
     assert!(reallocations <= bound, "{reallocations} reallocations for {max} births (bound {bound})");
-    // At the cap the buffer is exactly Σ: no doubling slack beyond max_landmarks.
+    // At the cap the buffer is exactly Σ: no growth slack beyond max_landmarks.
     assert_eq!(f.covariance_capacity_bytes(), packed_len(3 + 2 * max) * 8);
 }
 

@@ -143,10 +143,15 @@ impl PackedSymmetric {
         debug_assert_eq!(self.data.len(), packed_len(self.dim));
     }
 
-    /// Makes room for `rows` more rows. Growth is geometric (the capacity at least
-    /// doubles), so a run of births costs amortised O(n) each, but it never reserves past
-    /// `max_dim` rows: at the configured landmark cap the buffer is exactly Σ's size
-    /// instead of up to twice it.
+    /// Makes room for `rows` more rows. Growth is geometric — the capacity grows by at
+    /// least half — so a run of births costs amortised O(n) each, and it never reserves
+    /// past `max_dim` rows: at the configured landmark cap the buffer is exactly Σ's size.
+    ///
+    /// Why 1.5 and not the usual 2: with a factor below the golden ratio the blocks freed
+    /// by earlier growth add up to more than the next request, so an allocator that
+    /// coalesces (dlmalloc in wasm, whose memory never shrinks) can reuse them. Measured at
+    /// N = 2000: wasm memory after the benchmark's filter phase 126 MB with 1.5 against
+    /// 192 MB with 2 (Σ itself is 64 MB).
     pub fn try_reserve_rows_capped(
         &mut self,
         rows: usize,
@@ -157,7 +162,7 @@ impl PackedSymmetric {
         if need <= cap {
             return Ok(());
         }
-        let target = (2 * cap).min(packed_len(max_dim)).max(need);
+        let target = (cap + cap / 2).min(packed_len(max_dim)).max(need);
         self.data.try_reserve_exact(target - self.data.len())
     }
 
