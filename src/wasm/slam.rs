@@ -424,7 +424,7 @@ impl WasmEkfSlam {
     }
 
     /// The pose NEES ε = eᵀ Σxx⁻¹ e against a true pose [x, y, θ] (heading error wrapped).
-    pub fn nees(&self, true_pose: &[f64]) -> Result<f64, JsError> {
+    pub fn nees(&self, #[wasm_bindgen(js_name = truePose)] true_pose: &[f64]) -> Result<f64, JsError> {
         let p = pose3(true_pose, "truePose")?;
         self.inner.nees(&p).map_err(slam_error)
     }

@@ -1,0 +1,82 @@
+// The package's TypeScript declarations: the documented defaults are the real ones, and a
+// course page written in strict TypeScript type-checks against them (and misuse does not).
+import test from 'node:test';
+import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
+import { mkdtempSync, readFileSync, writeFileSync, rmSync, existsSync, symlinkSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { slam, repoUrl } from './load.mjs';
+
+const pkgDir = fileURLToPath(new URL('pkg/', repoUrl));
+const dts = readFileSync(join(pkgDir, 'ekf_slam.d.ts'), 'utf8');
+
+test('every SlamConfig field documents its @default, and it is the default', () => {
+  const body = dts.slice(dts.indexOf('export interface SlamConfig {'));
+  const block = body.slice(0, body.indexOf('\n}\n'));
+  const documented = {};
+  for (const m of block.matchAll(/@default (.+?) \*\/\s*\n\s*(\w+)\?:/g)) {
+    documented[m[2]] = new Function(`return (${m[1]});`)();
+  }
+  const f = new slam.EkfSlam();
+  const actual = f.config();
+  f.free();
+  assert.deepEqual(Object.keys(documented).sort(), Object.keys(actual).sort(), 'one @default per config field');
+  for (const [k, want] of Object.entries(documented)) {
+    const got = actual[k];
+    if (typeof want === 'number') assert.ok(Math.abs(got - want) <= 1e-15 * Math.abs(want), `${k}: ${got} vs ${want}`);
+    else if (Array.isArray(want)) want.forEach((w, i) => assert.ok(Math.abs(got[i] - w) <= 1e-15 * Math.abs(w), `${k}[${i}]`));
+    else assert.equal(got, want, k);
+  }
+});
+
+const tsc = fileURLToPath(new URL('node_modules/.bin/tsc', repoUrl));
+
+test('a strict TypeScript page type-checks against ekf_slam.d.ts', { skip: !existsSync(tsc) && 'no tsc' }, (t) => {
+  const dir = mkdtempSync(join(tmpdir(), 'ekf-slam-ts-'));
+  t.after(() => rmSync(dir, { recursive: true, force: true }));
+  symlinkSync(pkgDir, join(dir, 'pkg'));
+  writeFileSync(
+    join(dir, 'page.ts'),
+    `import init, { EkfSlam, LoopLab, NeesLab, type SlamEvent, type SlamConfig } from './pkg/ekf_slam.js';
+await init();
+const config: SlamConfig = { sigmaR: 0.1, metric: 'mahalanobis', initialPose: [0, 0, 0] };
+const f = new EkfSlam(config);
+f.predict(0.5, 0.1, 0.1);
+const events: SlamEvent[] = f.observe([{ r: 1, phi: 0 }, { r: 2, phi: 1, id: 3 }]);
+for (const e of events) {
+  if (e.kind === 'matched') { const n: number = e.nis + e.landmark; void n; }
+  if (e.kind === 'candidate') { const c: number = e.candidate; void c; }
+}
+const p: Float64Array = f.covariance();
+const n: number = f.dim * f.landmarkCount + f.entriesTouched + p[0];
+const back: EkfSlam = EkfSlam.importState(f.exportState());
+const lab = new LoopLab({ seed: 3, diagonalOnly: true });
+const s = lab.step(10);
+const x: number = s.truePose[0] + s.poseCovariance[4] + s.events.length + n;
+const nees = new NeesLab({ runs: 4 });
+const progress: number = nees.advance(100);
+// @ts-expect-error: an unknown config field
+new EkfSlam({ sigma_r: 0.1 });
+// @ts-expect-error: a metric that does not exist
+new EkfSlam({ metric: 'euclidean' });
+// @ts-expect-error: a feature needs phi
+f.observe([{ r: 1 }]);
+for (const e of events) {
+  // @ts-expect-error: a born event has no nis
+  if (e.kind === 'born') void e.nis;
+}
+void x; void back; void progress;
+`,
+  );
+  try {
+    execFileSync(
+      tsc,
+      ['--noEmit', '--strict', '--target', 'es2022', '--module', 'es2022', '--moduleResolution', 'bundler', '--lib', 'es2022,dom,esnext.disposable', 'page.ts'],
+      { cwd: dir, encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] },
+    );
+  } catch (e) {
+    assert.fail(`tsc: ${e.stdout}${e.stderr}`);
+  }
+});
