@@ -100,6 +100,27 @@ test('unknown correspondences: candidates, then births, then matches with no dup
     return d.indexOf(Math.min(...d));
   });
   assert.deepEqual([...nearest].sort(), [0, 1, 2]);
+  // Beacon 0 vanishes while in view: its landmark loses existence each frame and is retired
+  // after (existenceMax − existenceFloor) / existenceMiss misses, with a `retired` event.
+  const gone = f.landmarkIds()[nearest.indexOf(0)];
+  const misses = Math.floor((config.existenceMax - config.existenceFloor) / config.existenceMiss) + 1;
+  let retiredAt = -1;
+  for (let t = 1; t <= misses + 2 && retiredAt < 0; t++) {
+    f.predict(0.5, 0.3, 0.1);
+    w.move(0.5, 0.3, 0.1);
+    const events = f.observe(w.see(false).slice(1));
+    events.forEach(checkShape);
+    const r = events.filter((e) => e.kind === 'retired');
+    if (r.length) {
+      assert.deepEqual(r, [{ kind: 'retired', landmark: gone }]);
+      assert.equal(events.at(-1).kind, 'retired', 'retirements come after the per-feature events');
+      retiredAt = t;
+    }
+  }
+  assert.equal(retiredAt, misses);
+  assert.equal(f.landmarkCount, 2);
+  assert.equal(f.dim, 7);
+  assert.equal(f.indexOf(gone), undefined);
   f.free();
 });
 
