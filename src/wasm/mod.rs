@@ -13,6 +13,7 @@ pub mod convert;
 pub mod labs;
 pub mod slam;
 pub mod types;
+pub mod web_extras;
 
 use wasm_bindgen::prelude::*;
 
