@@ -10,7 +10,7 @@ import { createRequire } from 'node:module';
 import { readFileSync, writeFileSync, mkdirSync, existsSync } from 'node:fs';
 import { resolve, dirname } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { cpus } from 'node:os';
+import { cpus, loadavg } from 'node:os';
 
 const root = resolve(dirname(fileURLToPath(import.meta.url)), '..');
 const arg = (name, dflt) => {
@@ -24,6 +24,7 @@ const wasm = require(resolve(pkgDir, 'ekf_slam_bench.js'));
 
 // Memory first: nothing else has grown the wasm memory yet, so its size afterwards is
 // the filter's high-water mark (plus the module's static data and stack).
+const loadAtStart = loadavg()[0];
 const before = wasm.wasmMemoryBytes();
 const peak = wasm.benchMemoryPhase();
 console.error(`wasm: memory ${(before / 1e6).toFixed(1)} MB at start, ${(peak / 1e6).toFixed(1)} MB after the N = 2000 filter phase`);
@@ -48,6 +49,9 @@ const bench = {
     node: process.version,
     cpu: cpus()[0]?.model ?? 'unknown',
     cores: cpus().length,
+    // The 1-minute load average when the wasm half started and when it ended: the machine
+    // is shared, and a load above the core count inflates every time (memory-bound ones most).
+    load_average: [Number(loadAtStart.toFixed(2)), Number(loadavg()[0].toFixed(2))],
     method: 'median over interleaved rounds of the per-operation time; each sample runs the operation once untimed, then enough times to last about 4 ms',
   },
 };
