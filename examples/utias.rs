@@ -86,8 +86,8 @@ fn run() -> Result<(), String> {
     let data = load(&dir)?;
     let tl = Timeline::from_dataset(&data, 0.0).map_err(|e| e.to_string())?;
     let fit = fit_noise(&tl, FitSplit::default());
-    let (gate, gate_sweep) = select_outlier_gate(&tl, &fit, &Choices::default()).map_err(|e| e.to_string())?;
-    let choices = Choices { known_outlier_probability: gate, ..Choices::default() };
+    let selected = select_choices(&tl, &fit).map_err(|e| e.to_string())?;
+    let choices = selected.choices;
     let cfg = replay_config(&fit, &choices);
     let known = replay(&tl, Mode::Known, &cfg).map_err(|e| e.to_string())?;
     let unknown = replay(&tl, Mode::Unknown, &cfg).map_err(|e| e.to_string())?;
@@ -107,7 +107,9 @@ fn run() -> Result<(), String> {
     let table = results_table(&known.summary, &unknown.summary);
     let mut extra = diagnostics_table(&no_robots, &no_bias, &no_inflation);
     extra.push('\n');
-    extra.push_str(&gate_table(&tl, &fit, &choices, &gate_sweep)?);
+    extra.push_str(&gate_table(&tl, &fit, &choices, &selected.gate_sweep)?);
+    extra.push('\n');
+    extra.push_str(&promote_table(&tl, &fit, &choices, &selected.promote_sweep)?);
     if json {
         println!("{report_json}");
     } else {
@@ -342,6 +344,35 @@ fn gate_table(tl: &Timeline, fit: &NoiseFit, choices: &Choices, sweep: &[(f64, S
             f(whole.pose_rmse_m, 3),
             f(whole.landmark_rmse_m, 3),
             f(whole.mean_nees, 2)
+        );
+    }
+    Ok(s)
+}
+
+/// The `promote_after` sweep, unknown correspondences: fit part and whole run.
+fn promote_table(tl: &Timeline, fit: &NoiseFit, choices: &Choices, sweep: &[(u32, Summary)]) -> Result<String, String> {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "| unknown correspondences, promote_after | fit part: pose RMSE / landmark RMSE / precision / recall | whole run: pose RMSE / landmark RMSE / precision / recall / robot landmarks surviving |"
+    );
+    let _ = writeln!(s, "| --- | --- | --- |");
+    for (k, part) in sweep {
+        let cfg = replay_config(fit, &Choices { promote_after: *k, ..*choices });
+        let w = replay(tl, Mode::Unknown, &cfg).map_err(|e| e.to_string())?.summary;
+        let mark = if *k == choices.promote_after { " (chosen)" } else { "" };
+        let _ = writeln!(
+            s,
+            "| {k}{mark} | {} / {} / {} / {} | {} / {} / {} / {} / {} |",
+            f(part.pose_rmse_m, 3),
+            f(part.landmark_rmse_m, 3),
+            f(part.precision, 4),
+            f(part.recall, 4),
+            f(w.pose_rmse_m, 3),
+            f(w.landmark_rmse_m, 3),
+            f(w.precision, 4),
+            f(w.recall, 4),
+            w.robot_landmarks_surviving
         );
     }
     Ok(s)

@@ -41,8 +41,7 @@ fn fixture() -> &'static Fixture {
         let full = Timeline::from_dataset(&data, 0.0).unwrap();
         // The identification of the report: the first 40 % of the whole run.
         let fit = fit_noise(&full, FitSplit::default());
-        let (gate, _) = select_outlier_gate(&full, &fit, &Choices::default()).unwrap();
-        let cfg = replay_config(&fit, &Choices { known_outlier_probability: gate, ..Choices::default() });
+        let cfg = replay_config(&fit, &select_choices(&full, &fit).unwrap().choices);
         Fixture { data, full, cfg }
     })
 }
@@ -146,4 +145,20 @@ fn a_bad_export_is_refused_with_a_reason() {
         assert!(e.to_string().contains(needle), "{e} should mention {needle}");
     }
     assert!(UtiasReplay::from_bytes(&[0xff, 0xfe], Mode::Known).is_err());
+}
+
+#[test]
+fn unknown_correspondences_on_the_first_300_s() {
+    let f = fixture();
+    let tl = f.full.truncated(SLICE_S);
+    let mut r = Replayer::new(&tl, Mode::Unknown, &f.cfg).unwrap();
+    r.run(&tl).unwrap();
+    let s = r.summary(&tl);
+    // The association targets of the issue hold on the slice too; the robots (clutter)
+    // are in the readings.
+    assert!(s.robot_readings > 100, "{}", s.robot_readings);
+    assert!(s.precision >= 0.98, "precision {}", s.precision);
+    assert!(s.recall >= 0.9, "recall {}", s.recall);
+    assert!(s.pose_rmse_m <= s.dead_reckoning_rmse_m / 3.0, "{} vs DR {}", s.pose_rmse_m, s.dead_reckoning_rmse_m);
+    assert!(s.landmarks_mapped >= 12, "{}", s.landmarks_mapped);
 }

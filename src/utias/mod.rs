@@ -18,5 +18,8 @@ pub use data::{Dataset, Files, Legend, Subject, UtiasError};
 pub use fit::{fit_noise, FitSplit, NoiseFit};
 pub use player::{LandmarkSnapshot, Snapshot, UtiasReplay};
 pub use replay::{Mode, ReplayConfig, Replayer, Summary};
-pub use setup::{replay_config, select_outlier_gate, Choices, OUTLIER_GATE_CANDIDATES};
+pub use setup::{
+    replay_config, select_choices, select_outlier_gate, select_promote_after, Choices, Selected,
+    OUTLIER_GATE_CANDIDATES, PROMOTE_AFTER_CANDIDATES,
+};
 pub use timeline::Timeline;

@@ -17,6 +17,8 @@ pub struct Choices {
     pub view_margin_angle: f64,
     pub existence_hit: f64,
     pub existence_miss: f64,
+    /// The provisional list's consistent sightings before birth (the report chooses it
+    /// on the fit part, see [`select_promote_after`]).
     pub promote_after: u32,
     pub candidate_window: u32,
     pub gate_probability: f64,
@@ -128,4 +130,44 @@ pub fn select_outlier_gate(tl: &Timeline, fit: &NoiseFit, choices: &Choices) -> 
         .min_by(|a, b| a.1.pose_rmse_m.total_cmp(&b.1.pose_rmse_m))
         .map_or(choices.known_outlier_probability, |b| b.0);
     Ok((best, sweep))
+}
+
+/// The `promote_after` values [`select_promote_after`] tries.
+pub const PROMOTE_AFTER_CANDIDATES: [u32; 4] = [1, 2, 3, 4];
+
+/// Chooses the provisional list's `promote_after` for unknown correspondences on the fit
+/// part of the run: the candidate whose unknown-correspondence replay of that part has
+/// the smallest pose RMSE. Returns the choice and every candidate's summary.
+///
+/// The list holds a feature back until it has been seen consistently, and then gives
+/// birth from the promoting reading alone; with this camera (4 Hz, a detection rate of
+/// 30–65 %) that delays the first landmarks by seconds of drift, which the map keeps.
+pub fn select_promote_after(tl: &Timeline, fit: &NoiseFit, choices: &Choices) -> Result<(u32, Vec<(u32, Summary)>)> {
+    let part = tl.truncated(fit.split_t);
+    let mut sweep = Vec::new();
+    for &k in &PROMOTE_AFTER_CANDIDATES {
+        let cfg = replay_config(fit, &Choices { promote_after: k, ..*choices });
+        let mut r = Replayer::new(&part, Mode::Unknown, &cfg)?;
+        r.run(&part)?;
+        sweep.push((k, r.summary(&part)));
+    }
+    let best =
+        sweep.iter().min_by(|a, b| a.1.pose_rmse_m.total_cmp(&b.1.pose_rmse_m)).map_or(choices.promote_after, |b| b.0);
+    Ok((best, sweep))
+}
+
+/// The report's configuration: the identification plus the two choices made on the fit
+/// part (the outlier gate, then `promote_after`), with their sweeps.
+pub struct Selected {
+    pub choices: Choices,
+    pub gate_sweep: Vec<(f64, Summary)>,
+    pub promote_sweep: Vec<(u32, Summary)>,
+}
+
+pub fn select_choices(tl: &Timeline, fit: &NoiseFit) -> Result<Selected> {
+    let base = Choices::default();
+    let (gate, gate_sweep) = select_outlier_gate(tl, fit, &base)?;
+    let with_gate = Choices { known_outlier_probability: gate, ..base };
+    let (promote_after, promote_sweep) = select_promote_after(tl, fit, &with_gate)?;
+    Ok(Selected { choices: Choices { promote_after, ..with_gate }, gate_sweep, promote_sweep })
 }
