@@ -5,7 +5,7 @@ import assert from 'node:assert/strict';
 import { writeFileSync } from 'node:fs';
 import { clickButton, launch, num, outDir, pngStats, startServer, waitState, watchedPage } from './harness.mjs';
 
-const WIDGETS = ['ekf-loop-lab', 'ekf-nees-chart', 'ekf-scaling-meter', 'ekf-poisoned-web'];
+const WIDGETS = ['ekf-loop-lab', 'ekf-nees-chart', 'ekf-scaling-meter', 'ekf-poisoned-web', 'ekf-real-data'];
 
 let server;
 let browser;
@@ -142,8 +142,21 @@ describe('the chapter page', () => {
     await shot(w.page, el, 'poisoned-web');
   });
 
+  test('real data: the replay of the UTIAS run beats dead reckoning tenfold', async () => {
+    const el = 'ekf-real-data';
+    await clickButton(w.page, el, '+60 s');
+    assert.ok((await num(w.page, el, 'data-t')) >= 60);
+    await clickButton(w.page, el, 'Run to the end');
+    await w.page.waitForFunction((s) => document.querySelector(s).getAttribute('data-done') === 'true', el, { timeout: 60000 });
+    const pose = await num(w.page, el, 'data-pose-rmse');
+    const dr = await num(w.page, el, 'data-dead-reckoning-rmse');
+    console.log(`UTIAS known: pose RMSE ${pose} m, dead reckoning ${dr} m, landmarks ${await num(w.page, el, 'data-landmarks')}`);
+    assert.ok(pose > 0 && pose * 10 <= dr, `pose RMSE ${pose} against dead reckoning ${dr}`);
+    await shot(w.page, el, 'real-data');
+  });
+
   test('screenshots are not blank', async () => {
-    for (const name of ['loop-lab', 'nees-chart', 'scaling-meter', 'poisoned-web']) {
+    for (const name of ['loop-lab', 'nees-chart', 'scaling-meter', 'poisoned-web', 'real-data']) {
       const { readFileSync } = await import('node:fs');
       const s = pngStats(readFileSync(`${outDir}/${name}.png`));
       assert.ok(s.distinct >= 64, `${name}.png has only ${s.distinct} colours`);

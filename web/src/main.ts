@@ -5,3 +5,4 @@ export { EkfNeesChart } from './nees-chart';
 export { EkfScalingMeter } from './scaling-meter';
 export { EkfPoisonedWeb } from './poisoned-web';
 export { initWasm } from './wasm';
+export { EkfRealData } from './real-data';
