@@ -1,6 +1,6 @@
 // Writes docs/page.png, the README's picture of the chapter's page: every widget driven
 // to a telling state (the loop just closed, a finished Monte Carlo, a full scaling run,
-// three hundred steps of the poisoned web). Not a test; run it after `npm run web:build`:
+// three hundred steps of the poisoned web, ten minutes of the real run). Not a test; run it after `npm run web:build`:
 //   node tests/browser/readme-screenshot.mjs
 import { writeFileSync, mkdirSync } from 'node:fs';
 import { clickButton, launch, pngStats, root, startServer, waitState, watchedPage } from './harness.mjs';
@@ -10,12 +10,13 @@ const browser = await launch();
 try {
   const w = await watchedPage(browser, { viewport: { width: 1100, height: 900 }, reducedMotion: 'reduce' });
   await w.page.goto(server.url);
-  for (const tag of ['ekf-loop-lab', 'ekf-nees-chart', 'ekf-scaling-meter', 'ekf-poisoned-web'])
+  for (const tag of ['ekf-loop-lab', 'ekf-nees-chart', 'ekf-scaling-meter', 'ekf-poisoned-web', 'ekf-real-data'])
     await waitState(w.page, tag, ['ready', 'idle']);
   for (let i = 0; i < 4; i++) await clickButton(w.page, 'ekf-loop-lab', '+100 steps');
   await clickButton(w.page, 'ekf-nees-chart', 'Run Monte Carlo');
   await clickButton(w.page, 'ekf-scaling-meter', 'Measure');
   for (let i = 0; i < 3; i++) await clickButton(w.page, 'ekf-poisoned-web', '+100 steps');
+  for (let i = 0; i < 10; i++) await clickButton(w.page, 'ekf-real-data', '+60 s');
   await waitState(w.page, 'ekf-nees-chart', ['done'], 180000);
   await waitState(w.page, 'ekf-scaling-meter', ['done'], 300000);
   const png = await w.page.screenshot({ fullPage: true });
