@@ -19,6 +19,8 @@
 //! pub fn state_hash(filter: &EkfSlam) -> u64                    // FNV-1a over μ and packed Σ bits
 //! pub fn claimed_map_sigma(filter: &EkfSlam) -> f64            // RMS marginal σ over landmarks × coords
 //! pub fn pose_sigma(filter: &EkfSlam) -> f64                   // √((Σxx[0,0] + Σxx[1,1]) / 2)
+//! pub fn run_seed(seed: u64, run: usize) -> u64                // Monte-Carlo run i's seed
+//! pub mod figures                                              // F1–F6, the table and its JSON
 //!
 //! // w14.1
 //! pub struct LoopConfig { world: WorldConfig, seed: u64, diagonal_only: bool }
@@ -52,6 +54,7 @@
 //!     pub fn steps_per_run(&self) -> usize;
 //!     pub fn filter(&self) -> &EkfSlam;                        // run 0
 //!     pub fn run_filter(&self, run: usize) -> Option<&EkfSlam>;
+//!     pub fn run_world(&self, run: usize) -> Option<&Simulator>;
 //! }
 //! pub struct NeesSnapshot { steps_done, steps_per_run, progress, mean_nees, single_nees,
 //!     band: [f64;2], single_band: [f64;2], inside_fraction }
@@ -66,7 +69,8 @@
 //!     pub fn fit(&self) -> Option<ScalingFit>;
 //!     pub fn filter(&self) -> Option<&EkfSlam>;               // the last filter measured
 //! }
-//! pub fn build_dense_filter(n: usize, seed: u64) -> Result<EkfSlam, SlamError>;
+//! pub fn build_dense_filter(n: usize, seed: u64) -> Result<EkfSlam, SlamError>; // N ≤ MAX_SCALING_LANDMARKS
+//! pub fn fit_points(points: &[ScalingPoint]) -> Option<ScalingFit>;
 //! pub struct ScalingPoint { landmarks, dim, entries_per_update: u64, entries_per_prediction: u64,
 //!     ms_per_update, updates, covariance_bytes }
 //! pub struct ScalingFit { c0, c1, c2 /* ms = c0 + c1 N + c2 N² */, exponent /* log-log slope */ }
@@ -85,6 +89,7 @@
 //! pub struct PoisonedSnapshot { step, laps, true_pose, pose, gate, new_threshold, landmark_count,
 //!     candidate_count, duplicates, false_landmarks, wrong_associations, retirements, births,
 //!     matches, rejections, rejected_frames, detections: Vec<Detection>, events: Vec<WebEvent> }
+//! pub fn chi2_2_probability(gate: f64) -> f64                  // 1 − e^(−γ/2), how the gate reaches the filter
 //! pub struct WebEvent { event: Event, beacon: Option<usize>, wrong: bool }
 //! pub struct LandmarkStatus { id, origin: Option<usize>, nearest_beacon: Option<usize>,
 //!     duplicate: bool, false_landmark: bool, existence }
