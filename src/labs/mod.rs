@@ -1,5 +1,5 @@
 //! One pure-Rust driver per widget: loop lab (w14.1), NEES (w14.2), scaling meter
-//! (w14.3) and poisoned web (w14.4). Each steps a [`Simulator`](crate::sim::Simulator)
+//! (w14.3) and poisoned web (w14.4). Each steps a [`Simulator`]
 //! and an [`EkfSlam`] and hands out plain snapshots; none of them holds estimation
 //! logic of its own beyond bookkeeping against the truth.
 //!
@@ -145,7 +145,7 @@ pub fn state_hash(filter: &EkfSlam) -> u64 {
 }
 
 /// The claimed map σ: the RMS, over landmarks and their two coordinates, of the
-/// marginal standard deviations √Σ_jj[c][c]. 0 for an empty map.
+/// marginal standard deviations √Σ_jj(c, c). 0 for an empty map.
 pub fn claimed_map_sigma(filter: &EkfSlam) -> f64 {
     let n = filter.landmark_count();
     if n == 0 {
@@ -159,7 +159,7 @@ pub fn claimed_map_sigma(filter: &EkfSlam) -> f64 {
     (sum / (2 * n) as f64).sqrt()
 }
 
-/// The pose's position σ, RMS over x and y: √((Σxx[0][0] + Σxx[1][1]) / 2).
+/// The pose's position σ, RMS over x and y: √((Σxx(0, 0) + Σxx(1, 1)) / 2).
 pub fn pose_sigma(filter: &EkfSlam) -> f64 {
     let s = filter.pose_covariance();
     (0.5 * (s[(0, 0)] + s[(1, 1)])).sqrt()
