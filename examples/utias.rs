@@ -226,6 +226,10 @@ fn identified_table(fit: &NoiseFit, cfg: &ReplayConfig) -> String {
             ),
         ),
         (
+            "fraction of residuals beyond 4 robust σ, range / bearing (fit part)".into(),
+            format!("{} / {}", f(fit.range.outlier_fraction, 4), f(fit.bearing.outlier_fraction, 4)),
+        ),
+        (
             "lag-one correlation of successive residuals (range, bearing)".into(),
             format!("{}, {}", f(fit.correlation.0, 3), f(fit.correlation.1, 3)),
         ),
