@@ -131,6 +131,10 @@ fn the_nees_lab_mean_is_the_mean_of_its_runs() {
         *lab.single_run_nees().last().unwrap(),
         lab.filter().nees(&lab.run_world(0).unwrap().true_pose()).unwrap()
     );
+    // step(k) with any k, even usize::MAX, finishes and stops.
+    let mut again = NeesLab::new(NeesConfig { runs: 5, laps: 0.3, seed: 9, ..NeesConfig::default() }).unwrap();
+    assert_eq!(again.step(usize::MAX).steps_done, steps);
+    assert_eq!(again.mean_nees(), lab.mean_nees());
     // Advancing a finished lab does nothing.
     let before = lab.mean_nees().to_vec();
     assert_eq!(lab.advance(1000), 1.0);

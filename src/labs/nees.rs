@@ -189,7 +189,7 @@ impl NeesLab {
 
     /// Completes k more time steps of every run (or finishes the runs).
     pub fn step(&mut self, k: usize) -> NeesSnapshot {
-        let target = (self.t + k).min(self.steps_per_run);
+        let target = self.t.saturating_add(k).min(self.steps_per_run);
         let budget = (target * self.runs.len()).saturating_sub(self.t * self.runs.len() + self.r);
         self.advance(budget);
         self.snapshot()
