@@ -35,6 +35,7 @@ interface Summary {
   robotLandmarksSurviving: number;
   landmarksInFilter: number;
   frames: number;
+  instants: number;
 }
 
 export class EkfRealData extends Widget {
@@ -249,13 +250,15 @@ export class EkfRealData extends Widget {
     set('landmarks', s.landmarks.length);
     const pct = (f: number) => (Number.isFinite(f) ? `${(100 * f).toFixed(1)}%` : '—');
     const unknown = this.ui.mode.value === 'unknown';
+    // Before the first scored instant the scores are empty, not zero.
+    const score = (v: number) => (m.instants > 0 ? metres(v) : '—');
     this.ui.readouts.replaceChildren(
       h('div', {}, 't ', h('b', {}, `${this.clock.toFixed(0)} s`), ` of ${this.replay!.duration.toFixed(0)} s`),
       h('div', {}, 'landmarks ', h('b', {}, String(s.landmarks.length))),
-      h('div', {}, 'pose RMSE ', h('b', {}, metres(m.poseRmseM))),
-      h('div', {}, 'dead reckoning RMSE ', h('b', {}, metres(m.deadReckoningRmseM))),
-      h('div', {}, 'landmark RMSE ', h('b', {}, metres(m.landmarkRmseM))),
-      h('div', {}, 'mean NEES ', h('b', {}, Number.isFinite(m.meanNees) ? m.meanNees.toFixed(1) : '—')),
+      h('div', {}, 'pose RMSE ', h('b', {}, score(m.poseRmseM))),
+      h('div', {}, 'dead reckoning RMSE ', h('b', {}, score(m.deadReckoningRmseM))),
+      h('div', {}, 'landmark RMSE ', h('b', {}, score(m.landmarkRmseM))),
+      h('div', {}, 'mean NEES ', h('b', {}, m.instants > 0 && Number.isFinite(m.meanNees) ? m.meanNees.toFixed(1) : '—')),
       ...(unknown
         ? [
             h('div', {}, 'precision ', h('b', {}, pct(m.precision))),
