@@ -167,20 +167,23 @@ impl PackedSymmetric {
     }
 
     /// Σ[i][0..3] ← G Σ[i][0..3] for every row i ≥ 3: the pose–map block Σxm ← G Σxm of a
-    /// prediction, and nothing else. One short write per row, walking the row offsets
-    /// incrementally; O(n), no allocation.
+    /// prediction, and nothing else. One short write per row; O(n), no allocation.
+    ///
+    /// Each row's head sits on a page of its own once rows are longer than 512 entries,
+    /// so at large N this loop is paid in TLB misses more than in arithmetic. Every output
+    /// is `(g_r0 s0 + g_r1 s1) + g_r2 s2`, the association of nalgebra's 3×3 product, so
+    /// the result is bit-identical to `g * s` (tested). A wasm `f64x2` version of the head
+    /// was tried; on this shared machine its effect was lost in the noise, so it was not kept.
     pub fn transform_pose_columns(&mut self, g: &nalgebra::Matrix3<f64>) {
         let g =
             [[g[(0, 0)], g[(0, 1)], g[(0, 2)]], [g[(1, 0)], g[(1, 1)], g[(1, 2)]], [g[(2, 0)], g[(2, 1)], g[(2, 2)]]];
-        let mut o = row_offset(3);
+        let start = row_offset(3.min(self.dim));
+        let mut rest = &mut self.data[start..];
         for i in 3..self.dim {
-            let r: &mut [f64; 3] =
-                (&mut self.data[o..o + 3]).try_into().expect("a row of Σ past the pose has ≥ 4 entries");
-            let s = *r;
-            for (t, gr) in r.iter_mut().zip(&g) {
-                *t = gr[0] * s[0] + gr[1] * s[1] + gr[2] * s[2];
-            }
-            o += i + 1;
+            // Splitting row by row costs one length check per row and none per entry.
+            let (row, tail) = core::mem::take(&mut rest).split_at_mut(i + 1);
+            rest = tail;
+            transform_head(&mut row[..3], &g);
         }
     }
 
@@ -235,6 +238,15 @@ impl PackedSymmetric {
                 self.data[row_offset(i) + j] = s;
             }
         }
+    }
+}
+
+/// t = G s for the first three entries of one row: `t_r = (g_r0 s0 + g_r1 s1) + g_r2 s2`.
+#[inline(always)]
+fn transform_head(r: &mut [f64], g: &[[f64; 3]; 3]) {
+    let s = [r[0], r[1], r[2]];
+    for (t, gr) in r.iter_mut().zip(g) {
+        *t = gr[0] * s[0] + gr[1] * s[1] + gr[2] * s[2];
     }
 }
 
