@@ -108,10 +108,12 @@ ${table(nat)}
 | --- | --- | :---: |
 ${targets.map(([t, v, ok]) => `| ${t} | ${v} | ${ok ? 'yes' : '**no**'} |`).join('\n')}
 
-A joint step of 4 observations is one sweep of Σ but a rank-8 update: 8 multiplies and 8 adds per stored
-entry, against 1 subtract per entry for the probe, so at two f64 lanes (SIMD128, and SSE2 natively) it is
-bound by arithmetic, not by memory; fused multiply–add would halve that, but wasm has none that is
-deterministic, and the filter must give the same bits natively and in wasm.
+Why a joint step costs more than one probe pass although it sweeps Σ once: stacking 4 observations makes
+it a rank-8 update, 8 multiplies and 8 adds per stored entry against one subtract per entry for the probe,
+so at two f64 lanes (SIMD128, and SSE2 natively) the sweep is bound by arithmetic rather than by memory.
+A fused multiply–add would halve the instruction count, but wasm has no deterministic one and the filter
+must give the same bits natively and in wasm. The machine is shared: under load the memory-bound probe
+slows more than the arithmetic-bound kernels, which flatters (a)/(c) and the joint-step ratio.
 
 ### Memory at N = 2000
 
