@@ -48,6 +48,16 @@ test('npm pack installs offline into a scratch project and the README samples ru
   assert.equal(sjj.length, 4);
   [0.005, 0, 0, 0.005].forEach((want, k) => assert.ok(Math.abs(sjj[k] - want) < 1e-15, `Σjj = ${out}`));
 
+  // The README's alternative for older Node: a path relative to a script in the project root.
+  const alt = sample('In Node', 'js').replace(
+    "new URL(import.meta.resolve('ekf-slam/ekf_slam_bg.wasm'))",
+    "new URL('./node_modules/ekf-slam/ekf_slam_bg.wasm', import.meta.url)",
+  );
+  assert.ok(readme.includes("readFileSync(new URL('./node_modules/ekf-slam/ekf_slam_bg.wasm', import.meta.url))"));
+  assert.notEqual(alt, sample('In Node', 'js'));
+  writeFileSync(join(project, 'alt.mjs'), alt);
+  assert.equal(execFileSync('node', ['alt.mjs'], { cwd: project, encoding: 'utf8' }), out);
+
   // "On a course page": the module script, with Node's init and a stub document.
   const html = sample('On a course page', 'html');
   const script = html.replace(/^<script type="module">\n/, '').replace(/<\/script>\n?$/, '');
