@@ -856,6 +856,12 @@ impl EkfSlam {
         }
         let only: Vec<Linearized> = lins.iter().map(|(_, l)| *l).collect();
         let ok = self.apply_joint_update(&only);
+        if !ok {
+            // The update did not happen: no existence credit, as in the sequential fold.
+            for (_, lin) in &lins {
+                matched[lin.slot] = false;
+            }
+        }
         for (i, lin) in &lins {
             events[*i] = if ok {
                 Event::Matched { landmark: self.landmarks[lin.slot].id, nis: lin.nis }
