@@ -194,3 +194,50 @@ fn joint_and_sequential_build_the_same_map() {
     let s = joint.covariance();
     assert!(s == s.transpose() && s.clone().symmetric_eigenvalues().min() >= -1e-9 * s.trace());
 }
+
+/// When the stacked S is not positive definite (only a non-PSD Σ, e.g. imported, can do
+/// that while every single S is), the joint update is refused for the frame: its features
+/// are Rejected, μ and Σ do not move, and — as in the sequential fold — the landmarks
+/// count as not matched (no existence credit for an update that did not happen).
+#[test]
+fn a_stacked_s_that_is_not_positive_definite_rejects_the_frame_without_credit() {
+    let mut state = EkfSlam::new(Config {
+        update_mode: UpdateMode::Joint,
+        initial_covariance: nalgebra::Matrix3::zeros(),
+        ..config(UpdateMode::Joint)
+    })
+    .unwrap()
+    .export_state();
+    // Landmarks at (2, 0) and (0, 2); each alone has S = diag(1 + σ_r², 1/4 + σ_φ²) > 0,
+    // but their range errors are "correlated" by 2 > 1: the stacked S is indefinite.
+    state.mean = vec![0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 2.0];
+    let mut dense = DMatrix::<f64>::zeros(7, 7);
+    for i in 3..7 {
+        dense[(i, i)] = 1.0;
+    }
+    dense[(3, 6)] = 2.0;
+    dense[(6, 3)] = 2.0;
+    state.covariance_packed = (0..7).flat_map(|i| (0..=i).map(move |j| (i, j))).map(|(i, j)| dense[(i, j)]).collect();
+    state.landmarks = (0..2)
+        .map(|id| ekf_slam::filter::LandmarkState {
+            id,
+            existence: 1.0,
+            associated: true,
+            first_estimate: [state.mean[3 + 2 * id as usize], state.mean[4 + 2 * id as usize]],
+        })
+        .collect();
+    state.next_auto_id = 2;
+    let f = EkfSlam::from_state(state).unwrap();
+    let mut g = f.clone();
+    let frame = [Feature::known(2.05, 0.0, 0), Feature::known(2.05, PI / 2.0, 1)];
+    let events = g.observe(&frame).unwrap();
+    assert!(events.iter().take(2).all(|e| matches!(e, Event::Rejected { .. })), "{events:?}");
+    let bits = |s: &[f64]| s.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(g.mean()), bits(f.mean()));
+    assert_eq!(bits(g.packed_covariance()), bits(f.packed_covariance()));
+    let a = f.config().association;
+    for j in 0..2 {
+        let expect = if g.expected_in_view(j) { 1.0 - a.existence_miss } else { 1.0 };
+        assert_eq!(g.existence(j).unwrap(), expect, "landmark {j}");
+    }
+}
