@@ -164,3 +164,28 @@ fn circling_across_the_seam_with_unknown_correspondences_never_duplicates_a_land
         used[k] = true;
     }
 }
+
+/// A caller's bearing need not be wrapped: φ + 2πk is the same direction, for a birth and
+/// for an update, and every angle the filter stores stays in (−π, π].
+#[test]
+fn unwrapped_input_bearings_are_the_same_direction() {
+    let run = |k: f64| {
+        let mut f = EkfSlam::new(Config::default()).unwrap();
+        f.observe(&[Feature::known(2.0, 0.4 + 2.0 * PI * k, 1), Feature::bare(1.5, -0.7 + 2.0 * PI * k)]).unwrap();
+        f.predict(0.3, 0.1, 0.5).unwrap();
+        let events = f.observe(&[Feature::known(1.9, 0.3 + 2.0 * PI * k, 1)]).unwrap();
+        assert!(matches!(events[..], [Event::Matched { landmark: 1, nis }] if nis.is_finite()), "k = {k}: {events:?}");
+        f
+    };
+    let reference = run(0.0);
+    for k in [1.0, -1.0, 3.0, -7.0] {
+        let f = run(k);
+        let d = f.mean().iter().zip(reference.mean()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert!(d < 1e-12, "k = {k}: μ differs by {d:e}");
+        let d = (f.covariance() - reference.covariance()).abs().max();
+        assert!(d < 1e-12, "k = {k}: Σ differs by {d:e}");
+        assert!(f.pose()[2] > -PI && f.pose()[2] <= PI);
+        let c = &f.candidates()[0];
+        assert!((c.position - reference.candidates()[0].position).norm() < 1e-12);
+    }
+}
