@@ -183,7 +183,13 @@ fn configs_are_strict_and_name_the_field() {
 
 /// A filter with a map, candidates, a −0.0 and values that need all 17 digits.
 fn busy_filter() -> WasmEkfSlam {
-    let mut f = filter(r#"{ "initialPose": [-0.0, 0.1, 0.3], "maxLandmarks": 50 }"#);
+    busy_filter_with("standard")
+}
+
+fn busy_filter_with(linearization: &str) -> WasmEkfSlam {
+    let mut f = filter(&format!(
+        r#"{{ "initialPose": [-0.0, 0.1, 0.3], "maxLandmarks": 50, "linearization": "{linearization}" }}"#
+    ));
     for k in 0..12 {
         f.predict(0.4, 0.15, 0.1).unwrap();
         let phi = 0.1 * k as f64;
@@ -257,4 +263,24 @@ fn covariance_view_is_invalid_after_memory_growth() {
     let fresh = f.covariance_view();
     assert_eq!(fresh.to_vec(), packed(&f), "a re-acquired view is right");
     drop(big);
+}
+
+#[wasm_bindgen_test]
+fn every_linearization_round_trips_exactly() {
+    for lin in ["standard", "firstEstimates", "rightInvariant"] {
+        let mut f = busy_filter_with(lin);
+        let json = f.export_state();
+        let mut g = WasmEkfSlam::import_state(&json).map_err(message).unwrap();
+        assert_eq!(get(&g.config(), "linearization").as_string().as_deref(), Some(lin));
+        assert_eq!(g.export_state(), json, "{lin}");
+        for h in [&mut f, &mut g] {
+            h.predict(0.3, -0.1, 0.1).unwrap();
+            observe(h, r#"[{"r":1.6,"phi":0.1,"id":3},{"r":2.0,"phi":-0.3}]"#).unwrap();
+        }
+        assert_eq!(g.export_state(), f.export_state(), "{lin}: the copies diverged");
+    }
+    // The three really are different filters on the same inputs.
+    let h: Vec<String> =
+        ["standard", "firstEstimates", "rightInvariant"].iter().map(|l| busy_filter_with(l).state_hash()).collect();
+    assert!(h[0] != h[1] && h[1] != h[2] && h[0] != h[2], "{h:?}");
 }
