@@ -166,3 +166,42 @@ fn the_largest_id_does_not_break_automatic_ids() {
     }
     let _ = LandmarkState { id: 0, existence: 0.0, associated: false, first_estimate: [0.0; 2] };
 }
+
+/// Every block accessor is a view of the one Σ, at `landmark_index(j) = 3 + 2j`.
+#[test]
+fn block_accessors_read_the_right_entries_of_sigma() {
+    let f = busy();
+    let s = f.covariance();
+    let n = f.landmark_count();
+    assert_eq!(f.dim(), 3 + 2 * n);
+    for j in 0..n {
+        let l = ekf_slam::filter::landmark_index(j);
+        assert_eq!(l, 3 + 2 * j);
+        assert_eq!(f.landmark_mean(j).unwrap(), Vector2::new(f.mean()[l], f.mean()[l + 1]));
+        assert_eq!(f.landmark_covariance(j).unwrap(), s.fixed_view::<2, 2>(l, l).clone_owned());
+        assert_eq!(f.pose_landmark_covariance(j).unwrap(), s.fixed_view::<3, 2>(0, l).clone_owned());
+        for k in 0..n {
+            let m = ekf_slam::filter::landmark_index(k);
+            assert_eq!(f.landmark_landmark_covariance(j, k).unwrap(), s.fixed_view::<2, 2>(l, m).clone_owned());
+        }
+    }
+    assert_eq!(f.pose_covariance(), s.fixed_view::<3, 3>(0, 0).clone_owned());
+    let rho = f.correlation();
+    for a in 0..f.dim() {
+        assert!((rho[(a, a)] - 1.0).abs() < 1e-15);
+        for b in 0..f.dim() {
+            assert_eq!(f.covariance_entry(a, b), Some(s[(a, b)]));
+            let expect = s[(a, b)] / (s[(a, a)] * s[(b, b)]).sqrt();
+            assert!((rho[(a, b)] - expect).abs() < 1e-15);
+            assert!((f.correlation_coefficient(a, b).unwrap() - rho[(a, b)]).abs() < 1e-15);
+            assert!(rho[(a, b)].abs() <= 1.0 + 1e-12);
+        }
+    }
+    // The packed storage is the lower triangle, row by row.
+    let p = f.packed_covariance();
+    for i in 0..f.dim() {
+        for j in 0..=i {
+            assert_eq!(p[ekf_slam::filter::row_offset(i) + j].to_bits(), s[(i, j)].to_bits());
+        }
+    }
+}
