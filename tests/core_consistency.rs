@@ -40,7 +40,7 @@ fn mean_nees_of_forty_runs_stays_in_the_band() {
             p0[(1, 1)].sqrt() * gauss(&mut rng),
             p0[(2, 2)].sqrt() * gauss(&mut rng),
         );
-        for step in 0..steps {
+        for nees in nees_sum.iter_mut() {
             // Truth: the exact arc plus body-frame noise with the variances of R_t.
             let (body, rot) = process_noise_body(&noise, truth[2], v, omega, dt);
             let nominal = motion(&truth, v, omega, dt);
@@ -71,7 +71,7 @@ fn mean_nees_of_forty_runs_stays_in_the_band() {
                     nis_count += 1;
                 }
             }
-            nees_sum[step] += f.nees(&truth).unwrap();
+            *nees += f.nees(&truth).unwrap();
         }
     }
     let mean: Vec<f64> = nees_sum.iter().map(|s| s / runs as f64).collect();
