@@ -34,7 +34,7 @@ const sizesArg = arg('--sizes', null);
 const sizes = sizesArg ? sizesArg.split(',').map(Number) : Array.from(wasm.benchSizes());
 for (const n of sizes) {
   const r = JSON.parse(wasm.benchSize(n, clock));
-  console.error(`wasm   N = ${String(n).padStart(4)}: ` + Object.entries(r).map(([q, ms]) => `${q} ${ms.toFixed(4)}`).join('  '));
+  console.error(`wasm   N = ${String(n).padStart(4)}: ` + Object.entries(r).filter(([q]) => !q.endsWith('_min')).map(([q, ms]) => `${q} ${ms.toFixed(4)}`).join('  '));
 }
 const wasmJson = JSON.parse(wasm.benchReport());
 wasmJson.memory_at_start_bytes = before;

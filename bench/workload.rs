@@ -47,6 +47,11 @@ const BENCH_MAX_LANDMARKS: usize = 2000 + 2 * (MAX_BIRTHS_PER_SAMPLE + 1);
 /// The quantities of the JSON file, in its order.
 pub const QUANTITIES: [&str; 7] = ["update", "textbook", "probe", "predict", "birth", "step_joint", "step_sequential"];
 
+/// The same quantities' minima over the rounds, reported next to the medians: on a
+/// shared machine the minimum is the sample least disturbed by other work.
+pub const MIN_QUANTITIES: [&str; 7] =
+    ["update_min", "textbook_min", "probe_min", "predict_min", "birth_min", "step_joint_min", "step_sequential_min"];
+
 /// A clock in milliseconds.
 pub trait Clock {
     fn now_ms(&mut self) -> f64;
@@ -294,7 +299,11 @@ impl Workload {
                 samples[q].push(self.sample(QUANTITIES[q], iters[q], clock));
             }
         }
-        QUANTITIES.iter().zip(samples).map(|(q, s)| (*q, median(s))).collect()
+        // The medians, then the minima (the least disturbed sample) under "<quantity>_min".
+        let mins: Vec<f64> = samples.iter().map(|s| s.iter().copied().fold(f64::INFINITY, f64::min)).collect();
+        let mut out: Vec<(&'static str, f64)> = QUANTITIES.iter().zip(samples).map(|(q, s)| (*q, median(s))).collect();
+        out.extend(MIN_QUANTITIES.iter().zip(mins).map(|(q, m)| (*q, m)));
+        out
     }
 }
 
@@ -442,6 +451,20 @@ pub fn platform_json(
             .collect();
         out += &format!("    \"{q}\": {{ {} }},\n", entries.join(", "));
     }
+    let mins: Vec<String> = QUANTITIES
+        .iter()
+        .zip(MIN_QUANTITIES)
+        .map(|(q, qm)| {
+            let entries: Vec<String> = results
+                .iter()
+                .filter_map(|(n, v)| {
+                    v.iter().find(|(k, _)| *k == qm).map(|(_, ms)| format!("\"{n}\": {}", json_number(*ms)))
+                })
+                .collect();
+            format!("\"{q}\": {{ {} }}", entries.join(", "))
+        })
+        .collect();
+    out += &format!("    \"min\": {{ {} }},\n", mins.join(", "));
     let (n, peak, sigma_bytes) = peak_memory;
     out += &format!("    \"peak_memory_bytes\": {{ \"{n}\": {} }},\n", json_number(peak));
     out += &format!("    \"sigma_bytes\": {{ \"{n}\": {sigma_bytes} }},\n");

@@ -99,7 +99,11 @@ fn main() {
         let r = w.measure(workload::rounds_for(n), &mut clock);
         eprintln!(
             "native N = {n:>4}: {}",
-            r.iter().map(|(q, ms)| format!("{q} {ms:.4}")).collect::<Vec<_>>().join("  ")
+            r.iter()
+                .filter(|(q, _)| !q.ends_with("_min"))
+                .map(|(q, ms)| format!("{q} {ms:.4}"))
+                .collect::<Vec<_>>()
+                .join("  ")
         );
         results.push((n, r));
     }

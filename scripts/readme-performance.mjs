@@ -51,26 +51,37 @@ const w = bench.wasm;
 const nat = bench.native;
 const at = 1000;
 const big = [500, 1000, 2000].filter((n) => w.update[n] !== undefined);
-const minSpeedup = Math.min(...big.map((n) => w.textbook[n] / w.update[n]));
-const targets = [
-  [
-    '(b)/(a) ≥ 10 at N ≥ 500',
-    `${big.map((n) => `${ratio(w.textbook[n] / w.update[n], 1)} (N = ${n})`).join(', ')}`,
-    minSpeedup >= 10,
-  ],
-  ['(a)/(c) ≤ 0.9 at N = 1000', ratio(w.update[at] / w.probe[at]), w.update[at] / w.probe[at] <= 0.9],
-  [
-    'joint 4-observation step ≤ 1.5 × probe at N = 1000',
-    `${ratio(w.step_joint[at] / w.probe[at])} × probe`,
-    w.step_joint[at] / w.probe[at] <= 1.5,
-  ],
-  ['wasm (a) within 1.3 × native at N = 1000', `${ratio(w.update[at] / nat.update[at])} ×`, w.update[at] / nat.update[at] <= 1.3],
-  [
-    'prediction < 1 % of an update at N = 1000',
-    `${ratio((100 * w.predict[at]) / w.update[at])} %`,
-    w.predict[at] / w.update[at] < 0.01,
-  ],
-];
+
+/** The five wasm targets, evaluated on one statistic: `get(platform, quantity, N)`. */
+function targets(get) {
+  const wq = (q, n) => get(w, q, n);
+  const speedups = big.map((n) => wq('textbook', n) / wq('update', n));
+  return [
+    ['(b)/(a) ≥ 10 at N ≥ 500', big.map((n, i) => `${ratio(speedups[i], 1)} (N = ${n})`).join(', '), Math.min(...speedups) >= 10],
+    ['(a)/(c) ≤ 0.9 at N = 1000', ratio(wq('update', at) / wq('probe', at)), wq('update', at) / wq('probe', at) <= 0.9],
+    [
+      'joint 4-observation step ≤ 1.5 × probe at N = 1000',
+      `${ratio(wq('step_joint', at) / wq('probe', at))} × probe`,
+      wq('step_joint', at) / wq('probe', at) <= 1.5,
+    ],
+    [
+      'wasm (a) within 1.3 × native at N = 1000',
+      `${ratio(wq('update', at) / get(nat, 'update', at))} ×`,
+      wq('update', at) / get(nat, 'update', at) <= 1.3,
+    ],
+    [
+      'prediction < 1 % of an update at N = 1000',
+      `${ratio((100 * wq('predict', at)) / wq('update', at))} %`,
+      wq('predict', at) / wq('update', at) < 0.01,
+    ],
+  ];
+}
+const byMedian = targets((p, q, n) => p[q][n]);
+const byMin = w.min && nat.min ? targets((p, q, n) => p.min[q][n]) : null;
+const mark = (ok) => (ok ? 'yes' : '**no**');
+const targetRows = byMedian
+  .map(([t, v, ok], i) => `| ${t} | ${v} | ${mark(ok)} | ${byMin ? `${byMin[i][1]} | ${mark(byMin[i][2])}` : '— | —'} |`)
+  .join('\n');
 
 const f = w.folding;
 const fn = nat.folding;
@@ -104,9 +115,12 @@ ${table(nat)}
 
 ### Targets (wasm)
 
-| target | measured | met |
-| --- | --- | :---: |
-${targets.map(([t, v, ok]) => `| ${t} | ${v} | ${ok ? 'yes' : '**no**'} |`).join('\n')}
+The issue's targets on the medians, and on the minima over the same rounds (the samples least disturbed by
+other work on the shared machine; \`"min"\` in the JSON):
+
+| target | median | met | minimum | met |
+| --- | --- | :---: | --- | :---: |
+${targetRows}
 
 Why a joint step costs more than one probe pass although it sweeps Σ once: stacking 4 observations makes
 it a rank-8 update, 8 multiplies and 8 adds per stored entry against one subtract per entry for the probe,
