@@ -11,8 +11,16 @@
 //! all it needs to read and write — half the bytes of a dense matrix, which is what an
 //! update at the memory-bandwidth limit is paid in. The upper triangle is never stored,
 //! so every read returns an exactly symmetric Σ by construction. And a landmark's birth
-//! appends two rows at the end of the buffer: the existing entries never move, and the
-//! `Vec`'s capacity doubling makes births amortised O(N) instead of an O(N²) copy each.
+//! appends two rows at the end of the buffer: the existing entries never move, and
+//! geometric growth of the buffer (by half, capped at `max_landmarks`; see
+//! [`PackedSymmetric::try_reserve_rows_capped`]) makes births amortised O(N) instead of an
+//! O(N²) copy each.
+//!
+//! The kernels: [`PackedSymmetric::downdate`] (the correction, one sweep for any number of
+//! stacked observations), [`PackedSymmetric::transform_pose_columns`] (the prediction's
+//! Σxm ← G Σxm) and [`PackedSymmetric::remove_pair`] (retirement, compacted in place).
+//! All are plain element-wise f64 loops with a fixed order of operations, so native and
+//! wasm builds give the same bits.
 
 use nalgebra::DMatrix;
 
