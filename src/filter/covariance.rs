@@ -92,7 +92,7 @@ impl PackedSymmetric {
         self.data[row_offset(a) + b] = v;
     }
 
-    /// Row `i` of the lower triangle: Σ[i][0..=i].
+    /// Row `i` of the lower triangle: `Σ[i][0..=i]`.
     #[inline(always)]
     pub fn row(&self, i: usize) -> &[f64] {
         let o = row_offset(i);
@@ -124,7 +124,7 @@ impl PackedSymmetric {
         self.data.try_reserve(need)
     }
 
-    /// Appends one row: `row` holds Σ[n][0..=n] for the new last index n.
+    /// Appends one row: `row` holds `Σ[n][0..=n]` for the new last index n.
     pub fn push_row(&mut self, row: impl IntoIterator<Item = f64>) {
         let before = self.data.len();
         self.data.extend(row);
@@ -174,7 +174,7 @@ impl PackedSymmetric {
         self.data.try_reserve_exact(target - self.data.len())
     }
 
-    /// Σ[i][0..3] ← G Σ[i][0..3] for every row i ≥ 3: the pose–map block Σxm ← G Σxm of a
+    /// `Σ[i][0..3] ← G Σ[i][0..3]` for every row i ≥ 3: the pose–map block Σxm ← G Σxm of a
     /// prediction, and nothing else. One short write per row; O(n), no allocation.
     ///
     /// Each row's head sits on a page of its own once rows are longer than 512 entries,
