@@ -52,7 +52,7 @@ function num(x, digits) {
 const cell = (s) => String(s).replaceAll('|', '\\|');
 
 function section(d) {
-  const { rows, world: w, F1: f1, F2: f2, F3: f3, F4: f4, F5: f5 } = d;
+  const { rows, world: w, F1: f1, F2: f2, F3: f3, F4: f4, F5: f5, F7: f7 } = d;
   const passed = rows.filter((r) => r.pass).length;
   const lines = [
     BEGIN,
@@ -95,6 +95,16 @@ function section(d) {
       `${f4.shortest_leaving_loop_m_by_batch.length} batches of a sweep in 2 m steps. ` +
       `F5 averages ${num(f5.seeds)} seeds over ${num(f5.laps)} laps with χ²_new = ${num(f5.new_over_gate, 2)} × γ_gate, ` +
       `and ${num(f5.clutter_steps)} frames at clutter ${num(f5.clutter_rate)} per frame for the provisional list.`,
+    '',
+    `**F7, the first exit** (\`Linearization\`, \`src/filter/linearization.rs\`). On the ${num(f7.loop_length_m)} m loop — ` +
+      "the shortest at which F4's standard filter leaves the band — the same " +
+      `${num(f7.batches)} batches of ${num(f4.runs)} runs are driven by the standard filter, by first-estimates Jacobians ` +
+      'and by the right-invariant EKF (identical trajectories and noise per batch); the table gives medians over ' +
+      `batches. Exercise 8's sweep (${num(f7.invariant_sweep_m[2])} m steps, median over ` +
+      `${f4.shortest_leaving_loop_m_by_batch.length} batches) finds the invariant filter's last-third mean leaving the ` +
+      `band too at ${f7.invariant_leaving_loop_m === null ? `no loop up to ${num(f7.invariant_sweep_m[1])}` : num(f7.invariant_leaving_loop_m)} m: ` +
+      'the residue that only smoothing (keeping the past) removes. ' +
+      'The invariant filter reports NEES in ordinary coordinates (T Σ_ζ Tᵀ), like the others.',
     '',
     END,
   );

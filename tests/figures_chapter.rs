@@ -4,6 +4,7 @@
 //! release mode: `cargo test --release --test figures_chapter`.
 
 use ekf_slam::filter::consistency::mean_chi2_band;
+use ekf_slam::filter::Linearization;
 use ekf_slam::labs::figures::{self, F4Setup, FigureSetup, F5_GATES, F6_COUNTS};
 use ekf_slam::sim::WorldConfig;
 
@@ -104,6 +105,38 @@ fn f6_an_update_writes_every_entry_and_a_prediction_a_strip() {
 }
 
 #[test]
+fn f7_better_linearization_keeps_the_filter_inside_the_band() {
+    // On the loop where the standard filter leaves the band (F4's exercise 5), the same
+    // 20 batches of 40 runs with first-estimates and right-invariant filters.
+    let setup = FigureSetup::default();
+    let f = figures::f7(
+        &world(),
+        F4Setup { batches: setup.f7_batches, sweep_batches: 9, ..setup.f4 },
+        20.0,
+        (24.0, 60.0, setup.f7_sweep_step_m),
+    )
+    .unwrap();
+    let std = f.variant(Linearization::Standard).unwrap();
+    let fej = f.variant(Linearization::FirstEstimates).unwrap();
+    let inv = f.variant(Linearization::RightInvariant).unwrap();
+    assert!(std.last_third_mean_nees > f.band.1, "standard {:?}", std.last_third_by_batch);
+    assert!(inv.inside_fraction >= 0.90, "invariant inside {:?}", inv.inside_by_batch);
+    assert!(fej.excess() <= 0.5 * std.excess(), "FEJ {} vs standard {}", fej.excess(), std.excess());
+    // Both exits beat the standard filter batch by batch, on the same seeds.
+    for b in 0..f.batches {
+        assert!(inv.last_third_by_batch[b] < std.last_third_by_batch[b], "batch {b}");
+        assert!(fej.last_third_by_batch[b] < std.last_third_by_batch[b], "batch {b}");
+    }
+    // Exercise 8: the invariant filter's residue — it too leaves on a longer loop.
+    assert!(f.invariant_leaving_loop_m > 20.0 && f.invariant_leaving_loop_m <= 60.0, "{:?}", f.invariant_sweep_nees);
+    let last = f.invariant_sweep_nees.last().unwrap();
+    assert_eq!(last.0, f.invariant_leaving_loop_m);
+    assert!(
+        last.1 > f.band.1 && f.invariant_sweep_nees[..f.invariant_sweep_nees.len() - 1].iter().all(|p| p.1 <= f.band.1)
+    );
+}
+
+#[test]
 fn every_row_of_the_table_passes_and_the_json_has_the_issue_keys() {
     // The table's pass flags are computed from the same numbers as the tests above;
     // this checks that the table (what the README shows) agrees with them.
@@ -112,7 +145,8 @@ fn every_row_of_the_table_passes_and_the_json_has_the_issue_keys() {
         f1_seeds: 20,
         f2_seeds: 20,
         f3_seeds: 10,
-        f4: F4Setup { batches: 5, sweep_batches: 1, ..F4Setup::default() },
+        // F7 drives the loop F4's sweep finds, so the sweep keeps its full batch count.
+        f4: F4Setup { batches: 5, ..F4Setup::default() },
         f5_seeds: 20,
         ..FigureSetup::default()
     };
@@ -125,6 +159,12 @@ fn every_row_of_the_table_passes_and_the_json_has_the_issue_keys() {
         "\"F4\":{",
         "\"F5\":{",
         "\"F6\":{",
+        "\"F7\":{",
+        "\"rightInvariant\":{",
+        "\"firstEstimates\":{",
+        "\"last_third_mean_nees\":",
+        "\"inside_fraction\":",
+        "\"invariant_leaving_loop_m\":",
         "\"honest_claim_m\":",
         "\"honest_rmse_m\":",
         "\"ablated_claim_m\":",

@@ -3,7 +3,7 @@
 //! over seeds `1..=seeds` (run i of a NEES lab uses `run_seed(seed, i)`).
 
 use crate::filter::consistency::{inside_fraction, mean_chi2_band};
-use crate::filter::landmark_index;
+use crate::filter::{landmark_index, Linearization};
 use crate::labs::{
     pose_sigma, LoopConfig, LoopLab, NeesConfig, NeesLab, PoisonedConfig, PoisonedWeb, ScalingConfig, ScalingMeter,
     ScalingPoint,
@@ -229,8 +229,20 @@ pub fn nees_run(
     laps: f64,
     seed: u64,
 ) -> Result<NeesRun, SlamError> {
+    nees_run_with(world, loop_length_m, runs, laps, seed, Linearization::Standard)
+}
+
+/// [`nees_run`] with every run's filter linearized as `linearization`.
+pub fn nees_run_with(
+    world: &WorldConfig,
+    loop_length_m: f64,
+    runs: usize,
+    laps: f64,
+    seed: u64,
+    linearization: Linearization,
+) -> Result<NeesRun, SlamError> {
     let world = WorldConfig { straight_length_m: loop_length_m, ..world.clone() };
-    let mut lab = NeesLab::new(NeesConfig { world, runs, laps, seed, probability: 0.95 })?;
+    let mut lab = NeesLab::new(NeesConfig { world, runs, laps, seed, probability: 0.95, linearization })?;
     lab.advance(usize::MAX);
     let band = lab.band();
     let m = lab.mean_nees();
@@ -256,6 +268,18 @@ pub fn shortest_leaving_loop(
     seed: u64,
     sweep: (f64, f64, f64),
 ) -> Result<Option<f64>, SlamError> {
+    shortest_leaving_loop_with(world, runs, laps, seed, sweep, Linearization::Standard)
+}
+
+/// [`shortest_leaving_loop`] for filters linearized as `linearization` (exercise 8).
+pub fn shortest_leaving_loop_with(
+    world: &WorldConfig,
+    runs: usize,
+    laps: f64,
+    seed: u64,
+    sweep: (f64, f64, f64),
+    linearization: Linearization,
+) -> Result<Option<f64>, SlamError> {
     let (from, to, step) = sweep;
     let mut k = 0;
     loop {
@@ -263,7 +287,7 @@ pub fn shortest_leaving_loop(
         if length > to + 1e-9 {
             return Ok(None);
         }
-        if nees_run(world, length, runs, laps, seed)?.leaves_and_stays_out {
+        if nees_run_with(world, length, runs, laps, seed, linearization)?.leaves_and_stays_out {
             return Ok(Some(length));
         }
         k += 1;
@@ -342,6 +366,117 @@ pub fn f4(world: &WorldConfig, setup: F4Setup) -> Result<F4, SlamError> {
         short_inside_by_batch: short,
         long_last_third_by_batch: long,
         shortest_by_batch: shortest,
+    })
+}
+
+// ---------------------------------------------------------------------------- F7
+
+/// The three linearizations F7 compares, in the order they are reported.
+pub const F7_VARIANTS: [Linearization; 3] =
+    [Linearization::Standard, Linearization::FirstEstimates, Linearization::RightInvariant];
+
+/// The JSON name of a linearization (the wasm API's spelling).
+pub fn linearization_name(l: Linearization) -> &'static str {
+    match l {
+        Linearization::Standard => "standard",
+        Linearization::FirstEstimates => "firstEstimates",
+        Linearization::RightInvariant => "rightInvariant",
+    }
+}
+
+/// One variant's 40-run NEES on F7's loop, as medians over batches.
+#[derive(Debug, Clone, PartialEq)]
+pub struct F7Variant {
+    pub linearization: Linearization,
+    pub last_third_mean_nees: f64,
+    pub inside_fraction: f64,
+    pub last_third_by_batch: Vec<f64>,
+    pub inside_by_batch: Vec<f64>,
+}
+
+impl F7Variant {
+    /// How far the last-third mean sits above E[ε] = 3.
+    pub fn excess(&self) -> f64 {
+        self.last_third_mean_nees - 3.0
+    }
+}
+
+/// The chapter's first exit measured: the standard, first-estimates and
+/// right-invariant filters on the same worlds (batch b of every variant uses the same
+/// seeds, so the three see identical trajectories and noise).
+#[derive(Debug, Clone, PartialEq)]
+pub struct F7 {
+    /// The loop every variant drives: the shortest loop at which the standard filter's
+    /// mean NEES leaves the band and stays out (F4's exercise 5).
+    pub loop_length_m: f64,
+    pub batches: usize,
+    pub band: (f64, f64),
+    pub variants: Vec<F7Variant>,
+    /// Exercise 8: the shortest loop of the sweep at which the invariant filter's
+    /// last-third mean NEES (median over the sweep's batches) also leaves the band;
+    /// infinite if no loop of the sweep did.
+    pub invariant_leaving_loop_m: f64,
+    /// The sweep as run: (loop length, median last-third mean NEES of the invariant filter).
+    pub invariant_sweep_nees: Vec<(f64, f64)>,
+    /// (from, to, step) of exercise 8's sweep.
+    pub invariant_sweep: (f64, f64, f64),
+}
+
+impl F7 {
+    pub fn variant(&self, l: Linearization) -> Option<&F7Variant> {
+        self.variants.iter().find(|v| v.linearization == l)
+    }
+}
+
+/// F7 on a loop of `loop_length_m`, over `batches` batches of `setup.runs` runs, and
+/// exercise 8's sweep over `sweep_batches` batches.
+pub fn f7(world: &WorldConfig, setup: F4Setup, loop_length_m: f64, sweep: (f64, f64, f64)) -> Result<F7, SlamError> {
+    let mut variants = Vec::new();
+    for lin in F7_VARIANTS {
+        let mut last = Vec::new();
+        let mut inside = Vec::new();
+        for b in 1..=setup.batches as u64 {
+            let run = nees_run_with(world, loop_length_m, setup.runs, setup.laps, b, lin)?;
+            last.push(run.last_third_mean);
+            inside.push(run.inside_fraction);
+        }
+        variants.push(F7Variant {
+            linearization: lin,
+            last_third_mean_nees: median(&mut last.clone()),
+            inside_fraction: median(&mut inside.clone()),
+            last_third_by_batch: last,
+            inside_by_batch: inside,
+        });
+    }
+    let band = mean_chi2_band(setup.runs, 3, 0.95);
+    let (from, to, step) = sweep;
+    let mut invariant_sweep_nees = Vec::new();
+    let mut leaving = f64::INFINITY;
+    let mut k = 0;
+    while from + step * k as f64 <= to + 1e-9 {
+        let length = from + step * k as f64;
+        let mut last = Vec::new();
+        for b in 1..=setup.sweep_batches as u64 {
+            last.push(
+                nees_run_with(world, length, setup.runs, setup.laps, b, Linearization::RightInvariant)?.last_third_mean,
+            );
+        }
+        let m = median(&mut last);
+        invariant_sweep_nees.push((length, m));
+        if m > band.1 {
+            leaving = length;
+            break;
+        }
+        k += 1;
+    }
+    Ok(F7 {
+        loop_length_m,
+        batches: setup.batches,
+        band,
+        variants,
+        invariant_leaving_loop_m: leaving,
+        invariant_sweep_nees,
+        invariant_sweep: sweep,
     })
 }
 
@@ -454,6 +589,13 @@ pub struct FigureSetup {
     pub f5_seeds: usize,
     pub f5_clutter_rate: f64,
     pub f5_clutter_steps: usize,
+    /// Batches of F7's comparison (its own count: its pass marks are medians, and they
+    /// are what the README reports, so every evaluation uses the same batches).
+    pub f7_batches: usize,
+    /// Exercise 8's sweep runs from F7's loop up to this length (m)…
+    pub f7_sweep_to_m: f64,
+    /// …in steps of this length (m).
+    pub f7_sweep_step_m: f64,
 }
 
 impl Default for FigureSetup {
@@ -467,6 +609,9 @@ impl Default for FigureSetup {
             f5_seeds: 40,
             f5_clutter_rate: 0.5,
             f5_clutter_steps: 500,
+            f7_batches: 20,
+            f7_sweep_to_m: 60.0,
+            f7_sweep_step_m: 4.0,
         }
     }
 }
@@ -481,18 +626,26 @@ pub struct Figures {
     pub f4: F4,
     pub f5: F5,
     pub f6: F6,
+    pub f7: F7,
 }
 
 /// Every figure on `world` (the chapter's apartment by default); `clock` (ms) times F6.
 pub fn compute(world: &WorldConfig, setup: &FigureSetup, clock: &mut dyn FnMut() -> f64) -> Result<Figures, SlamError> {
+    let f4 = f4(world, setup.f4)?;
+    // F7 drives the loop at which the standard filter first leaves the band.
+    let leaving = f4.shortest_leaving_loop_m;
+    let at = if leaving.is_finite() { leaving } else { setup.f4.long_loop_m };
+    let f7_setup = F4Setup { batches: setup.f7_batches, ..setup.f4 };
+    let f7 = f7(world, f7_setup, at, (at + setup.f7_sweep_step_m, setup.f7_sweep_to_m, setup.f7_sweep_step_m))?;
     Ok(Figures {
         world: world.clone(),
         f1: f1(world, setup.f1_seeds)?,
         f2: f2(world, setup.f2_seeds)?,
         f3: f3(world, setup.f3_seeds)?,
-        f4: f4(world, setup.f4)?,
+        f4,
         f5: f5(world, setup.f5_seeds, &F5_GATES, setup.f5_clutter_rate, setup.f5_clutter_steps)?,
         f6: f6(&F6_COUNTS, clock)?,
+        f7,
     })
 }
 
@@ -666,6 +819,58 @@ impl Figures {
         let preds: Vec<String> =
             f6.points.iter().map(|p| format!("N={}: {}", p.landmarks, p.entries_per_prediction)).collect();
         rows.push(row("F6", "Σ entries per prediction", "Θ(N)", preds.join(", "), "linear in N", linear));
+        let f7 = &self.f7;
+        if let (Some(std), Some(fej), Some(inv)) = (
+            f7.variant(Linearization::Standard),
+            f7.variant(Linearization::FirstEstimates),
+            f7.variant(Linearization::RightInvariant),
+        ) {
+            let at = format!("{} m loop", f7.loop_length_m);
+            rows.push(row(
+                "F7",
+                &format!("{at}: last-third mean NEES, standard / FEJ / invariant"),
+                "the first exit",
+                format!(
+                    "{:.2} / {:.2} / {:.2}",
+                    std.last_third_mean_nees, fej.last_third_mean_nees, inv.last_third_mean_nees
+                ),
+                "standard > 3.805 (leaves the band)",
+                std.last_third_mean_nees > f7.band.1,
+            ));
+            rows.push(row(
+                "F7",
+                &format!("{at}: right-invariant, fraction of steps inside the band"),
+                "helps a great deal",
+                format!("{:.3} (standard {:.3})", inv.inside_fraction, std.inside_fraction),
+                "≥ 0.90",
+                inv.inside_fraction >= 0.90,
+            ));
+            rows.push(row(
+                "F7",
+                &format!("{at}: first estimates, excess of the last-third mean over 3"),
+                "helps a great deal",
+                format!(
+                    "{:.2} vs standard {:.2} (ratio {:.2})",
+                    fej.excess(),
+                    std.excess(),
+                    fej.excess() / std.excess()
+                ),
+                "≤ ½ of the standard filter's",
+                fej.excess() <= 0.5 * std.excess(),
+            ));
+            rows.push(row(
+                "F7",
+                "exercise 8: shortest loop at which the invariant filter's last-third mean leaves too (m)",
+                "the residue",
+                if f7.invariant_leaving_loop_m.is_finite() {
+                    format!("{}", f7.invariant_leaving_loop_m)
+                } else {
+                    format!("none up to {} m", f7.invariant_sweep.1)
+                },
+                "reported (longer than F7's loop)",
+                f7.invariant_leaving_loop_m > f7.loop_length_m || f7.invariant_leaving_loop_m.is_nan(),
+            ));
+        }
         rows
     }
 
@@ -673,7 +878,7 @@ impl Figures {
         self.rows().iter().all(|r| r.pass)
     }
 
-    /// One JSON object with keys F1…F6 (the numbers) and `rows` (the table).
+    /// One JSON object with keys F1…F7 (the numbers) and `rows` (the table).
     pub fn to_json(&self) -> String {
         let (f1, f2, f3, f4, f5, f6) = (&self.f1, &self.f2, &self.f3, &self.f4, &self.f5, &self.f6);
         let mut j = Json::default();
@@ -736,6 +941,26 @@ impl Figures {
         j.num("false_landmarks_with_provisional", f5.false_landmarks_with_provisional);
         j.num("false_landmarks_without_provisional", f5.false_landmarks_without_provisional);
         j.num("seeds", f5.seeds as f64);
+        j.close();
+        j.key("F7");
+        j.open();
+        let f7 = &self.f7;
+        j.num("loop_length_m", f7.loop_length_m);
+        j.num("batches", f7.batches as f64);
+        j.nums("band", &[f7.band.0, f7.band.1]);
+        for v in &f7.variants {
+            j.key(linearization_name(v.linearization));
+            j.open();
+            j.num("last_third_mean_nees", v.last_third_mean_nees);
+            j.num("inside_fraction", v.inside_fraction);
+            j.nums("last_third_mean_nees_by_batch", &v.last_third_by_batch);
+            j.nums("inside_fraction_by_batch", &v.inside_by_batch);
+            j.close();
+        }
+        j.num("invariant_leaving_loop_m", f7.invariant_leaving_loop_m);
+        j.nums("invariant_sweep_loop_m", &f7.invariant_sweep_nees.iter().map(|p| p.0).collect::<Vec<_>>());
+        j.nums("invariant_sweep_last_third_mean", &f7.invariant_sweep_nees.iter().map(|p| p.1).collect::<Vec<_>>());
+        j.nums("invariant_sweep_m", &[f7.invariant_sweep.0, f7.invariant_sweep.1, f7.invariant_sweep.2]);
         j.close();
         j.key("F6");
         j.open();

@@ -6,7 +6,7 @@
 //! in chunks of any size ([`NeesLab::advance`]).
 
 use crate::filter::consistency::{inside_fraction, mean_chi2_band};
-use crate::filter::{Feature, SlamError};
+use crate::filter::{Config, Feature, Linearization, SlamError};
 use crate::labs::{filter_config, run_seed};
 use crate::sim::{Simulator, WorldConfig};
 use crate::EkfSlam;
@@ -28,11 +28,20 @@ pub struct NeesConfig {
     pub seed: u64,
     /// Probability of the acceptance bands.
     pub probability: f64,
+    /// Where every run's filter linearizes (the chapter's first exit, issue F7).
+    pub linearization: Linearization,
 }
 
 impl Default for NeesConfig {
     fn default() -> Self {
-        NeesConfig { world: WorldConfig::default(), runs: 40, laps: 2.0, seed: 1, probability: 0.95 }
+        NeesConfig {
+            world: WorldConfig::default(),
+            runs: 40,
+            laps: 2.0,
+            seed: 1,
+            probability: 0.95,
+            linearization: Linearization::Standard,
+        }
     }
 }
 
@@ -100,7 +109,7 @@ impl NeesLab {
                 reason: format!("must be in (0, 1), got {p}"),
             });
         }
-        let filter = EkfSlam::new(filter_config(&config.world))?;
+        let filter = EkfSlam::new(Config { linearization: config.linearization, ..filter_config(&config.world) })?;
         let mut runs = Vec::with_capacity(config.runs);
         for i in 0..config.runs {
             runs.push(Run {

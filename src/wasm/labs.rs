@@ -91,6 +91,7 @@ lab_config!(NeesConfigJs {
     runs: Option<u32>,
     laps: Option<f64>,
     probability: Option<f64>,
+    linearization: Option<super::config::LinearizationJs>,
 });
 
 lab_config!(PoisonedConfigJs {
@@ -549,6 +550,7 @@ impl NeesLabJs {
             runs: c.runs.map_or(d.runs, |r| r as usize),
             laps: c.laps.unwrap_or(d.laps),
             probability: c.probability.unwrap_or(d.probability),
+            linearization: c.linearization.map_or(d.linearization, Into::into),
         };
         Ok(NeesLabJs { inner: labs::NeesLab::new(config).map_err(slam_error)? })
     }

@@ -175,6 +175,8 @@ export interface NeesLabConfig extends WorldConfig {
   laps?: number;
   /** Probability of the acceptance bands. */
   probability?: number;
+  /** Where every run's filter linearizes: the textbook EKF, first-estimates Jacobians or the right-invariant EKF. */
+  linearization?: 'standard' | 'firstEstimates' | 'rightInvariant';
 }
 
 export interface ScalingMeterConfig {
