@@ -1,6 +1,8 @@
 //! The ±π seam: bearings and headings that cross it must give small innovations, and
 //! unknown-correspondence association across it must not duplicate landmarks.
 
+#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
+
 use core::f64::consts::PI;
 
 use ekf_slam::filter::models::{expected_measurement, motion};

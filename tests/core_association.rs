@@ -2,6 +2,8 @@
 //! them, maximum likelihood with and without log det S, the provisional list, and
 //! existence-driven retirement.
 
+#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
+
 use core::f64::consts::PI;
 
 use ekf_slam::filter::models::expected_measurement;

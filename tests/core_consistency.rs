@@ -2,6 +2,8 @@
 //! mean pose NEES of 40 Monte-Carlo runs stays inside the two-sided 95% χ² band, and the
 //! NIS averages its 2 degrees of freedom.
 
+#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
+
 use core::f64::consts::PI;
 
 use ekf_slam::filter::consistency::{inside_fraction, mean_chi2_band};

@@ -2,6 +2,8 @@
 //! the problem, and the filter — μ, Σ, ids, candidates, counters — is bit-identical to
 //! before the call.
 
+#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
+
 use ekf_slam::filter::{AssociationConfig, FilterState, LandmarkState, NoiseConfig, SensorConfig};
 use ekf_slam::{Config, EkfSlam, Feature, SlamError};
 use nalgebra::{Matrix3, Vector3};

@@ -1,6 +1,8 @@
 //! `UpdateMode::Joint`: one stacked update per frame. It is the textbook stacked EKF
 //! update to rounding, and over a run it gives the same map as the sequential fold.
 
+#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
+
 use core::f64::consts::PI;
 
 use ekf_slam::filter::models::{expected_measurement, motion};

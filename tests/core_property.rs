@@ -1,6 +1,8 @@
 //! Σ stays exactly symmetric and positive semi-definite (smallest eigenvalue ≥ −1e-9 ·
 //! trace) through 10,000 random predict / observe / retire steps.
 
+#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
+
 use core::f64::consts::PI;
 
 use ekf_slam::filter::models::{expected_measurement, motion};

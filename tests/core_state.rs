@@ -1,5 +1,7 @@
 //! export_state / from_state: an exact round trip, and refusal of inconsistent states.
 
+#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
+
 use core::f64::consts::PI;
 
 use ekf_slam::filter::models::expected_measurement;

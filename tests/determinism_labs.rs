@@ -2,6 +2,8 @@
 //! bit-identical run after run, however the run is chunked. The recorded hash is the
 //! value the wasm build must reproduce (see `labs::state_hash`).
 
+#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
+
 use ekf_slam::labs::{self, LoopConfig, LoopLab, NeesConfig, NeesLab, PoisonedConfig, PoisonedWeb};
 use ekf_slam::sim::{Simulator, WorldConfig};
 

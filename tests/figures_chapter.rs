@@ -3,6 +3,8 @@
 //! reports (`FigureSetup::default()`), except where a test says otherwise. Run them in
 //! release mode: `cargo test --release --test figures_chapter`.
 
+#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
+
 use ekf_slam::filter::consistency::mean_chi2_band;
 use ekf_slam::filter::Linearization;
 use ekf_slam::labs::figures::{self, F4Setup, FigureSetup, F5_GATES, F6_COUNTS};

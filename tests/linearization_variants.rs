@@ -1,6 +1,8 @@
 //! The chapter's first exit: first-estimates Jacobians and the right-invariant EKF,
 //! checked against the standard filter and against the observability argument of D6.
 
+#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
+
 use ekf_slam::filter::{Config, Linearization};
 use ekf_slam::{EkfSlam, Event, Feature};
 use nalgebra::{DMatrix, Vector3};

@@ -5,6 +5,8 @@
 //!
 //! The counters are per thread, so the tests of this binary may run in parallel.
 
+#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 

@@ -2,6 +2,8 @@
 //! reference, the joint update against sequential updates at a fixed linearization, and
 //! Σ's growth (amortised births, capped capacity, the landmark cap checked first).
 
+#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
+
 use ekf_slam::filter::{packed_len, PackedSymmetric, UpdateMode};
 use ekf_slam::{Config, EkfSlam, Feature, SlamError};
 use nalgebra::DMatrix;

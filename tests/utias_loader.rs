@@ -1,6 +1,8 @@
 //! The MRCLAM loader: column mapping, the barcode trap, row counts, and clear errors on
 //! malformed files.
 
+#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
+
 use std::path::PathBuf;
 
 use ekf_slam::utias::{Dataset, Files, Subject, Timeline};
