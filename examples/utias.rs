@@ -15,6 +15,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use ekf_slam::filter::consistency::mean_chi2_band;
+use ekf_slam::utias::diagnose::{landmark_lives, LandmarkLife};
 use ekf_slam::utias::fit::{detection_rates, NoiseFit};
 use ekf_slam::utias::*;
 
@@ -27,7 +28,14 @@ struct Run {
 }
 
 fn replay(tl: &Timeline, mode: Mode, cfg: &ReplayConfig) -> Result<Run, UtiasError> {
+    replay_with(tl, mode, cfg, None)
+}
+
+fn replay_with(tl: &Timeline, mode: Mode, cfg: &ReplayConfig, c: Option<Confirmation>) -> Result<Run, UtiasError> {
     let mut r = Replayer::new(tl, mode, cfg)?;
+    if let Some(c) = c {
+        r = r.with_confirmation(c)?;
+    }
     let mut track = Vec::new();
     let mut next = 0.0;
     while r.advance(tl)?.is_some() {
@@ -90,7 +98,7 @@ fn run() -> Result<(), String> {
     let choices = selected.choices;
     let cfg = replay_config(&fit, &choices);
     let known = replay(&tl, Mode::Known, &cfg).map_err(|e| e.to_string())?;
-    let unknown = replay(&tl, Mode::Unknown, &cfg).map_err(|e| e.to_string())?;
+    let unknown = replay_with(&tl, Mode::Unknown, &cfg, selected.confirmation).map_err(|e| e.to_string())?;
     let runtime = start.elapsed().as_secs_f64();
     // Diagnostics and ablations, not results: what the robots cost the unknown mode,
     // and what two identified corrections buy the known mode.
@@ -110,12 +118,22 @@ fn run() -> Result<(), String> {
     extra.push_str(&gate_table(&tl, &fit, &choices, &selected.gate_sweep)?);
     extra.push('\n');
     extra.push_str(&promote_table(&tl, &fit, &choices, &selected.promote_sweep)?);
+    extra.push('\n');
+    extra.push_str(&confirm_table(&tl, &cfg, &selected)?);
+    let lives = landmark_lives(&tl, &cfg, selected.confirmation).map_err(|e| e.to_string())?;
+    let diagnosis = format!(
+        "Robot-born landmarks alive at the end of the whole run (unknown correspondences; scored with the barcodes \
+         and the true pose, which the filter never sees):\n\n{}\nEvery landmark alive at the end, for comparison:\n\n{}",
+        lives_table(&lives),
+        alive_table(&lives)
+    );
     if json {
         println!("{report_json}");
     } else {
         println!("{}", identified_table(&fit, &cfg));
         println!("{table}");
         println!("{extra}");
+        println!("{diagnosis}");
         println!("runtime {runtime:.2} s (parse, identification, both replays)");
     }
     if write {
@@ -132,12 +150,13 @@ fn run() -> Result<(), String> {
             let block = format!(
                 "{}\n{}\n{}\nRuntime: {runtime:.2} s (parse, identification and both replays, release build). \
                  Compact export: {} bytes.\n\n```json\n{report_json}\n```\n\n\
-                 Diagnostics and ablations (not results; same identification):\n\n{}",
+                 Diagnostics and ablations (not results; same identification):\n\n{}\n{}",
                 identified_table(&fit, &cfg),
                 detection_table(&tl, &fit),
                 table,
                 export.len(),
-                extra
+                extra,
+                diagnosis
             );
             std::fs::write(&doc, replace_block(&text, "utias-results", &block)).map_err(|e| e.to_string())?;
         }
@@ -407,6 +426,103 @@ fn diagnostics_table(no_robots: &Summary, no_bias: &Summary, no_inflation: &Summ
         );
     }
     s
+}
+
+/// The robot-born landmarks alive at the end: their lives.
+fn lives_table(lives: &[LandmarkLife]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "| id | robot | born (s) | matches / frames seen | span (frames) | last seen (s) | readings' true spread (m) | viewpoints spread (rad) | frames after: observed / expected in view (each −Δ⁻) | after: place truly in view / robot still read there | after: robot read elsewhere (frames) | existence at last sighting / min after / end |"
+    );
+    let _ = writeln!(s, "|{}", " --- |".repeat(12));
+    for l in lives.iter().filter(|l| l.retired_t.is_none()) {
+        let Some(Subject::Robot(robot)) = l.identity else { continue };
+        let _ = writeln!(
+            s,
+            "| {} | {robot} | {} | {} / {} | {} | {} | {} | {} | {} / {} | {} / {} | {} | {} / {} / {} |",
+            l.id,
+            f(l.born_t, 1),
+            l.matches,
+            l.frames_seen,
+            l.span_frames,
+            f(l.last_seen_t, 1),
+            f(l.spread_m, 2),
+            f(l.viewpoint_spread_rad, 2),
+            l.frames_after,
+            l.misses_after,
+            l.truly_in_view_after,
+            l.still_there_after,
+            l.sightings_of_subject_elsewhere_after,
+            f(l.existence_at_last_seen, 2),
+            f(l.existence_min_after, 2),
+            f(l.existence_end, 2),
+        );
+    }
+    s
+}
+
+/// Every landmark alive at the end: what the filter knows of each.
+fn alive_table(lives: &[LandmarkLife]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "| id | identity | born (s) | matches | span (frames) | last seen (s) | viewpoints spread (rad) | expected in view since last seen (frames) | existence at the end |"
+    );
+    let _ = writeln!(s, "|{}", " --- |".repeat(9));
+    for l in lives.iter().filter(|l| l.retired_t.is_none()) {
+        let who = match l.identity {
+            Some(Subject::Robot(r)) => format!("robot {r}"),
+            Some(Subject::Landmark(m)) => format!("landmark {m}"),
+            None => "–".into(),
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {who} | {} | {} | {} | {} | {} | {} | {} |",
+            l.id,
+            f(l.born_t, 1),
+            l.matches,
+            l.span_frames,
+            f(l.last_seen_t, 1),
+            f(l.viewpoint_spread_rad, 2),
+            l.misses_after,
+            f(l.existence_end, 2),
+        );
+    }
+    s
+}
+
+/// The confirmation-lifecycle sweep, unknown correspondences: fit part (where it is
+/// chosen) and whole run.
+fn confirm_table(tl: &Timeline, cfg: &ReplayConfig, sel: &Selected) -> Result<String, String> {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "| unknown correspondences, confirmation: after / span / window (frames) | fit part: pose RMSE / precision / recall / robot landmarks surviving | whole run: pose RMSE / landmark RMSE / precision / recall / robot landmarks surviving |"
+    );
+    let _ = writeln!(s, "| --- | --- | --- |");
+    let mut rows: Vec<(Option<Confirmation>, &Summary)> = vec![(None, &sel.confirm_base)];
+    rows.extend(sel.confirm_sweep.iter().map(|(c, p)| (Some(*c), p)));
+    for (c, part) in rows {
+        let w = replay_summary(tl, Mode::Unknown, cfg, c).map_err(|e| e.to_string())?;
+        let name =
+            c.map_or("none".into(), |c| format!("{} / {} / {}", c.confirm_after, c.confirm_span, c.confirm_window));
+        let mark = if c == sel.confirmation { " (chosen)" } else { "" };
+        let _ = writeln!(
+            s,
+            "| {name}{mark} | {} / {} / {} / {} | {} / {} / {} / {} / {} |",
+            f(part.pose_rmse_m, 3),
+            f(part.precision, 4),
+            f(part.recall, 4),
+            part.robot_landmarks_surviving,
+            f(w.pose_rmse_m, 3),
+            f(w.landmark_rmse_m, 3),
+            f(w.precision, 4),
+            f(w.recall, 4),
+            w.robot_landmarks_surviving
+        );
+    }
+    Ok(s)
 }
 
 fn num(v: f64) -> String {

@@ -6,6 +6,7 @@
 
 pub mod compact;
 pub mod data;
+pub mod diagnose;
 pub mod fit;
 mod json;
 pub mod player;
@@ -17,9 +18,9 @@ pub use compact::{read_compact, write_compact};
 pub use data::{Dataset, Files, Legend, Subject, UtiasError};
 pub use fit::{fit_noise, FitSplit, NoiseFit};
 pub use player::{LandmarkSnapshot, Snapshot, UtiasReplay};
-pub use replay::{Mode, ReplayConfig, Replayer, Summary};
+pub use replay::{Confirmation, Mode, ReplayConfig, Replayer, Summary};
 pub use setup::{
-    replay_config, select_choices, select_outlier_gate, select_promote_after, Choices, Selected,
-    OUTLIER_GATE_CANDIDATES, PROMOTE_AFTER_CANDIDATES,
+    confirmation_candidates, replay_config, replay_summary, select_choices, select_confirmation, select_outlier_gate,
+    select_promote_after, Choices, Selected, OUTLIER_GATE_CANDIDATES, PROMOTE_AFTER_CANDIDATES,
 };
 pub use timeline::Timeline;

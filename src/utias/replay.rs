@@ -10,9 +10,9 @@
 
 use nalgebra::Vector3;
 
-use super::data::{Result, Subject, UtiasError};
+use super::data::{Legend, Result, Subject, UtiasError};
 use super::fit::SensorBias;
-use super::timeline::{Frame, Timeline};
+use super::timeline::{Frame, Reading, Timeline};
 use crate::filter::consistency::mean_chi2_band;
 use crate::filter::models::motion;
 use crate::filter::{Config, EkfSlam, Event, Feature};
@@ -176,6 +176,36 @@ pub struct Replayer {
     sums: Sums,
     band: (f64, f64),
     last_outcomes: Vec<Outcome>,
+    confirmation: Option<Confirmation>,
+    /// Unknown correspondences with a confirmation lifecycle: the landmarks not yet
+    /// confirmed, as (id, frame of birth, matches).
+    tentative: Vec<(u32, usize, u32)>,
+}
+
+/// A track-confirmation lifecycle the replay can run on top of the filter, for the
+/// report's sweep (it is off in the results; docs/utias.md says why): a landmark born
+/// by association is *tentative* until it has been matched `confirm_after` times and is
+/// at least `confirm_span` frames old; a tentative landmark still unconfirmed
+/// `confirm_window` frames after its birth is retired (`EkfSlam::retire_landmark`: its
+/// rows and columns deleted). The rule sees only the filter's events, never a barcode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Confirmation {
+    pub confirm_after: u32,
+    pub confirm_span: u32,
+    pub confirm_window: u32,
+}
+
+/// A reading as the filter is given it: its true subject (for scoring only) and its
+/// range and bearing with the identified bias subtracted; `None` for a reading the
+/// replay drops before the filter (an unknown barcode, or a corrected range ≤ 0).
+pub fn corrected_reading(legend: &Legend, bias: &SensorBias, r: &Reading) -> Option<(Subject, f64, f64)> {
+    // The loader guarantees every barcode is in the legend.
+    let subject = legend.subject_of(r.barcode)?;
+    let (range, bearing) = (r.range - bias.range_error(r.range, r.bearing), r.bearing - bias.bearing_error(r.bearing));
+    if range.is_nan() || range <= 0.0 {
+        return None;
+    }
+    Some((subject, range, bearing))
 }
 
 fn filter_error(e: crate::filter::SlamError, t: f64) -> UtiasError {
@@ -216,11 +246,71 @@ impl Replayer {
             sums: Sums::default(),
             band: mean_chi2_band(1, 3, 0.95),
             last_outcomes: Vec::new(),
+            confirmation: None,
+            tentative: Vec::new(),
         })
+    }
+
+    /// The same replayer with a confirmation lifecycle (unknown correspondences only:
+    /// with known correspondences the caller names every landmark).
+    pub fn with_confirmation(mut self, c: Confirmation) -> Result<Replayer> {
+        if c.confirm_window <= c.confirm_span {
+            return Err(UtiasError {
+                file: "replay",
+                line: 0,
+                reason: format!(
+                    "confirm_window ({}) must exceed confirm_span ({}): no landmark could be confirmed",
+                    c.confirm_window, c.confirm_span
+                ),
+            });
+        }
+        self.confirmation = Some(c);
+        Ok(self)
+    }
+
+    /// Runs the confirmation lifecycle after a frame's update (see [`Confirmation`]):
+    /// counts births and matches, confirms, and retires the tentative landmarks whose
+    /// window has passed, appending their `Retired` events.
+    fn confirm(&mut self, mut events: Vec<Event>) -> Vec<Event> {
+        let Some(c) = self.confirmation.filter(|_| self.mode == Mode::Unknown) else { return events };
+        let frame = self.next_frame;
+        for ev in &events {
+            match *ev {
+                Event::Born { landmark } => self.tentative.push((landmark, frame, 0)),
+                Event::Matched { landmark, .. } => {
+                    if let Some(t) = self.tentative.iter_mut().find(|t| t.0 == landmark) {
+                        t.2 += 1;
+                    }
+                }
+                _ => {}
+            }
+        }
+        let alive = self.filter.landmark_ids();
+        let filter = &mut self.filter;
+        self.tentative.retain(|&(id, born, matches)| {
+            if !alive.contains(&id) {
+                return false; // retired by its existence log-odds
+            }
+            let age = (frame - born) as u32;
+            if matches >= c.confirm_after && age >= c.confirm_span {
+                return false; // confirmed: from now on only existence can retire it
+            }
+            if age >= c.confirm_window {
+                if filter.retire_landmark(id).is_ok() {
+                    events.push(Event::Retired { landmark: id });
+                }
+                return false;
+            }
+            true
+        });
+        events
     }
 
     pub fn filter(&self) -> &EkfSlam {
         &self.filter
+    }
+    pub fn config(&self) -> &ReplayConfig {
+        &self.config
     }
     pub fn mode(&self) -> Mode {
         self.mode
@@ -316,14 +406,7 @@ impl Replayer {
         let mut features = Vec::with_capacity(frame.readings.len());
         let mut subjects = Vec::with_capacity(frame.readings.len());
         for r in &frame.readings {
-            // The loader guarantees every barcode is in the legend.
-            let Some(subject) = legend.subject_of(r.barcode) else { continue };
-            let b = &self.config.bias;
-            let (range, bearing) =
-                (r.range - b.range_error(r.range, r.bearing), r.bearing - b.bearing_error(r.bearing));
-            if range.is_nan() || range <= 0.0 {
-                continue;
-            }
+            let Some((subject, range, bearing)) = corrected_reading(legend, &self.config.bias, r) else { continue };
             match subject {
                 Subject::Robot(_) => self.robot_readings += 1,
                 Subject::Landmark(_) => self.landmark_readings += 1,
@@ -346,6 +429,7 @@ impl Replayer {
         // bookkeeping counts the misses of this frame.
         let events = self.filter.observe(&features).map_err(|e| filter_error(e, frame.t))?;
         self.last_outcomes.clear();
+        let events = self.confirm(events);
         for (i, ev) in events.iter().enumerate() {
             match *ev {
                 Event::Matched { landmark, .. } | Event::Born { landmark } if i < subjects.len() => {

@@ -3,7 +3,7 @@
 
 use super::data::Result;
 use super::fit::NoiseFit;
-use super::replay::{Mode, ReplayConfig, Replayer, Summary};
+use super::replay::{Confirmation, Mode, ReplayConfig, Replayer, Summary};
 use super::timeline::Timeline;
 use crate::filter::{chi2_quantile, AssociationConfig, Config, NoiseConfig, SensorConfig};
 
@@ -156,12 +156,82 @@ pub fn select_promote_after(tl: &Timeline, fit: &NoiseFit, choices: &Choices) ->
     Ok((best, sweep))
 }
 
-/// The report's configuration: the identification plus the two choices made on the fit
-/// part (the outlier gate, then `promote_after`), with their sweeps.
+/// The confirmation lifecycles [`select_confirmation`] tries: `confirm_after` ∈
+/// {2, 4, 8} matches, `confirm_span` ∈ {0, 20} frames (0–5 s at ~4 frames/s) and
+/// `confirm_window` ∈ {20, 40, 80, 160, 320} frames (5–80 s).
+pub fn confirmation_candidates() -> Vec<Confirmation> {
+    let mut v = Vec::new();
+    for confirm_after in [2, 4, 8] {
+        for confirm_span in [0, 20] {
+            for confirm_window in [20, 40, 80, 160, 320] {
+                if confirm_window > confirm_span {
+                    v.push(Confirmation { confirm_after, confirm_span, confirm_window });
+                }
+            }
+        }
+    }
+    v
+}
+
+/// A replay of `tl` with known or unknown correspondences, with an optional
+/// confirmation lifecycle.
+pub fn replay_summary(tl: &Timeline, mode: Mode, cfg: &ReplayConfig, c: Option<Confirmation>) -> Result<Summary> {
+    let mut r = Replayer::new(tl, mode, cfg)?;
+    if let Some(c) = c {
+        r = r.with_confirmation(c)?;
+    }
+    r.run(tl)?;
+    Ok(r.summary(tl))
+}
+
+/// [`select_confirmation`]'s answer: the choice, the fit-part summary without
+/// confirmation, and every candidate's.
+pub type ConfirmationChoice = (Option<Confirmation>, Summary, Vec<(Confirmation, Summary)>);
+
+/// Chooses a confirmation lifecycle for unknown correspondences on the fit part: among
+/// the candidates whose replay of the fit part keeps precision ≥ 0.98, recall ≥ 0.9 and
+/// a pose RMSE no larger than without confirmation, the one with the fewest robot
+/// landmarks alive at the fit part's end (ties: the smaller pose RMSE), if it has fewer
+/// than without confirmation; otherwise none. Scoring the fit part with the barcodes is
+/// what choosing on it means (the outlier gate is chosen on its ground truth too); the
+/// filter never sees them. Returns the choice, the fit-part summary without
+/// confirmation, and every candidate's.
+pub fn select_confirmation(
+    tl: &Timeline,
+    fit: &NoiseFit,
+    choices: &Choices,
+) -> Result<ConfirmationChoice> {
+    let part = tl.truncated(fit.split_t);
+    let cfg = replay_config(fit, choices);
+    let base = replay_summary(&part, Mode::Unknown, &cfg, None)?;
+    let mut sweep = Vec::new();
+    for c in confirmation_candidates() {
+        sweep.push((c, replay_summary(&part, Mode::Unknown, &cfg, Some(c))?));
+    }
+    let best = sweep
+        .iter()
+        .filter(|(_, s)| s.precision >= 0.98 && s.recall >= 0.9 && s.pose_rmse_m <= base.pose_rmse_m)
+        .filter(|(_, s)| s.robot_landmarks_surviving < base.robot_landmarks_surviving)
+        .min_by(|a, b| {
+            (a.1.robot_landmarks_surviving, a.1.pose_rmse_m)
+                .partial_cmp(&(b.1.robot_landmarks_surviving, b.1.pose_rmse_m))
+                .unwrap_or(core::cmp::Ordering::Equal)
+        })
+        .map(|b| b.0);
+    Ok((best, base, sweep))
+}
+
+/// The report's configuration: the identification plus the choices made on the fit
+/// part (the outlier gate, then `promote_after`, then the confirmation lifecycle), with
+/// their sweeps.
 pub struct Selected {
     pub choices: Choices,
     pub gate_sweep: Vec<(f64, Summary)>,
     pub promote_sweep: Vec<(u32, Summary)>,
+    /// `None`: the unknown-correspondence replay runs without one.
+    pub confirmation: Option<Confirmation>,
+    pub confirm_base: Summary,
+    pub confirm_sweep: Vec<(Confirmation, Summary)>,
 }
 
 pub fn select_choices(tl: &Timeline, fit: &NoiseFit) -> Result<Selected> {
@@ -169,5 +239,7 @@ pub fn select_choices(tl: &Timeline, fit: &NoiseFit) -> Result<Selected> {
     let (gate, gate_sweep) = select_outlier_gate(tl, fit, &base)?;
     let with_gate = Choices { known_outlier_probability: gate, ..base };
     let (promote_after, promote_sweep) = select_promote_after(tl, fit, &with_gate)?;
-    Ok(Selected { choices: Choices { promote_after, ..with_gate }, gate_sweep, promote_sweep })
+    let choices = Choices { promote_after, ..with_gate };
+    let (confirmation, confirm_base, confirm_sweep) = select_confirmation(tl, fit, &choices)?;
+    Ok(Selected { choices, gate_sweep, promote_sweep, confirmation, confirm_base, confirm_sweep })
 }
