@@ -27,8 +27,17 @@
 //! triangle, row by row**: entry (i, j), i ≥ j, lives at `i(i+1)/2 + j`
 //! ([`filter::PackedSymmetric`]). The update writes one triangle, so it moves half the
 //! bytes of a dense matrix; every read mirrors it, so Σ is exactly symmetric by
-//! construction; a birth appends two rows without moving anything. Σ's buffer is the
-//! only O(N²) allocation the filter owns.
+//! construction; a birth appends two rows and no existing entry changes its offset
+//! (the buffer's capacity grows geometrically, capped at `max_landmarks`, so births are
+//! amortised O(N)). Σ's buffer is the only O(N²) allocation the filter owns.
+//!
+//! ## Linearization
+//!
+//! [`filter::Linearization`] chooses where the Jacobians are evaluated: at the current
+//! estimate (`Standard`), at first estimates (`FirstEstimates`), or in the
+//! right-invariant error coordinates ζ of SE₁₊ₙ(2), where the truth is exp(ζ)·X̂
+//! (`RightInvariant`). For the invariant filter the packed storage holds Cov(ζ) and
+//! every covariance accessor maps it back, Σ = T Σ_ζ Tᵀ ([`filter::linearization`]).
 //!
 //! ## Errors
 //!
