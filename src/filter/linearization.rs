@@ -28,7 +28,7 @@
 //! x − x̂ = T(x̂) ζ,   T = I + t e_θᵀ,   t = (J p̂, 0, J l̂₁, …, J l̂_N)
 //! ```
 //!
-//! Σ is kept as Cov(ζ); [`to_standard_coordinates`] maps it back (Σ_std = T Σ_ζ Tᵀ)
+//! Σ is kept as Cov(ζ); the filter's covariance accessors map it back (Σ_std = T Σ_ζ Tᵀ)
 //! for display and NEES. In ζ:
 //! - propagation's error Jacobian is exactly the identity (the map's error does not
 //!   depend on the estimate), and the process noise enters as T(x̂')⁻¹ R_t T(x̂')⁻ᵀ, a
@@ -87,12 +87,6 @@ pub fn invariant_t_column(mu: &[f64], t: &mut Vec<f64>) {
         t[l + 1] = b;
         l += 2;
     }
-}
-
-/// Σ_std[a][b] = (T Σ_ζ Tᵀ)[a][b] from Σ_ζ entries, given t and the heading row.
-#[inline]
-pub fn to_standard_entry(sigma_ab: f64, t: &[f64], sigma_theta: &[f64], sigma_tt: f64, a: usize, b: usize) -> f64 {
-    sigma_ab + t[a] * sigma_theta[b] + sigma_theta[a] * t[b] + sigma_tt * t[a] * t[b]
 }
 
 /// Maps a 3×3 pose block of Σ_ζ to ordinary coordinates.

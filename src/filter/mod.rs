@@ -264,7 +264,7 @@ impl EkfSlam {
     pub fn covariance_capacity_bytes(&self) -> usize {
         self.sigma.capacity_bytes()
     }
-    /// Σ[i][j] for any i, j < dim.
+    /// `Σ[i][j]` for any i, j < dim.
     pub fn covariance_entry(&self, i: usize, j: usize) -> Option<f64> {
         (i < self.dim() && j < self.dim()).then(|| self.standard_entry(i, j))
     }

@@ -395,7 +395,7 @@ pub struct F7Variant {
 }
 
 impl F7Variant {
-    /// How far the last-third mean sits above E[ε] = 3.
+    /// How far the last-third mean sits above E\[ε\] = 3.
     pub fn excess(&self) -> f64 {
         self.last_third_mean_nees - 3.0
     }
