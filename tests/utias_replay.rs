@@ -162,5 +162,69 @@ fn unknown_correspondences_on_the_first_300_s() {
     assert!(s.precision >= 0.98, "precision {}", s.precision);
     assert!(s.recall >= 0.9, "recall {}", s.recall);
     assert!(s.pose_rmse_m <= s.dead_reckoning_rmse_m / 3.0, "{} vs DR {}", s.pose_rmse_m, s.dead_reckoning_rmse_m);
+    // The slice reaches ≈ 0.28 m; the other mode of the map's rotation (≈ 1 m) fails.
+    assert!(s.pose_rmse_m <= 0.4, "pose RMSE {}", s.pose_rmse_m);
     assert!(s.landmarks_mapped >= 12, "{}", s.landmarks_mapped);
+    // Robots are born as landmarks (clutter), and most are retired again by existence.
+    assert!(s.robot_landmarks_born > 10 && s.robot_landmarks_surviving < s.robot_landmarks_born / 4, "{s:?}");
+}
+
+/// The whole run (≈ 1 s in release): the unknown-correspondence figures of
+/// docs/utias.md, and the fact its diagnosis rests on — a landmark made from a parked
+/// robot that nothing in the readings tells from a barcode post.
+#[test]
+fn unknown_correspondences_on_the_whole_run_and_the_parked_robot() {
+    let f = fixture();
+    let mut r = Replayer::new(&f.full, Mode::Unknown, &f.cfg).unwrap();
+    r.run(&f.full).unwrap();
+    let s = r.summary(&f.full);
+    assert!(s.precision >= 0.98 && s.recall >= 0.9, "{s:?}");
+    assert!(s.pose_rmse_m <= 0.3, "pose RMSE {}", s.pose_rmse_m);
+    let lives = ekf_slam::utias::diagnose::landmark_lives(&f.full, &f.cfg, None).unwrap();
+    let alive = |l: &&ekf_slam::utias::diagnose::LandmarkLife| l.retired_t.is_none();
+    let robots: Vec<_> = lives.iter().filter(alive).filter(|l| matches!(l.identity, Some(Subject::Robot(_)))).collect();
+    assert_eq!(robots.len(), s.robot_landmarks_surviving);
+    // A robot landmark alive at the end: matched for minutes, from all round, its
+    // readings' true positions within a few decimetres, and never expected in view
+    // after its last sighting, so its existence never lost anything…
+    let parked = robots
+        .iter()
+        .find(|l| l.matches >= 20 && l.viewpoint_spread_rad >= 1.0 && l.spread_m < 0.3 && l.misses_after == 0)
+        .expect("the parked robot of docs/utias.md");
+    assert_eq!(parked.existence_end, f.cfg.filter.association.existence_max);
+    // …exactly like a true landmark, alive and correct, last seen before it and not
+    // expected in view since: no rule on the filter's evidence retires the one and
+    // keeps the other.
+    assert!(lives.iter().filter(alive).any(|l| matches!(l.identity, Some(Subject::Landmark(_)))
+        && l.misses_after == 0
+        && l.last_seen_t < parked.last_seen_t
+        && l.matches >= parked.matches));
+}
+
+#[test]
+fn the_landmark_lives_agree_with_the_summary_on_the_first_300_s() {
+    let f = fixture();
+    let tl = f.full.truncated(SLICE_S);
+    let mut r = Replayer::new(&tl, Mode::Unknown, &f.cfg).unwrap();
+    r.run(&tl).unwrap();
+    let s = r.summary(&tl);
+    let lives = ekf_slam::utias::diagnose::landmark_lives(&tl, &f.cfg, None).unwrap();
+    // The diagnosis replays the same filter: the same births, matches and survivors.
+    assert_eq!(lives.len(), s.born);
+    assert_eq!(lives.iter().map(|l| l.matches as usize).sum::<usize>(), s.matches);
+    let alive: Vec<u32> = lives.iter().filter(|l| l.retired_t.is_none()).map(|l| l.id).collect();
+    assert_eq!(alive, r.filter().landmark_ids());
+    let robots_alive =
+        lives.iter().filter(|l| l.retired_t.is_none() && matches!(l.identity, Some(Subject::Robot(_)))).count();
+    assert_eq!(robots_alive, s.robot_landmarks_surviving);
+    for l in &lives {
+        // A landmark's sightings lie inside its life; its existence stays inside the
+        // filter's bounds while alive.
+        assert!(l.born_t <= l.last_seen_t && l.frames_seen >= 1 && l.span_frames >= l.frames_seen, "{l:?}");
+        assert!(l.misses_after <= l.frames_after, "{l:?}");
+        if l.retired_t.is_none() {
+            let a = &f.cfg.filter.association;
+            assert!(l.existence_end >= a.existence_floor && l.existence_end <= a.existence_max, "{l:?}");
+        }
+    }
 }
