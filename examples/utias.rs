@@ -120,6 +120,8 @@ fn run() -> Result<(), String> {
     extra.push_str(&promote_table(&tl, &fit, &choices, &selected.promote_sweep)?);
     extra.push('\n');
     extra.push_str(&confirm_table(&tl, &cfg, &selected)?);
+    extra.push('\n');
+    extra.push_str(&miss_table(&tl, &fit, &choices)?);
     let lives = landmark_lives(&tl, &cfg, selected.confirmation).map_err(|e| e.to_string())?;
     let diagnosis = format!(
         "Robot-born landmarks alive at the end of the whole run (unknown correspondences; scored with the barcodes \
@@ -490,6 +492,37 @@ fn alive_table(lives: &[LandmarkLife]) -> String {
         );
     }
     s
+}
+
+/// Δ⁻, the existence miss decrement (a choice, not fitted): what a faster retirement
+/// costs, fit part and whole run.
+fn miss_table(tl: &Timeline, fit: &NoiseFit, choices: &Choices) -> Result<String, String> {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "| unknown correspondences, existence Δ⁻ | fit part: pose RMSE / precision / recall / robot landmarks surviving | whole run: pose RMSE / landmark RMSE / precision / recall / robot landmarks surviving |"
+    );
+    let _ = writeln!(s, "| --- | --- | --- |");
+    for miss in [0.1, 0.2, 0.3, 0.4, 0.5] {
+        let cfg = replay_config(fit, &Choices { existence_miss: miss, ..*choices });
+        let p = replay_summary(&tl.truncated(fit.split_t), Mode::Unknown, &cfg, None).map_err(|e| e.to_string())?;
+        let w = replay_summary(tl, Mode::Unknown, &cfg, None).map_err(|e| e.to_string())?;
+        let mark = if miss == choices.existence_miss { " (the choice)" } else { "" };
+        let _ = writeln!(
+            s,
+            "| {miss}{mark} | {} / {} / {} / {} | {} / {} / {} / {} / {} |",
+            f(p.pose_rmse_m, 3),
+            f(p.precision, 4),
+            f(p.recall, 4),
+            p.robot_landmarks_surviving,
+            f(w.pose_rmse_m, 3),
+            f(w.landmark_rmse_m, 3),
+            f(w.precision, 4),
+            f(w.recall, 4),
+            w.robot_landmarks_surviving
+        );
+    }
+    Ok(s)
 }
 
 /// The confirmation-lifecycle sweep, unknown correspondences: fit part (where it is
