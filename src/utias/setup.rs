@@ -196,11 +196,7 @@ pub type ConfirmationChoice = (Option<Confirmation>, Summary, Vec<(Confirmation,
 /// what choosing on it means (the outlier gate is chosen on its ground truth too); the
 /// filter never sees them. Returns the choice, the fit-part summary without
 /// confirmation, and every candidate's.
-pub fn select_confirmation(
-    tl: &Timeline,
-    fit: &NoiseFit,
-    choices: &Choices,
-) -> Result<ConfirmationChoice> {
+pub fn select_confirmation(tl: &Timeline, fit: &NoiseFit, choices: &Choices) -> Result<ConfirmationChoice> {
     let part = tl.truncated(fit.split_t);
     let cfg = replay_config(fit, choices);
     let base = replay_summary(&part, Mode::Unknown, &cfg, None)?;
