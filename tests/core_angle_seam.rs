@@ -3,26 +3,19 @@
 
 #![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
 
+mod common;
+
+use common::gauss;
+use common::Rng;
+
 use core::f64::consts::PI;
 
 use ekf_slam::filter::models::{expected_measurement, motion};
 use ekf_slam::math::wrap_angle;
 use ekf_slam::{Config, EkfSlam, Event, Feature};
 use nalgebra::{Vector2, Vector3};
-use rand_chacha::rand_core::{RngCore, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-
-fn uniform(rng: &mut ChaCha8Rng) -> f64 {
-    (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-}
 
 /// A standard normal draw (Box–Muller), deterministic for a seeded generator.
-fn gauss(rng: &mut ChaCha8Rng) -> f64 {
-    let u1 = uniform(rng).max(1e-300);
-    let u2 = uniform(rng);
-    (-2.0 * u1.ln()).sqrt() * (2.0 * PI * u2).cos()
-}
-
 /// Sees a landmark at bearing `seen` after it was born at `predicted`, both near the seam.
 fn seam_update(known: bool, heading: f64, predicted: f64, seen: f64) -> (EkfSlam, EkfSlam, Event) {
     let config = Config {
@@ -87,7 +80,7 @@ fn a_bearing_just_above_minus_pi_against_a_prediction_just_below_plus_pi() {
 }
 
 /// Noisy range–bearing sightings of every beacon within range, bearing wrapped.
-fn sense(truth: &Vector3<f64>, beacons: &[Vector2<f64>], rng: &mut ChaCha8Rng, max_range: f64) -> Vec<Feature> {
+fn sense(truth: &Vector3<f64>, beacons: &[Vector2<f64>], rng: &mut Rng, max_range: f64) -> Vec<Feature> {
     let mut out = Vec::new();
     for b in beacons {
         let em = expected_measurement(truth, b).unwrap();
@@ -109,7 +102,7 @@ fn circling_across_the_seam_with_unknown_correspondences_never_duplicates_a_land
         ..Config::default()
     };
     let mut f = EkfSlam::new(config).unwrap();
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut rng = Rng::new(7);
     let (v, omega, dt) = (0.5, 0.25, 0.1);
     let steps = (5.0 * 2.0 * PI / (omega * dt)) as usize;
     let mut truth = Vector3::zeros();

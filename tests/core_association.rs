@@ -4,6 +4,12 @@
 
 #![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
 
+mod common;
+
+use common::gauss;
+use common::uniform;
+use common::Rng;
+
 use core::f64::consts::PI;
 
 use ekf_slam::filter::models::expected_measurement;
@@ -11,17 +17,6 @@ use ekf_slam::filter::{landmark_index, AssociationConfig, FilterState, LandmarkS
 use ekf_slam::math::wrap_angle;
 use ekf_slam::{Config, EkfSlam, Event, Feature};
 use nalgebra::{DMatrix, Matrix2, Matrix5, Vector2, Vector3};
-use rand_chacha::rand_core::{RngCore, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-
-fn uniform(rng: &mut ChaCha8Rng, lo: f64, hi: f64) -> f64 {
-    lo + (hi - lo) * ((rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
-}
-
-fn gauss(rng: &mut ChaCha8Rng) -> f64 {
-    let u1 = uniform(rng, 0.0, 1.0).max(1e-300);
-    (-2.0 * u1.ln()).sqrt() * (2.0 * PI * uniform(rng, 0.0, 1.0)).cos()
-}
 
 fn bits(s: &[f64]) -> Vec<u64> {
     s.iter().map(|v| v.to_bits()).collect()
@@ -183,7 +178,7 @@ fn a_feature_seen_promote_after_times_is_born_on_the_last_sighting() {
         let config =
             Config { association: AssociationConfig { promote_after, ..Default::default() }, ..Config::default() };
         let mut f = EkfSlam::new(config).unwrap();
-        let mut rng = ChaCha8Rng::seed_from_u64(promote_after as u64);
+        let mut rng = Rng::new(promote_after as u64);
         let beacon = Vector2::new(1.8, 0.9);
         for k in 1..=promote_after {
             f.predict(0.1, 0.1, 0.2).unwrap();
@@ -233,7 +228,7 @@ fn one_off_clutter_is_never_promoted() {
     let config = Config { sensor: SensorConfig { max_range: 4.0, field_of_view: PI }, ..Config::default() };
     let window = config.association.candidate_window as usize;
     let mut f = EkfSlam::new(config.clone()).unwrap();
-    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut rng = Rng::new(11);
     let beacons = [Vector2::new(2.0, 2.5), Vector2::new(-1.5, 2.0), Vector2::new(1.0, 4.5)];
     // The robot circles (radius 2 m about (0, 2)); the truth is its noiseless path.
     let (v, omega, dt) = (0.4, 0.2, 0.2);

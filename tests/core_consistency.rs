@@ -4,21 +4,16 @@
 
 #![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
 
-use core::f64::consts::PI;
+mod common;
+
+use common::gauss;
+use common::Rng;
 
 use ekf_slam::filter::consistency::{inside_fraction, mean_chi2_band};
 use ekf_slam::filter::models::{expected_measurement, motion, process_noise_body};
 use ekf_slam::math::wrap_angle;
 use ekf_slam::{Config, EkfSlam, Event, Feature};
 use nalgebra::{Vector2, Vector3};
-use rand_chacha::rand_core::{RngCore, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-
-fn gauss(rng: &mut ChaCha8Rng) -> f64 {
-    let u = |rng: &mut ChaCha8Rng| (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-    let u1 = u(rng).max(1e-300);
-    (-2.0 * u1.ln()).sqrt() * (2.0 * PI * u(rng)).cos()
-}
 
 #[test]
 fn mean_nees_of_forty_runs_stays_in_the_band() {
@@ -33,7 +28,7 @@ fn mean_nees_of_forty_runs_stays_in_the_band() {
     let mut nees_sum = vec![0.0; steps];
     let (mut nis_sum, mut nis_count) = (0.0, 0usize);
     for run in 0..runs {
-        let mut rng = ChaCha8Rng::seed_from_u64(100 + run as u64);
+        let mut rng = Rng::new(100 + run as u64);
         let mut f = EkfSlam::new(config.clone()).unwrap();
         // The initial pose is drawn from the prior the filter starts with.
         let p0 = config.initial_covariance;

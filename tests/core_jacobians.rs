@@ -3,6 +3,11 @@
 
 #![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
 
+mod common;
+
+use common::uniform;
+use common::Rng;
+
 use core::f64::consts::PI;
 
 use ekf_slam::filter::models::{
@@ -11,16 +16,10 @@ use ekf_slam::filter::models::{
 use ekf_slam::math::wrap_angle;
 use ekf_slam::{Config, EkfSlam, Feature};
 use nalgebra::{DMatrix, Matrix2, Matrix3, Vector2, Vector3};
-use rand_chacha::rand_core::{RngCore, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 
 const TOL: f64 = 1e-6;
 /// Central-difference step: truncation error O(h²) ≈ 1e-12, rounding ≈ 1e-16/h ≈ 1e-10.
 const H: f64 = 1e-6;
-
-fn uniform(rng: &mut ChaCha8Rng, lo: f64, hi: f64) -> f64 {
-    lo + (hi - lo) * ((rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
-}
 
 /// ‖a − b‖_max / ‖b‖_max: the error relative to the size of the numerical Jacobian.
 fn rel_err(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
@@ -71,7 +70,7 @@ fn check_motion_jacobian(pose: Vector3<f64>, v: f64, omega: f64, dt: f64) {
 
 #[test]
 fn motion_jacobian_matches_central_differences_at_random_states() {
-    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let mut rng = Rng::new(1);
     for _ in 0..500 {
         let pose =
             Vector3::new(uniform(&mut rng, -10.0, 10.0), uniform(&mut rng, -10.0, 10.0), uniform(&mut rng, -PI, PI));
@@ -97,7 +96,7 @@ fn motion_jacobian_has_the_chapter_signs_not_thruns() {
 fn motion_jacobian_either_side_of_the_sinc_branch_point() {
     // math::sinc switches to its Taylor series at |u| = 1e-4 on the half angle u = ωΔt/2,
     // i.e. at |ωΔt| = 2e-4.
-    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    let mut rng = Rng::new(2);
     for _ in 0..200 {
         let pose = Vector3::new(uniform(&mut rng, -5.0, 5.0), uniform(&mut rng, -5.0, 5.0), uniform(&mut rng, -PI, PI));
         let v = uniform(&mut rng, 0.1, 2.0);
@@ -205,7 +204,7 @@ fn process_noise_is_body_frame_noise_rotated_into_the_world() {
 
 #[test]
 fn measurement_jacobian_matches_central_differences() {
-    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let mut rng = Rng::new(3);
     let mut worst: f64 = 0.0;
     for k in 0..2000 {
         let pose =
@@ -239,7 +238,7 @@ fn measurement_jacobian_matches_central_differences() {
 
 #[test]
 fn birth_jacobians_match_central_differences() {
-    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let mut rng = Rng::new(4);
     for _ in 0..2000 {
         let pose =
             Vector3::new(uniform(&mut rng, -10.0, 10.0), uniform(&mut rng, -10.0, 10.0), uniform(&mut rng, -PI, PI));
@@ -276,7 +275,7 @@ fn the_filter_applies_the_jacobians_it_is_given() {
     for (j, (r, b)) in [(1.5, 0.3), (2.0, -0.8), (2.5, 1.9), (1.2, -2.8)].into_iter().enumerate() {
         f.observe(&[Feature::known(r, b, j as u32)]).unwrap();
     }
-    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let mut rng = Rng::new(5);
     for step in 0..50 {
         let (v, omega, dt) = (uniform(&mut rng, 0.0, 1.0), uniform(&mut rng, -1.0, 1.0), 0.2);
         let pose = f.pose();

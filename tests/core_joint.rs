@@ -3,6 +3,11 @@
 
 #![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
 
+mod common;
+
+use common::gauss;
+use common::Rng;
+
 use core::f64::consts::PI;
 
 use ekf_slam::filter::models::{expected_measurement, motion};
@@ -10,17 +15,6 @@ use ekf_slam::filter::{landmark_index, SensorConfig, UpdateMode};
 use ekf_slam::math::wrap_angle;
 use ekf_slam::{Config, EkfSlam, Event, Feature};
 use nalgebra::{DMatrix, DVector, Vector2, Vector3};
-use rand_chacha::rand_core::{RngCore, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-
-fn uniform(rng: &mut ChaCha8Rng, lo: f64, hi: f64) -> f64 {
-    lo + (hi - lo) * ((rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
-}
-
-fn gauss(rng: &mut ChaCha8Rng) -> f64 {
-    let u1 = uniform(rng, 0.0, 1.0).max(1e-300);
-    (-2.0 * u1.ln()).sqrt() * (2.0 * PI * uniform(rng, 0.0, 1.0)).cos()
-}
 
 fn config(mode: UpdateMode) -> Config {
     Config { update_mode: mode, sensor: SensorConfig { max_range: 5.0, field_of_view: 2.0 * PI }, ..Config::default() }
@@ -139,7 +133,7 @@ fn joint_and_sequential_build_the_same_map() {
         .collect();
     let mut seq = EkfSlam::new(config(UpdateMode::Sequential)).unwrap();
     let mut joint = EkfSlam::new(config(UpdateMode::Joint)).unwrap();
-    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let mut rng = Rng::new(21);
     let mut truth: Vector3<f64> = Vector3::zeros();
     let (v, omega, dt) = (0.4, 0.2, 0.2);
     let mut worst_pose: f64 = 0.0;

@@ -3,6 +3,12 @@
 
 #![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
 
+mod common;
+
+use common::gauss;
+use common::uniform;
+use common::Rng;
+
 use core::f64::consts::PI;
 
 use ekf_slam::filter::models::{expected_measurement, motion};
@@ -12,17 +18,6 @@ use ekf_slam::{Config, EkfSlam, Feature, SlamError};
 use nalgebra::{Matrix3, Vector2, Vector3};
 use proptest::prelude::*;
 use proptest::test_runner::{Config as PropConfig, RngAlgorithm, TestRng, TestRunner};
-use rand_chacha::rand_core::{RngCore, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-
-fn uniform(rng: &mut ChaCha8Rng, lo: f64, hi: f64) -> f64 {
-    lo + (hi - lo) * ((rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
-}
-
-fn gauss(rng: &mut ChaCha8Rng) -> f64 {
-    let u1 = uniform(rng, 0.0, 1.0).max(1e-300);
-    (-2.0 * u1.ln()).sqrt() * (2.0 * PI * uniform(rng, 0.0, 1.0)).cos()
-}
 
 /// Checks the invariant and returns the smallest eigenvalue relative to the trace.
 fn check(f: &EkfSlam, step: usize) -> f64 {
@@ -55,7 +50,7 @@ struct Case {
 /// noisy sightings (a random mix of known ids and bare features, plus clutter and the
 /// occasional gross outlier), or — rarely — a retirement or the diagonal ablation.
 fn run(case: &Case) -> Stats {
-    let mut rng = ChaCha8Rng::seed_from_u64(case.seed);
+    let mut rng = Rng::new(case.seed);
     let beacons: Vec<Vector2<f64>> =
         (0..10).map(|_| Vector2::new(uniform(&mut rng, -6.0, 6.0), uniform(&mut rng, -6.0, 6.0))).collect();
     let config = Config {

@@ -3,27 +3,19 @@
 
 #![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
 
+mod common;
+
+use common::Rng;
+
 use ekf_slam::filter::{Config, Linearization};
 use ekf_slam::{EkfSlam, Event, Feature};
 use nalgebra::{DMatrix, Vector3};
-use rand_chacha::rand_core::{RngCore, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 
 const VARIANTS: [Linearization; 3] =
     [Linearization::Standard, Linearization::FirstEstimates, Linearization::RightInvariant];
 
 fn filter(lin: Linearization) -> EkfSlam {
     EkfSlam::new(Config { linearization: lin, ..Config::default() }).unwrap()
-}
-
-fn uniform(rng: &mut ChaCha8Rng) -> f64 {
-    (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-}
-
-fn normal(rng: &mut ChaCha8Rng) -> f64 {
-    let u = uniform(rng).max(1e-300);
-    let v = uniform(rng);
-    (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
 }
 
 fn max_abs_diff(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
@@ -79,8 +71,8 @@ fn a_stationary_robot_learns_nothing_about_its_heading_except_in_the_standard_fi
     // Julier & Uhlmann's counterexample (D6, step 5): a robot that does not move,
     // observing one landmark, cannot learn its orientation. The standard filter's
     // heading variance falls anyway; FEJ and the invariant filter keep it.
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
-    let noise: Vec<(f64, f64)> = (0..200).map(|_| (0.1 * normal(&mut rng), 0.05 * normal(&mut rng))).collect();
+    let mut rng = Rng::new(7);
+    let noise: Vec<(f64, f64)> = (0..200).map(|_| (0.1 * rng.normal(), 0.05 * rng.normal())).collect();
     let mut ratios = Vec::new();
     for lin in VARIANTS {
         // A loose heading prior (0.2 rad) makes the linearization error, and so the
@@ -113,7 +105,7 @@ fn min_eigen_over_trace(f: &EkfSlam) -> f64 {
 #[test]
 fn every_variant_keeps_sigma_symmetric_and_psd_over_ten_thousand_random_steps() {
     for lin in VARIANTS {
-        let mut rng = ChaCha8Rng::seed_from_u64(2026);
+        let mut rng = Rng::new(2026);
         let mut f = filter(lin);
         // A ring of beacons the robot wanders among, seen with known ids.
         let beacons: Vec<(f64, f64)> = (0..6)
@@ -124,9 +116,9 @@ fn every_variant_keeps_sigma_symmetric_and_psd_over_ten_thousand_random_steps() 
             .collect();
         let mut truth: Vector3<f64> = Vector3::zeros();
         for step in 0..10_000 {
-            let v = 0.5 + 0.5 * uniform(&mut rng);
-            let w = 2.0 * (uniform(&mut rng) - 0.5);
-            let dt = 0.05 + 0.1 * uniform(&mut rng);
+            let v = 0.5 + 0.5 * rng.uniform();
+            let w = 2.0 * (rng.uniform() - 0.5);
+            let dt = 0.05 + 0.1 * rng.uniform();
             // Keep the truth inside the ring by steering home when it strays.
             let home = (-truth[1]).atan2(-truth[0]);
             let w = if truth.xy().norm() > 2.0 { 3.0 * ekf_slam::math::wrap_angle(home - truth[2]) } else { w };
@@ -136,9 +128,9 @@ fn every_variant_keeps_sigma_symmetric_and_psd_over_ten_thousand_random_steps() 
             for (id, &(bx, by)) in beacons.iter().enumerate() {
                 let (dx, dy) = (bx - truth[0], by - truth[1]);
                 let r = (dx * dx + dy * dy).sqrt();
-                if r < 3.0 && uniform(&mut rng) < 0.5 {
+                if r < 3.0 && rng.uniform() < 0.5 {
                     let phi = ekf_slam::math::wrap_angle(dy.atan2(dx) - truth[2]);
-                    features.push(Feature::known(r + 0.1 * normal(&mut rng), phi + 0.05 * normal(&mut rng), id as u32));
+                    features.push(Feature::known(r + 0.1 * rng.normal(), phi + 0.05 * rng.normal(), id as u32));
                 }
             }
             let events = f.observe(&features).unwrap();
