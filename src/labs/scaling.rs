@@ -82,6 +82,16 @@ fn check_count(n: usize) -> Result<(), SlamError> {
     Ok(())
 }
 
+fn check_updates(updates: usize) -> Result<(), SlamError> {
+    if updates == 0 || updates > 100_000 {
+        return Err(SlamError::InvalidConfig {
+            field: "updates_per_point",
+            reason: format!("must be in 1..=100000, got {updates}"),
+        });
+    }
+    Ok(())
+}
+
 /// A filter with `n` landmarks and a dense Σ, built by running it (see the module docs).
 pub fn build_dense_filter(n: usize, seed: u64) -> Result<EkfSlam, SlamError> {
     check_count(n)?;
@@ -137,12 +147,7 @@ impl ScalingMeter {
         for &n in &config.landmark_counts {
             check_count(n)?;
         }
-        if config.updates_per_point == 0 || config.updates_per_point > 100_000 {
-            return Err(SlamError::InvalidConfig {
-                field: "updates_per_point",
-                reason: format!("must be in 1..=100000, got {}", config.updates_per_point),
-            });
-        }
+        check_updates(config.updates_per_point)?;
         Ok(ScalingMeter { config, points: Vec::new(), next: 0, filter: None })
     }
 
@@ -171,6 +176,20 @@ impl ScalingMeter {
     /// Builds a dense filter with N landmarks, then times `updates_per_point` single
     /// observation updates (one known landmark each, cycling over the map).
     pub fn measure(&mut self, n: usize, clock: &mut dyn FnMut() -> f64) -> Result<ScalingPoint, SlamError> {
+        self.measure_with(n, self.config.updates_per_point, clock)
+    }
+
+    /// [`measure`](Self::measure) timing `updates` updates instead of the config's
+    /// `updates_per_point`: a caller whose clock is coarse (a browser's ticks in 0.1 ms)
+    /// times many cheap small-N updates and few costly large-N ones, so every point's
+    /// timed span stays far above one tick. Same bounds as `updates_per_point`.
+    pub fn measure_with(
+        &mut self,
+        n: usize,
+        updates: usize,
+        clock: &mut dyn FnMut() -> f64,
+    ) -> Result<ScalingPoint, SlamError> {
+        check_updates(updates)?;
         let seed = crate::labs::run_seed(self.config.seed, n);
         let mut filter = build_dense_filter(n, seed)?;
         let mut rng = Rng::new(seed ^ 0x5ca1e);
@@ -182,8 +201,8 @@ impl ScalingMeter {
 
         // The features are made before the clock starts: each is the landmark's
         // predicted measurement plus sensor noise, a typical innovation.
-        let mut frames = Vec::with_capacity(self.config.updates_per_point);
-        for u in 0..self.config.updates_per_point {
+        let mut frames = Vec::with_capacity(updates);
+        for u in 0..updates {
             let j = (u * 37) % n;
             let pose = filter.pose();
             let lm = filter.landmark_mean(j)?;
@@ -225,22 +244,27 @@ impl ScalingMeter {
     }
 }
 
-/// The fits of [`ScalingMeter::fit`] over any set of points.
+/// The fits of [`ScalingMeter::fit`] over any set of points: the quadratic by least
+/// squares on the relative error, the exponent as the least-squares slope of ln ms
+/// against ln N.
 pub fn fit_points(points: &[ScalingPoint]) -> Option<ScalingFit> {
     let usable: Vec<(f64, f64)> =
         points.iter().filter(|p| p.ms_per_update > 0.0).map(|p| (p.landmarks as f64, p.ms_per_update)).collect();
     if usable.len() < 3 {
         return None;
     }
-    // Normal equations of ms = c0 + c1 N + c2 N², scaled by the largest N for conditioning.
+    // Normal equations of ms = c0 + c1 N + c2 N², scaled by the largest N for conditioning,
+    // in relative residuals (each row divided by its t): the times span four decades, and
+    // in absolute residuals the largest N alone sets the fit, which then misses the small-N
+    // microseconds by orders of magnitude (and can turn negative between the points).
     let scale = usable.iter().map(|p| p.0).fold(1.0, f64::max);
     let mut a = Matrix3::zeros();
     let mut b = Vector3::zeros();
     for &(n, t) in &usable {
         let x = n / scale;
-        let row = Vector3::new(1.0, x, x * x);
+        let row = Vector3::new(1.0, x, x * x) / t;
         a += row * row.transpose();
-        b += row * t;
+        b += row;
     }
     let c = a.lu().solve(&b)?;
     let logs: Vec<(f64, f64)> = usable.iter().map(|&(n, t)| (crate::math::ln(n), crate::math::ln(t))).collect();
@@ -250,4 +274,55 @@ pub fn fit_points(points: &[ScalingPoint]) -> Option<ScalingFit> {
     let sxy: f64 = logs.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
     let sxx: f64 = logs.iter().map(|p| (p.0 - mx).powi(2)).sum();
     Some(ScalingFit { c0: c[0], c1: c[1] / scale, c2: c[2] / (scale * scale), exponent: sxy / sxx })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn measure_with_times_the_updates_asked_for_and_refuses_bad_counts_untouched() {
+        let mut meter = ScalingMeter::new(ScalingConfig { updates_per_point: 20, ..ScalingConfig::default() }).unwrap();
+        let mut ticks = 0.0;
+        let mut clock = || {
+            ticks += 1.0;
+            ticks
+        };
+        let p = meter.measure_with(8, 7, &mut clock).unwrap();
+        assert_eq!(p.updates, 7);
+        // One clock read before and one after the timed loop: 1 ms over 7 updates.
+        assert!((p.ms_per_update - 1.0 / 7.0).abs() < 1e-12, "{}", p.ms_per_update);
+        assert_eq!(meter.measure(8, &mut clock).unwrap().updates, 20);
+        for bad in [0, 100_001] {
+            assert!(matches!(
+                meter.measure_with(8, bad, &mut clock),
+                Err(SlamError::InvalidConfig { field: "updates_per_point", .. })
+            ));
+        }
+        assert_eq!(meter.points().len(), 2, "a refused call adds no point");
+    }
+
+    #[test]
+    fn the_quadratic_fits_microseconds_and_milliseconds_alike() {
+        // Times over four decades, like a browser's run: 1 µs overhead plus 1 ns per N²,
+        // and a largest point twice the curve (Σ no longer in cache). In absolute residuals
+        // that one point would set the fit; in relative ones the small N still fit.
+        let point = |n: usize, ms: f64| ScalingPoint {
+            landmarks: n,
+            dim: 3 + 2 * n,
+            entries_per_update: 0,
+            entries_per_prediction: 0,
+            ms_per_update: ms,
+            updates: 1,
+            covariance_bytes: 0,
+        };
+        let curve = |n: f64| 1e-3 + 1e-6 * n * n;
+        let ns = [10, 14, 20, 30, 50, 70, 100, 140, 200, 300, 500, 700, 1000, 1400, 2000, 3000];
+        let pts: Vec<_> = ns.iter().map(|&n| point(n, if n == 3000 { 2.0 } else { 1.0 } * curve(n as f64))).collect();
+        let fit = fit_points(&pts).unwrap();
+        for &n in &ns[..ns.len() - 1] {
+            let (got, want) = (fit.predict_ms(n as f64), curve(n as f64));
+            assert!((got / want - 1.0).abs() < 0.25, "N = {n}: fit {got} ms, curve {want} ms ({fit:?})");
+        }
+    }
 }

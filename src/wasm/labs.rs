@@ -11,7 +11,7 @@ use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 
 use super::config::Metric;
-use super::convert::{error, from_js_strict, slam_error, to_js};
+use super::convert::{array_from_js_strict, error, from_js_strict, slam_error, to_js};
 use super::slam::{self as s, EventJs};
 use super::types::*;
 use crate::labs::{
@@ -215,6 +215,19 @@ struct ScalingPointJs {
     ms_per_update: f64,
     updates: u32,
     covariance_bytes: f64,
+}
+
+/// A `ScalingPoint` read back from JS (what `measure()` returned), for `fitPoints`.
+#[derive(Default, Deserialize)]
+#[serde(rename_all = "camelCase")]
+struct ScalingPointInJs {
+    landmarks: Option<u32>,
+    dim: Option<u32>,
+    entries_per_update: Option<f64>,
+    entries_per_prediction: Option<f64>,
+    ms_per_update: Option<f64>,
+    updates: Option<u32>,
+    covariance_bytes: Option<f64>,
 }
 
 impl From<&ScalingPoint> for ScalingPointJs {
@@ -696,11 +709,42 @@ impl ScalingMeterJs {
         self.inner.step(&mut c).map(|p| to_js(&ScalingPointJs::from(&p)).into())
     }
 
-    /// Measures N landmarks now (outside the schedule). Throws when N is out of range.
-    pub fn measure(&mut self, n: u32, clock: Option<js_sys::Function>) -> Result<ScalingPointObject, JsError> {
+    /// Measures N landmarks now (outside the schedule), timing `updates` observation
+    /// updates (default: the config's `updatesPerPoint`). Throws when N or `updates` is
+    /// out of range.
+    pub fn measure(
+        &mut self,
+        n: u32,
+        clock: Option<js_sys::Function>,
+        updates: Option<u32>,
+    ) -> Result<ScalingPointObject, JsError> {
         let mut c = js_clock(&clock);
-        let p = self.inner.measure(n as usize, &mut c).map_err(slam_error)?;
+        let updates = updates.map_or(self.inner.config().updates_per_point, |u| u as usize);
+        let p = self.inner.measure_with(n as usize, updates, &mut c).map_err(slam_error)?;
         Ok(to_js(&ScalingPointJs::from(&p)).into())
+    }
+
+    /// The meter's fit (see `fit()`) over any points, e.g. the fastest of several
+    /// meters' repeats. Throws when an entry is not a point; undefined with too few.
+    #[wasm_bindgen(js_name = fitPoints)]
+    pub fn fit_points(points: ScalingPointArray) -> Result<Option<ScalingFitObject>, JsError> {
+        let read: Vec<ScalingPointInJs> = array_from_js_strict(&points.into(), "points")?;
+        let mut pts = Vec::with_capacity(read.len());
+        for (i, p) in read.iter().enumerate() {
+            let (Some(n), Some(ms)) = (p.landmarks, p.ms_per_update) else {
+                return Err(error(format!("points[{i}] needs `landmarks` and `msPerUpdate`")));
+            };
+            pts.push(ScalingPoint {
+                landmarks: n as usize,
+                dim: p.dim.map_or(3 + 2 * n as usize, |d| d as usize),
+                entries_per_update: p.entries_per_update.unwrap_or(0.0) as u64,
+                entries_per_prediction: p.entries_per_prediction.unwrap_or(0.0) as u64,
+                ms_per_update: ms,
+                updates: p.updates.unwrap_or(0) as usize,
+                covariance_bytes: p.covariance_bytes.unwrap_or(0.0) as usize,
+            });
+        }
+        Ok(labs::fit_points(&pts).map(|f| to_js(&ScalingFitJs::from(&f)).into()))
     }
 
     /// Every point measured so far.

@@ -1,6 +1,7 @@
 // Writes docs/page.png, the README's picture of the chapter's page: every widget driven
-// to a telling state (the loop just closed, a finished Monte Carlo, a full scaling run,
-// three hundred steps of the poisoned web, ten minutes of the real run). Not a test; run it after `npm run web:build`:
+// to a telling state (the loop just closed, a finished Monte Carlo of the three
+// linearizations on the 20 m loop, a full scaling run, three hundred steps of the poisoned
+// web, ten minutes of the real run). Not a test; run it after `npm run web:build`:
 //   node tests/browser/readme-screenshot.mjs
 import { writeFileSync, mkdirSync } from 'node:fs';
 import { clickButton, launch, pngStats, root, startServer, waitState, watchedPage } from './harness.mjs';
@@ -13,7 +14,13 @@ try {
   for (const tag of ['ekf-loop-lab', 'ekf-nees-chart', 'ekf-scaling-meter', 'ekf-poisoned-web', 'ekf-real-data'])
     await waitState(w.page, tag, ['ready', 'idle']);
   for (let i = 0; i < 4; i++) await clickButton(w.page, 'ekf-loop-lab', '+100 steps');
-  await clickButton(w.page, 'ekf-nees-chart', 'Run Monte Carlo');
+  // The NEES chart with the chapter's first exit: the three linearizations on F7's 20 m loop.
+  await w.page.locator('ekf-nees-chart').evaluate((host) => {
+    const input = host.shadowRoot.querySelector('input[type=range]');
+    input.value = '20';
+    input.dispatchEvent(new Event('input'));
+  });
+  await w.page.locator('ekf-nees-chart').getByLabel('Compare linearizations').check();
   await clickButton(w.page, 'ekf-scaling-meter', 'Measure');
   for (let i = 0; i < 3; i++) await clickButton(w.page, 'ekf-poisoned-web', '+100 steps');
   for (let i = 0; i < 10; i++) await clickButton(w.page, 'ekf-real-data', '+60 s');

@@ -108,6 +108,62 @@ describe('the chapter page', () => {
     await w.page.locator(el).getByLabel('Show').selectOption('mean');
   });
 
+  test('NEES chart: comparing linearizations on a 20 m loop draws three curves; the invariant filter stays inside more', async () => {
+    const el = 'ekf-nees-chart';
+    // 20 m: the shortest loop at which the standard filter's mean leaves the band (F7).
+    // The slider is set without a change event, so only the tick below starts a run.
+    await w.page.locator(el).evaluate((host) => {
+      const input = host.shadowRoot.querySelector('input[type=range]');
+      input.value = '20';
+      input.dispatchEvent(new Event('input'));
+    });
+    await w.page.evaluate(() => {
+      window.__gaps = { max: 0, last: performance.now(), on: true };
+      const tick = () => {
+        const now = performance.now();
+        window.__gaps.max = Math.max(window.__gaps.max, now - window.__gaps.last);
+        window.__gaps.last = now;
+        if (window.__gaps.on) requestAnimationFrame(tick);
+      };
+      requestAnimationFrame(tick);
+    });
+    await w.page.locator(el).getByLabel('Compare linearizations').check();
+    assert.equal(await w.page.getAttribute(el, 'data-state'), 'running');
+    await waitState(w.page, el, ['done'], 120000);
+    const maxGap = await w.page.evaluate(() => ((window.__gaps.on = false), window.__gaps.max));
+    const attr = (a) => w.page.getAttribute(el, a);
+    const variants = await attr('data-variants');
+    const inside = {
+      standard: await num(w.page, el, 'data-inside-standard'),
+      firstEstimates: await num(w.page, el, 'data-inside-first-estimates'),
+      rightInvariant: await num(w.page, el, 'data-inside-right-invariant'),
+    };
+    const lastThird = {
+      standard: await num(w.page, el, 'data-last-third-standard'),
+      firstEstimates: await num(w.page, el, 'data-last-third-first-estimates'),
+      rightInvariant: await num(w.page, el, 'data-last-third-right-invariant'),
+    };
+    console.log(
+      `NEES compare at ${await attr('data-loop-length')} m, ${await attr('data-steps')} steps, band ${await attr('data-band')}, ` +
+        `${await attr('data-seconds')} s, longest frame gap ${maxGap.toFixed(0)} ms; inside ${JSON.stringify(inside)}; last third ${JSON.stringify(lastThird)}`,
+    );
+    assert.equal(await num(w.page, el, 'data-loop-length'), 20);
+    assert.equal(variants, 'standard,firstEstimates,rightInvariant');
+    assert.equal(await num(w.page, el, 'data-curves'), 3);
+    for (const [k, f] of Object.entries(inside)) assert.ok(f >= 0 && f <= 1, `${k}: inside fraction ${f}`);
+    assert.ok(inside.rightInvariant > inside.standard, `right-invariant ${inside.rightInvariant} vs standard ${inside.standard}`);
+    assert.ok(maxGap < 1000, `the page froze for ${maxGap} ms`);
+    await shot(w.page, el, 'nees-chart-compare');
+    // Each curve is really on the chart (the plot alone, not the legend's swatches):
+    // pixels of its own colour (standard #7b3fb3, first estimates #2a9d8f, right-invariant
+    // #2166ac). The two exits' curves run close together and the invariant one is drawn
+    // over the first-estimates one, so the latter shows less.
+    const png = await w.page.locator(el).locator('.chart').screenshot();
+    const s = pngStats(png, { standard: [123, 63, 179], firstEstimates: [42, 157, 143], rightInvariant: [33, 102, 172] }, 10);
+    console.log(`curve pixels: ${JSON.stringify(s.counts)}`);
+    for (const [k, c] of Object.entries(s.counts)) assert.ok(c > 100, `${k} curve pixels: ${c}`);
+  });
+
   test('scaling meter: ≥ 6 timed points, fitted exponent in [1.6, 2.4]', async () => {
     const el = 'ekf-scaling-meter';
     // A lower stopping time than the page's 100 ms keeps this stage short; it is the
@@ -117,9 +173,18 @@ describe('the chapter page', () => {
     await waitState(w.page, el, ['done'], 240000);
     const points = await num(w.page, el, 'data-points');
     const p = await num(w.page, el, 'data-exponent');
-    console.log(`scaling: ${points} points, exponent ${p}; [N, ms, updates]: ${await w.page.getAttribute(el, 'data-series')}`);
+    const [c0, c1, c2] = (await w.page.getAttribute(el, 'data-fit')).split(',').map(Number);
+    console.log(
+      `scaling: ${points} points, exponent ${p}, fit ms ≈ ${c0} + ${c1} N + ${c2} N²; [N, ms, updates]: ${await w.page.getAttribute(el, 'data-series')}`,
+    );
     assert.ok(points >= 6, `points ${points}`);
     assert.ok(p >= 1.6 && p <= 2.4, `exponent ${p}`);
+    // The table's projections are the Rust fit's quadratic: at N = 10⁴ the row shows
+    // c0 + c1 N + c2 N², and the N² term dominates there.
+    assert.ok(c2 > 0, `c2 ${c2}`);
+    const projected = await w.page.locator(el).locator('.scroll table tbody tr').nth(2).locator('td').nth(4).textContent();
+    console.log(`projected time per observation at N = 10⁴: ${projected} (fit: ${(c0 + c1 * 1e4 + c2 * 1e8).toPrecision(4)} ms)`);
+    assert.ok(projected && projected !== '—', `projection at 10⁴: ${projected}`);
     await shot(w.page, el, 'scaling-meter');
   });
 
@@ -156,7 +221,7 @@ describe('the chapter page', () => {
   });
 
   test('screenshots are not blank', async () => {
-    for (const name of ['loop-lab', 'nees-chart', 'scaling-meter', 'poisoned-web', 'real-data']) {
+    for (const name of ['loop-lab', 'nees-chart', 'nees-chart-compare', 'scaling-meter', 'poisoned-web', 'real-data']) {
       const { readFileSync } = await import('node:fs');
       const s = pngStats(readFileSync(`${outDir}/${name}.png`));
       assert.ok(s.distinct >= 64, `${name}.png has only ${s.distinct} colours`);
@@ -192,6 +257,7 @@ describe('keyboard', () => {
       ['ekf-nees-chart', 'Loop length'],
       ['ekf-nees-chart', 'Run Monte Carlo'],
       ['ekf-nees-chart', 'Show'],
+      ['ekf-nees-chart', 'Compare linearizations'],
       ['ekf-scaling-meter', 'Measure'],
       ['ekf-poisoned-web', 'Clutter'],
       ['ekf-poisoned-web', 'Gate'],

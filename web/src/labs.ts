@@ -10,6 +10,8 @@ import type {
   LandmarkStatus,
   CandidateInfo,
   ScalingPoint as WasmScalingPoint,
+  ScalingFit as WasmScalingFit,
+  NeesLabConfig,
 } from '../../pkg/ekf_slam.js';
 
 export type Pose = { x: number; y: number; theta: number };
@@ -126,14 +128,21 @@ export class LoopLabView {
 
 // ------------------------------------------------------------------ w14.2
 
+/** Where the filter linearizes: the textbook EKF and the chapter's first exit's two variants. */
+export type Linearization = NonNullable<NeesLabConfig['linearization']>;
+export const LINEARIZATIONS: readonly Linearization[] = ['standard', 'firstEstimates', 'rightInvariant'];
+
 export interface NeesRequest {
   id: number;
   seed: number;
   loopLength: number;
   runs: number;
+  /** One Monte Carlo per entry, each on the same seeds (so the same trajectories and noise). */
+  linearizations: Linearization[];
 }
 
 export interface NeesResult {
+  linearization: Linearization;
   steps: Float64Array;
   /** Mean pose NEES over the runs, per step. */
   mean: Float64Array;
@@ -146,9 +155,21 @@ export interface NeesResult {
   insideFraction: number;
 }
 
+/** Runs one NeesLab per requested linearization, one after the other, each to completion
+ * in chunks of about 40 ms; `progress` gets the fraction of all of them. */
+export function neesRuns(ekf: Ekf, req: NeesRequest, progress: (f: number) => void): NeesResult[] {
+  const k = req.linearizations.length;
+  return req.linearizations.map((lin, i) => neesRun(ekf, req, lin, (f) => progress((i + f) / k)));
+}
+
 /** Runs the NeesLab to completion in chunks of about 40 ms, reporting progress. */
-export function neesRun(ekf: Ekf, req: NeesRequest, progress: (f: number) => void): NeesResult {
-  const lab = new ekf.NeesLab({ seed: req.seed, straightLengthM: req.loopLength, runs: req.runs });
+export function neesRun(
+  ekf: Ekf,
+  req: Omit<NeesRequest, 'linearizations'>,
+  linearization: Linearization,
+  progress: (f: number) => void,
+): NeesResult {
+  const lab = new ekf.NeesLab({ seed: req.seed, straightLengthM: req.loopLength, runs: req.runs, linearization });
   try {
     let budget = 500;
     let fraction = 0;
@@ -166,7 +187,7 @@ export function neesRun(ekf: Ekf, req: NeesRequest, progress: (f: number) => voi
     const steps = new Float64Array(mean.length).map((_, i) => i + 1);
     const band = Array.from(lab.band()) as [number, number];
     const singleBand = Array.from(lab.singleBand()) as [number, number];
-    return { steps, mean, single, band, singleBand, insideFraction: lab.snapshot().insideFraction };
+    return { linearization, steps, mean, single, band, singleBand, insideFraction: lab.snapshot().insideFraction };
   } finally {
     lab.free();
   }
@@ -175,16 +196,19 @@ export function neesRun(ekf: Ekf, req: NeesRequest, progress: (f: number) => voi
 // ------------------------------------------------------------------ w14.3
 
 export type ScalingPoint = WasmScalingPoint;
+/** ms ≈ c0 + c1 N + c2 N² and the log-log exponent, fitted by the Rust meter. */
+export type ScalingFit = WasmScalingFit;
 
 /** Builds the Rust ScalingMeter's dense filter at N landmarks and times `updates`
  * observation updates with this thread's performance.now(), `repeats` times over; the
- * fastest repeat is kept, because anything else sharing the machine only ever adds time. */
+ * fastest repeat is kept, because anything else sharing the machine only ever adds time.
+ * A meter per point, freed at once: a meter holds its last filter (256 MB at N = 4000). */
 export function scalingPoint(ekf: Ekf, n: number, seed: number, updates: number, repeats = 3): ScalingPoint {
-  const meter = new ekf.ScalingMeter({ landmarkCounts: [n], updatesPerPoint: updates, seed });
+  const meter = new ekf.ScalingMeter({ landmarkCounts: [n], seed });
   try {
     let best: ScalingPoint | null = null;
     for (let i = 0; i < repeats; i++) {
-      const p = meter.measure(n);
+      const p = meter.measure(n, undefined, updates);
       if (!best || p.msPerUpdate < best.msPerUpdate) best = p;
     }
     return best!;
@@ -192,6 +216,14 @@ export function scalingPoint(ekf: Ekf, n: number, seed: number, updates: number,
     meter.free();
   }
 }
+
+/** The Rust meter's fit over the points kept so far (null with fewer than three). */
+export function scalingFit(ekf: Ekf, points: ScalingPoint[]): ScalingFit | null {
+  return ekf.ScalingMeter.fitPoints(points) ?? null;
+}
+
+/** The fitted quadratic at N, in ms (the polynomial with the Rust fit's coefficients). */
+export const fittedMs = (f: ScalingFit, n: number): number => f.c0 + f.c1 * n + f.c2 * n * n;
 
 // ------------------------------------------------------------------ w14.4
 

@@ -1,4 +1,4 @@
-// The one module a course page loads: it defines all four custom elements. Each widget
+// The one module a course page loads: it defines every custom element. Each widget
 // shares the page's single wasm instance (see wasm.ts); the workers start their own.
 export { EkfLoopLab } from './loop-lab';
 export { EkfNeesChart } from './nees-chart';

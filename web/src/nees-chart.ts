@@ -1,24 +1,39 @@
 // <ekf-nees-chart>: w14.2. A Monte Carlo of M runs (40 by default) of the loop at a
 // chosen length, computed by the Rust NeesLab in a Web Worker; the chart shows the mean
-// pose NEES per step against its M-run 95% band, or one run against both bands.
+// pose NEES per step against its M-run 95% band, or one run against both bands. With
+// "compare linearizations" ticked (issue 6, the chapter's first exit) the same M runs are
+// driven by the standard, first-estimates and right-invariant filters, and their three
+// mean curves share the chart and the band.
 //
-// Attributes: loop-length (m, 14), runs (40), seed (1), mode ("mean" | "single"), autorun.
+// Attributes: loop-length (m, 14), runs (40), seed (1), mode ("mean" | "single"),
+// compare (tick the comparison), autorun.
 import uPlot from 'uplot';
-import type { NeesResult } from './labs';
-import { Widget, h, slider, reducedMotion } from './ui';
+import { LINEARIZATIONS, type Linearization, type NeesResult } from './labs';
+import { Widget, h, slider, checkbox, reducedMotion } from './ui';
 
 const MEAN = '#7b3fb3';
 const SINGLE = '#e66101';
 
+/** How each filter is named and drawn; the standard filter keeps the single chart's colour. */
+const VARIANT: Record<Linearization, { name: string; colour: string; attr: string }> = {
+  standard: { name: 'standard EKF', colour: MEAN, attr: 'standard' },
+  firstEstimates: { name: 'first estimates (FEJ)', colour: '#2a9d8f', attr: 'first-estimates' },
+  rightInvariant: { name: 'right-invariant EKF', colour: '#2166ac', attr: 'right-invariant' },
+};
+
 export class EkfNeesChart extends Widget {
   private worker: Worker | null = null;
   private reqId = 0;
-  private result: NeesResult | null = null;
+  /** One result per filter run; the first is the standard filter's. */
+  private results: NeesResult[] = [];
+  /** The data-* readouts of the last plot, removed before the next one writes its own. */
+  private readoutAttrs: string[] = [];
   private chart: uPlot | null = null;
 
   private ui = {
     length: slider('Loop length', { min: 2, max: 40, step: 2, value: 14, format: (v) => `${v} m` }),
     run: h('button', { type: 'button' }, 'Run Monte Carlo'),
+    compare: checkbox('Compare linearizations', false),
     mode: h(
       'select',
       {},
@@ -30,13 +45,20 @@ export class EkfNeesChart extends Widget {
     chart: h('div', { class: 'chart', role: 'img', 'aria-label': 'NEES over time with acceptance band' }),
     legend: h('div', { class: 'legend' }),
     readouts: h('div', { class: 'readouts', 'aria-live': 'polite' }),
+    variants: h('div', { class: 'scroll variants' }),
   };
+
+  protected css(): string {
+    return `.variants table { max-width: 560px; margin: 4px 0 8px; }
+      .variants th:first-child, .variants td:first-child { text-align: left; white-space: nowrap; }`;
+  }
 
   protected async start(): Promise<void> {
     const u = this.ui;
     u.length.input.value = String(this.num('loop-length', 14, 2, 40));
     u.length.input.dispatchEvent(new Event('input'));
     if (this.getAttribute('mode') === 'single') u.mode.value = 'single';
+    u.compare.input.checked = this.flag('compare', false);
     this.root.append(
       h('h3', {}, `NEES — is the filter as sure as it claims?`),
       h(
@@ -44,6 +66,7 @@ export class EkfNeesChart extends Widget {
         { class: 'controls' },
         u.length.wrap,
         h('label', {}, 'Show', u.mode),
+        u.compare.wrap,
         u.run,
         u.progress,
         u.status,
@@ -51,16 +74,19 @@ export class EkfNeesChart extends Widget {
       u.chart,
       u.legend,
       u.readouts,
+      u.variants,
       h(
         'p',
         { class: 'note' },
         `Each run draws its own true start pose from the filter's prior and its own motion and sensor noise; the filter
          assumes exactly that noise. A consistent filter's NEES is χ²(3): its mean over ${this.runs} runs should stay
-         inside the narrow band.`,
+         inside the narrow band. “Compare linearizations” drives the same runs (same seeds, so the same
+         trajectories and noise) with first-estimates Jacobians and with the right-invariant EKF as well.`,
       ),
     );
     u.run.addEventListener('click', () => this.run());
     u.length.input.addEventListener('change', () => this.run());
+    u.compare.input.addEventListener('change', () => this.run());
     u.mode.addEventListener('change', () => this.plot());
     new ResizeObserver(() => this.resize()).observe(this);
     this.setAttribute('data-state', 'idle');
@@ -84,10 +110,13 @@ export class EkfNeesChart extends Widget {
     const id = ++this.reqId;
     const loopLength = Number(this.ui.length.input.value);
     const runs = this.runs;
+    const linearizations: Linearization[] = this.ui.compare.input.checked ? [...LINEARIZATIONS] : ['standard'];
+    const k = linearizations.length;
+    const what = k > 1 ? `${runs} runs × ${k} filters` : `${runs} runs`;
     this.setAttribute('data-state', 'running');
     this.setAttribute('data-progress', '0');
     this.ui.progress.value = 0;
-    this.ui.status.textContent = `running ${runs} runs…`;
+    this.ui.status.textContent = `running ${what}…`;
     const t0 = performance.now();
     this.worker.onmessage = (ev: MessageEvent) => {
       const m = ev.data;
@@ -95,10 +124,17 @@ export class EkfNeesChart extends Widget {
       if (m.type === 'progress') {
         this.ui.progress.value = m.fraction;
         this.setAttribute('data-progress', String(m.fraction));
+        if (k > 1) {
+          const i = Math.min(k - 1, Math.floor(m.fraction * k));
+          this.ui.status.textContent = `running ${what}: ${VARIANT[linearizations[i]].name}…`;
+        }
       } else if (m.type === 'done') {
-        this.result = m as NeesResult;
+        this.results = m.results as NeesResult[];
         this.ui.progress.value = 1;
-        this.ui.status.textContent = `${runs} runs of a ${loopLength} m loop in ${((performance.now() - t0) / 1000).toFixed(1)} s`;
+        const secs = (performance.now() - t0) / 1000;
+        this.setAttribute('data-loop-length', String(loopLength));
+        this.setAttribute('data-seconds', secs.toFixed(2));
+        this.ui.status.textContent = `${what} of a ${loopLength} m loop in ${secs.toFixed(1)} s`;
         this.plot();
         this.setAttribute('data-state', 'done');
       } else if (m.type === 'error') {
@@ -106,13 +142,16 @@ export class EkfNeesChart extends Widget {
       }
     };
     this.worker.onerror = (e) => this.fail(new Error(e.message || 'NEES worker failed'));
-    this.worker.postMessage({ id, seed: this.num('seed', 1, 0, 4294967295) >>> 0, loopLength, runs });
+    this.worker.postMessage({ id, seed: this.num('seed', 1, 0, 4294967295) >>> 0, loopLength, runs, linearizations });
   }
 
   private plot(): void {
-    const r = this.result;
-    if (!r) return;
+    const rs = this.results;
+    if (!rs.length) return;
+    // The standard filter's run: the band, the single-run view and the one-filter readouts.
+    const r = rs[0];
     const single = this.ui.mode.value === 'single';
+    const compared = rs.length > 1;
     const n = r.steps.length;
     const flat = (v: number) => new Float64Array(n).fill(v);
     const [lo, hi] = r.band;
@@ -136,12 +175,17 @@ export class EkfNeesChart extends Widget {
     data.push(flat(lo), flat(hi));
     const b0 = data.length - 2;
     bands.push({ series: [b0 + 1, b0], fill: 'rgba(123,63,179,0.16)' });
+    // Mean curves: every filter's, the standard one drawn last so it stays on top where
+    // the curves coincide (early on, before the linearization error has built up).
+    const curves = single ? [] : [...rs.slice(1), r];
     if (single) {
       series.push({ label: 'NEES, run 1', stroke: SINGLE, width: 1.5 });
       data.push(r.single);
     } else {
-      series.push({ label: `mean NEES of ${runs} runs`, stroke: MEAN, width: 2 });
-      data.push(r.mean);
+      for (const v of curves) {
+        series.push({ label: `mean NEES, ${VARIANT[v.linearization].name}`, stroke: VARIANT[v.linearization].colour, width: 2 });
+        data.push(v.mean);
+      }
     }
     this.chart?.destroy();
     const width = Math.max(240, this.ui.chart.clientWidth || 320);
@@ -159,32 +203,79 @@ export class EkfNeesChart extends Widget {
       data,
       this.ui.chart,
     );
+    const meanName = (l: Linearization) => (compared ? `mean NEES, ${VARIANT[l].name}` : `mean NEES of ${runs} runs`);
     this.ui.legend.replaceChildren(
       ...(single
         ? [
             swatch(SINGLE, 'line', 'NEES of run 1'),
             swatch('rgba(230,97,1,0.25)', 'box', `single-run 95% band [${slo.toFixed(2)}, ${shi.toFixed(2)}]`),
           ]
-        : [swatch(MEAN, 'line', `mean NEES of ${runs} runs`)]),
+        : rs.map((v) => swatch(VARIANT[v.linearization].colour, 'line', meanName(v.linearization)))),
       swatch('rgba(123,63,179,0.3)', 'box', `${runs}-run 95% band [${lo.toFixed(2)}, ${hi.toFixed(2)}]`),
     );
     const mean = (a: Float64Array) => a.reduce((s, v) => s + v, 0) / a.length;
     const inside = (a: Float64Array, [l, u]: [number, number]) => a.filter((v) => v >= l && v <= u).length / a.length;
     // Exercise 5 asks whether the mean leaves the band *and stays out*: its last third.
-    const lastThird = r.mean.subarray(Math.floor((2 * n) / 3));
-    this.setAttribute('data-mode', single ? 'single' : 'mean');
-    this.setAttribute('data-steps', String(n));
-    this.setAttribute('data-band', `${lo},${hi}`);
-    this.setAttribute('data-mean-nees', String(mean(r.mean)));
-    this.setAttribute('data-inside-fraction', String(r.insideFraction));
+    const lastThird = (v: NeesResult) => mean(v.mean.subarray(Math.floor((2 * v.mean.length) / 3)));
+    for (const a of this.readoutAttrs) this.removeAttribute(a);
+    const attrs: Record<string, string> = {
+      'data-mode': single ? 'single' : 'mean',
+      'data-steps': String(n),
+      'data-band': `${lo},${hi}`,
+      'data-mean-nees': String(mean(r.mean)),
+      'data-inside-fraction': String(r.insideFraction),
+      'data-variants': rs.map((v) => v.linearization).join(','),
+      'data-curves': String(single ? 1 : curves.length),
+    };
+    for (const v of rs) {
+      attrs[`data-inside-${VARIANT[v.linearization].attr}`] = String(v.insideFraction);
+      attrs[`data-last-third-${VARIANT[v.linearization].attr}`] = String(lastThird(v));
+    }
+    for (const [k, v] of Object.entries(attrs)) this.setAttribute(k, v);
+    this.readoutAttrs = Object.keys(attrs);
     const pct = (f: number) => `${(100 * f).toFixed(0)}%`;
-    this.ui.readouts.replaceChildren(
+    const common = [
       h('div', {}, `${runs}-run band `, h('b', {}, `[${lo.toFixed(2)}, ${hi.toFixed(2)}]`)),
       h('div', {}, 'single-run band ', h('b', {}, `[${slo.toFixed(2)}, ${shi.toFixed(2)}]`)),
-      h('div', {}, 'mean inside its band ', h('b', {}, pct(r.insideFraction))),
       h('div', {}, 'run 1 inside the mean’s band ', h('b', {}, pct(inside(r.single, r.band)))),
       h('div', {}, 'run 1 inside its band ', h('b', {}, pct(inside(r.single, r.singleBand)))),
-      h('div', {}, 'mean NEES, last third ', h('b', {}, mean(lastThird).toFixed(2))),
+    ];
+    if (!compared) {
+      this.ui.readouts.replaceChildren(
+        common[0],
+        common[1],
+        h('div', {}, 'mean inside its band ', h('b', {}, pct(r.insideFraction))),
+        common[2],
+        common[3],
+        h('div', {}, 'mean NEES, last third ', h('b', {}, lastThird(r).toFixed(2))),
+      );
+      this.ui.variants.replaceChildren();
+      return;
+    }
+    this.ui.readouts.replaceChildren(...common);
+    this.ui.variants.replaceChildren(
+      h(
+        'table',
+        {},
+        h(
+          'thead',
+          {},
+          h('tr', {}, h('th', {}, 'filter'), h('th', {}, 'mean inside the band'), h('th', {}, 'mean NEES, last third')),
+        ),
+        h(
+          'tbody',
+          {},
+          ...rs.map((v) =>
+            h(
+              'tr',
+              {},
+              h('td', {}, swatch(VARIANT[v.linearization].colour, 'line', VARIANT[v.linearization].name)),
+              h('td', {}, pct(v.insideFraction)),
+              h('td', {}, lastThird(v).toFixed(2)),
+            ),
+          ),
+        ),
+      ),
     );
   }
 

@@ -1,18 +1,20 @@
 // <ekf-scaling-meter>: w14.3. Times real observation updates of the Rust filter in a Web
 // Worker, in this browser, for N from 10 upward until one update takes max-ms or Σ would
-// pass max-mb; plots time against N on log axes with the fitted quadratic and fills in
-// the chapter's extrapolation table from the fit.
+// pass max-mb; plots time against N on log axes with the quadratic the Rust meter fits
+// (ms ≈ c0 + c1 N + c2 N², and its log-log exponent) and fills in the chapter's
+// extrapolation table from that fit's coefficients.
 //
 // Attributes: max-ms (100), max-mb (512), max-n (100000), seed (1), autorun.
 import uPlot from 'uplot';
-import type { ScalingPoint } from './labs';
-import { fitQuadratic, fitExponent } from './fit';
+import { fittedMs, type ScalingFit, type ScalingPoint } from './labs';
 import { Widget, h, bytes, seconds, sci, reducedMotion } from './ui';
 
 export class EkfScalingMeter extends Widget {
   private worker: Worker | null = null;
   private reqId = 0;
   private points: ScalingPoint[] = [];
+  /** The Rust fit over `points`, sent by the worker with each point (null under three). */
+  private fit: ScalingFit | null = null;
   private chart: uPlot | null = null;
 
   private ui = {
@@ -23,6 +25,16 @@ export class EkfScalingMeter extends Widget {
     readouts: h('div', { class: 'readouts' }),
     table: h('div', { class: 'scroll' }),
   };
+
+  protected css(): string {
+    // Six columns do not fit a phone: below 520 px the table drops dim Σ (it is 3 + 2N)
+    // and tightens, so every column stays readable without scrolling sideways.
+    return `.scroll { container-type: inline-size; }
+      @container (max-width: 520px) {
+        th:nth-child(2), td:nth-child(2) { display: none; }
+        th, td { padding: 3px 3px; font-size: 12px; }
+      }`;
+  }
 
   protected async start(): Promise<void> {
     const u = this.ui;
@@ -73,6 +85,7 @@ export class EkfScalingMeter extends Widget {
     this.worker = new Worker(new URL('./workers/scaling.worker.ts', import.meta.url), { type: 'module' });
     const id = ++this.reqId;
     this.points = [];
+    this.fit = null;
     this.setAttribute('data-state', 'running');
     this.ui.run.disabled = true;
     this.ui.stop.disabled = false;
@@ -82,6 +95,7 @@ export class EkfScalingMeter extends Widget {
       if (m.type === 'measuring') this.ui.status.textContent = `measuring N = ${m.n}…`;
       else if (m.type === 'point') {
         this.points.push(m.point);
+        this.fit = m.fit ?? null;
         this.update();
       } else if (m.type === 'done') this.stop(m.reason);
       else if (m.type === 'error') {
@@ -103,24 +117,22 @@ export class EkfScalingMeter extends Widget {
   }
 
   private update(): void {
-    const ns = this.points.map((p) => p.landmarks);
-    const ts = this.points.map((p) => p.msPerUpdate / 1000);
     this.setAttribute('data-points', String(this.points.length));
     this.setAttribute('data-series', JSON.stringify(this.points.map((p) => [p.landmarks, p.msPerUpdate, p.updates])));
-    if (this.points.length >= 3) {
-      const fit = fitQuadratic(ns, ts);
-      const p = fitExponent(ns, ts);
-      this.setAttribute('data-exponent', String(p));
-      this.setAttribute('data-fit', `${fit.a},${fit.c}`);
+    const fit = this.fit;
+    if (fit) {
+      this.setAttribute('data-exponent', String(fit.exponent));
+      this.setAttribute('data-fit', `${fit.c0},${fit.c1},${fit.c2}`);
       const last = this.points[this.points.length - 1];
+      // dim² = (3 + 2N)² ≈ 4N² entries are written per update, so c2 / 4 is the cost of one.
       this.ui.readouts.replaceChildren(
-        h('div', {}, 'fitted exponent ', h('b', {}, p.toFixed(2))),
-        h('div', {}, 'cost per Σ entry ', h('b', {}, `${(fit.c * 1e9).toFixed(2)} ns`)),
-        h('div', {}, 'overhead per update ', h('b', {}, seconds(fit.a))),
+        h('div', {}, 'fitted exponent ', h('b', {}, fit.exponent.toFixed(2))),
+        h('div', {}, 'cost per Σ entry (c₂ / 4) ', h('b', {}, `${((fit.c2 / 4) * 1e6).toFixed(2)} ns`)),
+        h('div', {}, 'fit ', h('b', {}, `${ms(fit.c0)} ${signed(fit.c1)}·N ${signed(fit.c2)}·N² ms`)),
         h('div', {}, `Σ entries one update wrote at N = ${last.landmarks} `, h('b', {}, `${last.entriesPerUpdate.toLocaleString('en')}`)),
         h('div', {}, 'Σ storage there ', h('b', {}, bytes(last.covarianceBytes))),
       );
-      this.table(fit.eval);
+      this.table((n) => fittedMs(fit, n) / 1000);
     }
     this.plot();
   }
@@ -128,7 +140,7 @@ export class EkfScalingMeter extends Widget {
   private plot(): void {
     const ns = this.points.map((p) => p.landmarks);
     const ts = this.points.map((p) => p.msPerUpdate);
-    const fit = this.points.length >= 3 ? fitQuadratic(ns, this.points.map((p) => p.msPerUpdate / 1000)) : null;
+    const fit = this.fit;
     // One x grid: the measured N plus a fine geometric grid for the fitted curve.
     const grid = new Set(ns);
     if (fit) {
@@ -140,7 +152,12 @@ export class EkfScalingMeter extends Widget {
       const i = ns.indexOf(n);
       return i >= 0 ? ts[i] : null;
     });
-    const curve = xs.map((n) => (fit ? fit.eval(n) * 1000 : null));
+    // A least-squares quadratic can dip below zero at small N, where the axis is
+    // logarithmic: the curve is drawn only where the fit is positive.
+    const curve = xs.map((n) => {
+      const v = fit ? fittedMs(fit, n) : 0;
+      return v > 0 ? v : null;
+    });
     const data: uPlot.AlignedData = [xs, measured, curve];
     const width = Math.max(240, this.ui.chart.clientWidth || 320);
     if (!this.chart) {
@@ -158,7 +175,7 @@ export class EkfScalingMeter extends Widget {
               paths: () => null,
               points: { show: true, size: 8, fill: '#7b3fb3' },
             },
-            { label: 'fit a + c(3+2N)²', stroke: '#e66101', width: 1.5, spanGaps: true, points: { show: false } },
+            { label: 'fit c₀ + c₁N + c₂N²', stroke: '#e66101', width: 1.5, spanGaps: false, points: { show: false } },
           ],
           legend: { show: true, live: false },
         },
@@ -205,7 +222,11 @@ export class EkfScalingMeter extends Widget {
         ),
         h('tbody', {}, ...rows),
       ),
-      h('p', { class: 'note' }, 'Projected times extrapolate the fitted curve measured above on this machine.'),
+      h(
+        'p',
+        { class: 'note' },
+        'Projected times extrapolate the quadratic fitted to the times measured above, on this machine.',
+      ),
     );
   }
 
@@ -215,5 +236,13 @@ export class EkfScalingMeter extends Widget {
     if (Math.abs(this.chart.width - width) > 2) this.chart.setSize({ width, height: 260 });
   }
 }
+
+/** A fit coefficient in ms, three significant digits. */
+function ms(v: number): string {
+  return Math.abs(v) >= 1e-3 && Math.abs(v) < 1e3 ? v.toPrecision(3) : sci(v, 2);
+}
+
+/** "+ 1.23" or "− 1.23", for the terms of the fitted polynomial after the first. */
+const signed = (v: number): string => `${v < 0 ? '−' : '+'} ${ms(Math.abs(v))}`;
 
 customElements.get('ekf-scaling-meter') ?? customElements.define('ekf-scaling-meter', EkfScalingMeter);

@@ -1,4 +1,4 @@
-// Shared pieces of the four widgets: the custom-element base class (shadow DOM, error
+// Shared pieces of the widgets: the custom-element base class (shadow DOM, error
 // display, attribute helpers), small DOM builders and the animation ticker.
 import uplotCss from 'uplot/dist/uPlot.min.css?inline';
 
@@ -15,7 +15,9 @@ export const baseCss = `
 * { box-sizing: border-box; }
 h3 { margin: 0 0 8px; font-size: 15px; }
 .controls { display: flex; flex-wrap: wrap; gap: 6px 12px; align-items: center; margin: 6px 0 10px; }
-.controls label { display: inline-flex; gap: 6px; align-items: center; white-space: nowrap; }
+.controls label { display: inline-flex; gap: 6px; align-items: center; white-space: nowrap; max-width: 100%; }
+/* A select with long options must shrink inside its label on a phone, not stick out. */
+.controls select { min-width: 0; max-width: 100%; }
 button { font: inherit; padding: 4px 10px; border: 1px solid #99a; border-radius: 4px; background: #f4f4f8;
   cursor: pointer; min-height: 32px; }
 button:hover { background: #e9e9f2; }

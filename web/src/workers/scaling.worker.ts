@@ -4,7 +4,7 @@
 // observation updates with this worker's performance.now(); the schedule stops once one
 // update takes `maxMs` or the next dense Σ would pass `maxMb`.
 import { initWasm } from '../wasm';
-import { scalingPoint } from '../labs';
+import { scalingFit, scalingPoint, type ScalingPoint } from '../labs';
 
 export interface ScalingRequest {
   id: number;
@@ -31,6 +31,7 @@ self.onmessage = async (ev: MessageEvent<ScalingRequest>) => {
     const ekf = await initWasm();
     let reason = '';
     let predictedMs = 0.002;
+    const points: ScalingPoint[] = [];
     for (let i = 0; ; i++) {
       const n = schedule(i);
       if (denseBytes(n) > req.maxMb * 1e6) {
@@ -44,7 +45,10 @@ self.onmessage = async (ev: MessageEvent<ScalingRequest>) => {
       const updates = Math.max(3, Math.min(100000, Math.ceil(TARGET_MS / predictedMs)));
       self.postMessage({ type: 'measuring', id: req.id, n });
       const p = scalingPoint(ekf, n, req.seed, updates);
-      self.postMessage({ type: 'point', id: req.id, point: p });
+      points.push(p);
+      // The Rust fit over every point so far, so the page's curve, exponent and
+      // projections are the meter's own numbers.
+      self.postMessage({ type: 'point', id: req.id, point: p, fit: scalingFit(ekf, points) });
       if (p.msPerUpdate >= req.maxMs) {
         reason = `one update took ${p.msPerUpdate.toFixed(0)} ms at N = ${n}`;
         break;
