@@ -285,6 +285,13 @@ describe('layout', () => {
     const s0 = await num(m.page, 'ekf-loop-lab', 'data-step');
     await m.page.waitForTimeout(800);
     assert.ok((await num(m.page, 'ekf-loop-lab', 'data-step')) > s0, 'autoplay did not advance the loop lab');
+    // The comparison's chart, legend and per-filter table must fit the phone too.
+    await m.page.locator('ekf-nees-chart').getByLabel('Compare linearizations').check();
+    await waitState(m.page, 'ekf-nees-chart', ['done'], 120000);
+    assert.equal(await num(m.page, 'ekf-nees-chart', 'data-curves'), 3);
+    const after = await m.page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
+    assert.ok(after <= 0, `with the comparison drawn the page is ${after}px wider than the viewport`);
+    await shot(m.page, 'ekf-nees-chart', 'nees-chart-360');
     writeFileSync(`${outDir}/page-360.png`, await m.page.screenshot({ fullPage: true }));
     assert.deepEqual(m.problems, []);
     await m.context.close();

@@ -260,7 +260,7 @@ export class EkfNeesChart extends Widget {
         h(
           'thead',
           {},
-          h('tr', {}, h('th', {}, 'filter'), h('th', {}, 'mean inside the band'), h('th', {}, 'mean NEES, last third')),
+          h('tr', {}, h('th', {}, 'filter'), h('th', {}, 'mean inside the band'), h('th', {}, 'last-third mean NEES')),
         ),
         h(
           'tbody',

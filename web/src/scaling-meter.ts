@@ -33,6 +33,7 @@ export class EkfScalingMeter extends Widget {
       @container (max-width: 520px) {
         th:nth-child(2), td:nth-child(2) { display: none; }
         th, td { padding: 3px 3px; font-size: 12px; }
+        td { white-space: nowrap; }
       }`;
   }
 
