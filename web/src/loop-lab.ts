@@ -8,7 +8,7 @@
 import uPlot from 'uplot';
 import { initWasm, type Ekf } from './wasm';
 import { LoopLabView, worldBox, lapPath, type LoopFrame } from './labs';
-import { Widget, Ticker, h, slider, checkbox, metres, reducedMotion } from './ui';
+import { Widget, Ticker, h, slider, checkbox, metres, reducedMotion, stepTo } from './ui';
 import { Viewport, fitCanvas, ellipsePath, robot, polyline, heatmap, colourBar } from './draw';
 
 export class EkfLoopLab extends Widget {
@@ -146,12 +146,8 @@ export class EkfLoopLab extends Widget {
     if (!this.lab) return;
     const end = Math.min(this.maxSteps, (this.frame?.step ?? 0) + k);
     try {
-      // One frame at a time, so the trails and the σ chart get every step; only the
-      // last one reads the map's blocks.
-      while ((this.frame?.step ?? 0) < end) {
-        const last = (this.frame?.step ?? 0) + 1 >= end;
-        this.record(this.lab.step(1, last));
-      }
+      const lab = this.lab;
+      stepTo(() => this.frame?.step ?? 0, end, (withMap) => lab.step(1, withMap), (f) => this.record(f));
     } catch (e) {
       this.ticker?.stop();
       this.fail(e);

@@ -6,7 +6,7 @@
 // gate (χ²(2) value, 9.21), provisional (true), laps (3), speed (2), autoplay.
 import { initWasm, type Ekf } from './wasm';
 import { PoisonedView, worldBox, lapPath, type PoisonedFrame, type WebEventLine } from './labs';
-import { Widget, Ticker, h, slider, checkbox, reducedMotion } from './ui';
+import { Widget, Ticker, h, slider, checkbox, reducedMotion, stepTo } from './ui';
 import { Viewport, fitCanvas, ellipsePath, robot, polyline } from './draw';
 
 /** P(χ²(2) ≤ γ) = 1 − e^(−γ/2), exact for two degrees of freedom. */
@@ -154,10 +154,8 @@ export class EkfPoisonedWeb extends Widget {
     if (!this.lab) return;
     const end = Math.min(this.maxSteps, (this.frame?.step ?? 0) + k);
     try {
-      while ((this.frame?.step ?? 0) < end) {
-        const last = (this.frame?.step ?? 0) + 1 >= end;
-        this.record(this.lab.step(1, last));
-      }
+      const lab = this.lab;
+      stepTo(() => this.frame?.step ?? 0, end, (withMap) => lab.step(1, withMap), (f) => this.record(f));
     } catch (e) {
       this.ticker?.stop();
       this.fail(e);

@@ -144,6 +144,13 @@ export abstract class Widget extends HTMLElement {
   }
 }
 
+/** Steps a lab one frame at a time up to frame `end`, so trails and charts get every
+ * step; only the last frame asks the lab for the map's blocks (`withMap`). `at` reads the
+ * step of the last recorded frame. Errors from the lab propagate to the caller. */
+export function stepTo<F>(at: () => number, end: number, step: (withMap: boolean) => F, record: (f: F) => void): void {
+  while (at() < end) record(step(at() + 1 >= end));
+}
+
 /** requestAnimationFrame loop that runs only while playing and while the element is on
  * screen (an off-screen widget costs nothing). */
 export class Ticker {
