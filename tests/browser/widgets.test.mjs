@@ -23,6 +23,25 @@ after(async () => {
   await server?.close();
 });
 
+/** Main-thread responsiveness while a worker runs: records the longest gap between
+ * animation frames until `stopGapProbe`, which returns it in milliseconds. */
+async function startGapProbe(page) {
+  await page.evaluate(() => {
+    window.__gaps = { max: 0, last: performance.now(), on: true };
+    const tick = () => {
+      const now = performance.now();
+      window.__gaps.max = Math.max(window.__gaps.max, now - window.__gaps.last);
+      window.__gaps.last = now;
+      if (window.__gaps.on) requestAnimationFrame(tick);
+    };
+    requestAnimationFrame(tick);
+  });
+}
+
+async function stopGapProbe(page) {
+  return page.evaluate(() => ((window.__gaps.on = false), window.__gaps.max));
+}
+
 async function shot(page, selector, name) {
   const buf = await page.locator(selector).screenshot();
   writeFileSync(`${outDir}/${name}.png`, buf);
@@ -70,20 +89,11 @@ describe('the chapter page', () => {
   test('NEES chart: a Monte Carlo completes in a worker and draws its band and mean line', async () => {
     const el = 'ekf-nees-chart';
     // Main-thread responsiveness while the worker runs: the longest gap between frames.
-    await w.page.evaluate(() => {
-      window.__gaps = { max: 0, last: performance.now(), on: true };
-      const tick = () => {
-        const now = performance.now();
-        window.__gaps.max = Math.max(window.__gaps.max, now - window.__gaps.last);
-        window.__gaps.last = now;
-        if (window.__gaps.on) requestAnimationFrame(tick);
-      };
-      requestAnimationFrame(tick);
-    });
+    await startGapProbe(w.page);
     await clickButton(w.page, el, 'Run Monte Carlo');
     await waitState(w.page, el, ['running'], 5000).catch(() => {});
     await waitState(w.page, el, ['done'], 180000);
-    const maxGap = await w.page.evaluate(() => ((window.__gaps.on = false), window.__gaps.max));
+    const maxGap = await stopGapProbe(w.page);
     const steps = await num(w.page, el, 'data-steps');
     const [lo, hi] = (await w.page.getAttribute(el, 'data-band')).split(',').map(Number);
     console.log(`NEES: ${steps} steps, band [${lo}, ${hi}], mean ${await num(w.page, el, 'data-mean-nees')}, longest frame gap ${maxGap.toFixed(0)} ms`);
@@ -117,20 +127,11 @@ describe('the chapter page', () => {
       input.value = '20';
       input.dispatchEvent(new Event('input'));
     });
-    await w.page.evaluate(() => {
-      window.__gaps = { max: 0, last: performance.now(), on: true };
-      const tick = () => {
-        const now = performance.now();
-        window.__gaps.max = Math.max(window.__gaps.max, now - window.__gaps.last);
-        window.__gaps.last = now;
-        if (window.__gaps.on) requestAnimationFrame(tick);
-      };
-      requestAnimationFrame(tick);
-    });
+    await startGapProbe(w.page);
     await w.page.locator(el).getByLabel('Compare linearizations').check();
     assert.equal(await w.page.getAttribute(el, 'data-state'), 'running');
     await waitState(w.page, el, ['done'], 120000);
-    const maxGap = await w.page.evaluate(() => ((window.__gaps.on = false), window.__gaps.max));
+    const maxGap = await stopGapProbe(w.page);
     const attr = (a) => w.page.getAttribute(el, a);
     const variants = await attr('data-variants');
     const inside = {
