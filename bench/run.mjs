@@ -57,7 +57,7 @@ const bench = {
 };
 
 // The table.
-const quantities = ['update', 'textbook', 'probe', 'predict', 'birth', 'step_joint', 'step_sequential'];
+const quantities = ['update', 'textbook', 'probe', 'predict', 'birth', 'step_joint', 'step_sequential', 'floor_rank8'];
 const fmt = (v) => (v === undefined || v === null ? '—' : v >= 100 ? v.toFixed(0) : v >= 1 ? v.toFixed(2) : v.toPrecision(3));
 for (const platform of ['wasm', 'native']) {
   const p = bench[platform];

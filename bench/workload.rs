@@ -15,7 +15,11 @@
 //! - `probe`: one read-modify-write pass over the n² f64 of a dense Σ, the memory
 //!   bandwidth reference;
 //! - `predict`, `birth` (one landmark appended), and `step_joint` / `step_sequential`
-//!   (predict + 4 observations, stacked into one update or folded one by one).
+//!   (predict + 4 observations, stacked into one update or folded one by one);
+//! - `floor_rank8`: the arithmetic alone of a joint step's rank-8 downdate — 8 multiplies
+//!   and 8 subtracts per stored entry of the packed triangle, as f64x2 operations on
+//!   values held in registers, no memory traffic: the time below which no deterministic
+//!   (FMA-free) two-lane kernel can sweep Σ with four stacked observations.
 //!
 //! Method: a sample runs an operation once untimed, then `iters` times timed
 //! (calibrated so that a sample lasts about [`TARGET_SAMPLE_MS`]), and the reported value
@@ -45,12 +49,21 @@ const MAX_BIRTHS_PER_SAMPLE: usize = 16;
 const BENCH_MAX_LANDMARKS: usize = 2000 + 2 * (MAX_BIRTHS_PER_SAMPLE + 1);
 
 /// The quantities of the JSON file, in its order.
-pub const QUANTITIES: [&str; 7] = ["update", "textbook", "probe", "predict", "birth", "step_joint", "step_sequential"];
+pub const QUANTITIES: [&str; 8] =
+    ["update", "textbook", "probe", "predict", "birth", "step_joint", "step_sequential", "floor_rank8"];
 
 /// The same quantities' minima over the rounds, reported next to the medians: on a
 /// shared machine the minimum is the sample least disturbed by other work.
-pub const MIN_QUANTITIES: [&str; 7] =
-    ["update_min", "textbook_min", "probe_min", "predict_min", "birth_min", "step_joint_min", "step_sequential_min"];
+pub const MIN_QUANTITIES: [&str; 8] = [
+    "update_min",
+    "textbook_min",
+    "probe_min",
+    "predict_min",
+    "birth_min",
+    "step_joint_min",
+    "step_sequential_min",
+    "floor_rank8_min",
+];
 
 /// A clock in milliseconds.
 pub trait Clock {
@@ -107,6 +120,56 @@ fn sighting(f: &EkfSlam, slot: usize, salt: usize) -> Feature {
     let id = f.landmark_ids()[slot];
     // A relative range offset keeps the range positive when the robot passes close by.
     Feature::known(em.z_hat[0] * (1.0 + sign * 0.01), em.z_hat[1] - sign * 0.004, id)
+}
+
+/// Twelve independent f64x2 accumulators, each step `a ← a·y − x` (one multiply and one
+/// subtract, unfused, like the downdate's `s − (k_a p_a + k_b p_b)`), for as many steps as
+/// a rank-8 downdate of `entries` stored entries has vector operations: 16 flops per
+/// entry = 8 two-lane operations per entry. Twelve chains hide the multiply→subtract
+/// latency, so this runs at the core's throughput for the mix. With `y = 1` and `x = 0`
+/// the values stay put (no overflow, no subnormals); the caller hides them from the
+/// optimiser.
+fn rank8_arithmetic(entries: usize, one: f64) -> f64 {
+    const CHAINS: usize = 12;
+    let steps = (8 * entries).div_ceil(2 * CHAINS);
+    #[cfg(target_arch = "wasm32")]
+    {
+        use core::arch::wasm32::{f64x2_extract_lane, f64x2_mul, f64x2_splat, f64x2_sub};
+        let (y, x) = (f64x2_splat(one), f64x2_splat(one - 1.0));
+        let mut a = [f64x2_splat(one); CHAINS];
+        for _ in 0..steps {
+            for v in a.iter_mut() {
+                *v = f64x2_sub(f64x2_mul(*v, y), x);
+            }
+        }
+        a.iter().map(|v| f64x2_extract_lane::<0>(*v) + f64x2_extract_lane::<1>(*v)).sum()
+    }
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: SSE2 is part of the x86_64 baseline.
+    unsafe {
+        use core::arch::x86_64::{_mm_cvtsd_f64, _mm_mul_pd, _mm_set1_pd, _mm_sub_pd, _mm_unpackhi_pd};
+        let (y, x) = (_mm_set1_pd(one), _mm_set1_pd(one - 1.0));
+        let mut a = [_mm_set1_pd(one); CHAINS];
+        for _ in 0..steps {
+            for v in a.iter_mut() {
+                *v = _mm_sub_pd(_mm_mul_pd(*v, y), x);
+            }
+        }
+        a.iter().map(|v| _mm_cvtsd_f64(*v) + _mm_cvtsd_f64(_mm_unpackhi_pd(*v, *v))).sum()
+    }
+    #[cfg(not(any(target_arch = "wasm32", target_arch = "x86_64")))]
+    {
+        let (y, x) = (one, one - 1.0);
+        let mut a = [[one; 2]; CHAINS];
+        for _ in 0..steps {
+            for v in a.iter_mut() {
+                for l in v.iter_mut() {
+                    *l = *l * y - x;
+                }
+            }
+        }
+        a.iter().flatten().sum()
+    }
 }
 
 /// The textbook update of one landmark observation on a dense Σ, with nalgebra.
@@ -242,6 +305,12 @@ impl Workload {
     pub fn step_joint(&mut self) {
         self.step(true)
     }
+
+    /// The rank-8 arithmetic floor at this map size (see the module docs).
+    pub fn floor_rank8(&mut self) {
+        let entries = packed_len(self.joint.dim());
+        black_box(rank8_arithmetic(entries, black_box(1.0)));
+    }
     pub fn step_sequential(&mut self) {
         self.step(false)
     }
@@ -262,6 +331,7 @@ impl Workload {
                 "birth" => self.birth(),
                 "step_joint" => self.step_joint(),
                 "step_sequential" => self.step_sequential(),
+                "floor_rank8" => self.floor_rank8(),
                 _ => unreachable!("the quantities are fixed"),
             }
         }

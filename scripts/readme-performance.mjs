@@ -23,6 +23,7 @@ const quantities = [
   ['birth', '(e) birth'],
   ['step_joint', '(f) step, joint'],
   ['step_sequential', '(f) step, sequential'],
+  ['floor_rank8', '(g) rank-8 floor'],
 ];
 
 /** Milliseconds with three significant digits (µs below 0.1 ms). */
@@ -103,7 +104,10 @@ time per operation (${m.method ? m.method.replace(/^median over interleaved roun
 - **(c) probe**: one read-modify-write pass over the n² f64 of a dense Σ — the memory-bandwidth yardstick
   (an update that touches one triangle can go down to about 0.5 of it);
 - **(d) predict**, **(e) birth** (one landmark appended, the buffer already grown), **(f) step**: predict +
-  4 observations, stacked into one update (joint) or folded one by one (sequential).
+  4 observations, stacked into one update (joint) or folded one by one (sequential);
+- **(g) rank-8 floor**: the arithmetic alone of the joint step's rank-8 downdate — 8 multiplies and 8
+  subtracts per stored entry of the triangle, as two-lane f64 operations on values held in registers, no
+  memory traffic: the time below which no FMA-free two-lane kernel can apply four stacked observations.
 
 ### wasm (Node)
 
@@ -125,8 +129,13 @@ ${targetRows}
 Why a joint step costs more than one probe pass although it sweeps Σ once: stacking 4 observations makes
 it a rank-8 update, 8 multiplies and 8 adds per stored entry against one subtract per entry for the probe,
 so at two f64 lanes (SIMD128, and SSE2 natively) the sweep is bound by arithmetic rather than by memory.
-A fused multiply–add would halve the instruction count, but wasm has no deterministic one and the filter
-must give the same bits natively and in wasm. The machine is shared: under load the memory-bound probe
+Measured in the same run at N = ${at}: the arithmetic alone (g) takes ${ms(w.floor_rank8[at])} in wasm,
+${ratio(w.floor_rank8[at] / w.probe[at])} × probe, so a joint step within 1.5 × probe would have to run its
+whole sweep (and its O(N) gain and ΣHᵀ work) at ${(100 * w.floor_rank8[at] / (1.5 * w.probe[at])).toFixed(0)} % or more of the
+core's peak for this instruction mix while streaming Σ; it runs at ${(100 * w.floor_rank8[at] / w.step_joint[at]).toFixed(0)} %
+(${ratio(w.step_joint[at] / w.floor_rank8[at])} × the floor). A fused multiply–add would halve the floor, but wasm has no
+deterministic one (relaxed SIMD's \`madd\` may or may not fuse, and Node 20 enables it only behind a flag), and
+the filter must give the same bits natively and in wasm. The machine is shared: under load the memory-bound probe
 slows more than the arithmetic-bound kernels, which flatters (a)/(c) and the joint-step ratio.
 
 ### Memory at N = 2000
