@@ -52,7 +52,7 @@ const bench = {
     // The 1-minute load average when the wasm half started and when it ended: the machine
     // is shared, and a load above the core count inflates every time (memory-bound ones most).
     load_average: [Number(loadAtStart.toFixed(2)), Number(loadavg()[0].toFixed(2))],
-    method: 'median over interleaved rounds of the per-operation time; each sample runs the operation once untimed, then enough times to last about 4 ms',
+    method: wasm.benchMethod(),
   },
 };
 

@@ -21,9 +21,10 @@
 //!   values held in registers, no memory traffic: the time below which no deterministic
 //!   (FMA-free) two-lane kernel can sweep Σ with four stacked observations.
 //!
-//! Method: a sample runs an operation once untimed, then `iters` times timed
-//! (calibrated so that a sample lasts about [`TARGET_SAMPLE_MS`]), and the reported value
-//! is the median over the rounds of the per-operation time. Rounds interleave the variants (update, textbook, probe, …
+//! Method: a sample runs an operation untimed for at least [`WARM_UP_MS`] (and at least
+//! once), then `iters` times timed (calibrated so that a sample lasts about
+//! [`TARGET_SAMPLE_MS`]), and the reported value is the median over the rounds of the
+//! per-operation time. Rounds interleave the variants (update, textbook, probe, …
 //! then again), so a slow phase of the machine hits all of them alike.
 
 use std::hint::black_box;
@@ -42,6 +43,12 @@ pub const MEMORY_N: usize = 2000;
 pub const STEP_OBSERVATIONS: usize = 4;
 /// How long one timed sample should last.
 pub const TARGET_SAMPLE_MS: f64 = 4.0;
+/// How long a sample's untimed warm-up lasts at least. One warm-up operation is not
+/// enough after the textbook variant: measured at N = 1000 natively, a joint step right
+/// after a textbook update and one warm-up step took 2.87 ms, after three 2.17 ms, the
+/// same as in a loop of steps alone (the compute-bound kernels stay slow for several
+/// milliseconds after the textbook's wide multiply–add code; the memory-bound ones do not).
+pub const WARM_UP_MS: f64 = 8.0;
 /// Births per `birth` sample at most (they are retired, untimed, after each sample).
 const MAX_BIRTHS_PER_SAMPLE: usize = 16;
 /// The bench config's landmark cap: the sizes go up to the default cap of 2000,
@@ -64,6 +71,13 @@ pub const MIN_QUANTITIES: [&str; 8] = [
     "step_sequential_min",
     "floor_rank8_min",
 ];
+
+/// The method, in words, for the JSON file's `meta.method` (from the constants above).
+pub fn method() -> String {
+    format!(
+        "median over interleaved rounds of the per-operation time; each sample runs the operation untimed for at least {WARM_UP_MS} ms (and at least once), then enough times to last about {TARGET_SAMPLE_MS} ms"
+    )
+}
 
 /// A clock in milliseconds.
 pub trait Clock {
@@ -337,11 +351,21 @@ impl Workload {
         }
     }
 
-    /// One timed sample: milliseconds per operation over `iters` operations, after one
-    /// untimed operation of the same kind, so that every sample starts with the caches as
-    /// that operation leaves them rather than as the previous variant did.
+    /// One timed sample: milliseconds per operation over `iters` operations, after
+    /// [`WARM_UP_MS`] of untimed operations of the same kind, so that every sample starts
+    /// from that operation's steady state (caches, clock) rather than from the previous
+    /// variant's.
     fn sample(&mut self, quantity: &str, iters: usize, clock: &mut dyn Clock) -> f64 {
-        self.run(quantity, 1);
+        let start = clock.now_ms();
+        loop {
+            self.run(quantity, 1);
+            if quantity == "birth" {
+                self.retire_born();
+            }
+            if clock.now_ms() - start >= WARM_UP_MS {
+                break;
+            }
+        }
         let t0 = clock.now_ms();
         self.run(quantity, iters);
         let dt = clock.now_ms() - t0;

@@ -47,6 +47,12 @@ pub fn bench_memory_phase() -> f64 {
     peak
 }
 
+/// How the bench times (for the JSON file's `meta.method`).
+#[wasm_bindgen(js_name = benchMethod)]
+pub fn bench_method() -> String {
+    workload::method()
+}
+
 /// The map sizes of the issue.
 #[wasm_bindgen(js_name = benchSizes)]
 pub fn bench_sizes() -> Vec<u32> {
