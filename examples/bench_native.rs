@@ -92,6 +92,7 @@ fn main() {
         sigma_bytes as f64 / 1e6
     );
 
+    eprintln!("native: {}", workload::method());
     let mut clock = Wall(Instant::now());
     let mut results = Vec::new();
     for &n in &sizes {
