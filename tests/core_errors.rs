@@ -5,7 +5,7 @@
 #![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
 
 use ekf_slam::filter::{AssociationConfig, FilterState, LandmarkState, NoiseConfig, SensorConfig};
-use ekf_slam::{Config, EkfSlam, Feature, SlamError};
+use ekf_slam::{Config, EkfSlam, Event, Feature, SlamError};
 use nalgebra::{Matrix3, Vector3};
 
 /// A filter with known landmarks 10, 11, associated landmarks and pending candidates:
@@ -220,19 +220,81 @@ fn capacity_is_checked_before_anything_is_allocated() {
         cap(5),
         &["capacity", "4", "5"],
     );
-    // Every bare feature counts as a potential birth; a repeated new id counts once.
-    assert_rejected(&f, |g| g.observe(&[Feature::bare(1.0, 0.0), Feature::bare(1.5, 0.9)]), cap(5), &["max_landmarks"]);
+    // A repeated new id counts once; bare features do not count (the filter decides
+    // their births, and skips them in a full map: see the next test).
     assert_rejected(
         &f,
-        |g| g.observe(&[Feature::known(1.0, 0.0, 20), Feature::known(1.0, 0.0, 20), Feature::bare(2.5, -0.4)]),
+        |g| g.observe(&[Feature::known(1.0, 0.0, 20), Feature::known(1.0, 0.0, 20), Feature::known(2.5, -0.4, 21)]),
         cap(5),
-        &["capacity"],
+        &["capacity", "max_landmarks"],
     );
+    let mut g = f.clone();
+    g.observe(&[Feature::known(1.0, 0.0, 20), Feature::bare(1.0, 0.0), Feature::bare(1.5, 0.9)]).unwrap();
+    assert_eq!(g.landmark_count(), 4);
     // Exactly at the cap is fine, and the buffer is not over-allocated by the check.
     let mut g = f.clone();
     g.observe(&[Feature::known(1.0, 0.0, 20), Feature::known(1.0, 0.0, 20)]).unwrap();
     assert_eq!(g.landmark_count(), 4);
     assert_rejected(&g, |h| h.observe(&[Feature::known(1.0, 0.9, 21)]), cap(5), &["capacity"]);
+}
+
+/// The bearing and range at which the filter's current pose sees world point (x, y).
+fn sighting_of(f: &EkfSlam, x: f64, y: f64) -> Feature {
+    let p = f.pose();
+    let (dx, dy) = (x - p[0], y - p[1]);
+    Feature::bare((dx * dx + dy * dy).sqrt(), dy.atan2(dx) - p[2])
+}
+
+/// A full map skips the births of bare features — event `MapFull`, nothing else changed
+/// — and folds the rest of the frame in; in both update modes, with the provisional
+/// list off (birth on first sighting) and on (a promotion waits on the list).
+#[test]
+fn a_full_map_skips_bare_births_and_folds_the_rest() {
+    for mode in [ekf_slam::filter::UpdateMode::Sequential, ekf_slam::filter::UpdateMode::Joint] {
+        for provisional in [false, true] {
+            let association = AssociationConfig { provisional, promote_after: 2, ..AssociationConfig::default() };
+            let config = Config { max_landmarks: 2, update_mode: mode, association, ..Config::default() };
+            let mut f = EkfSlam::new(config).unwrap();
+            let (a, b, c) = ((2.0, 0.5), (1.0, -1.5), (-1.5, 2.0));
+            for _ in 0..if provisional { 2 } else { 1 } {
+                let frame = [sighting_of(&f, a.0, a.1), sighting_of(&f, b.0, b.1)];
+                f.observe(&frame).unwrap();
+            }
+            assert_eq!(f.landmark_count(), 2, "{mode:?} provisional {provisional}");
+            // With the list on, c's first sighting is a candidate; its second would promote it.
+            if provisional {
+                f.predict(0.1, 0.0, 0.1).unwrap();
+                let ev = f.observe(&[sighting_of(&f, c.0, c.1)]).unwrap();
+                assert!(matches!(ev[..], [Event::Candidate { .. }]), "{ev:?}");
+            }
+            f.predict(0.1, 0.0, 0.1).unwrap();
+            // The same frame without c, on a copy: the reference for "nothing else changed".
+            let mut without = f.clone();
+            let seen_a = sighting_of(&f, a.0 + 0.01, a.1);
+            let ev_without = without.observe(&[seen_a]).unwrap();
+            let ev = f.observe(&[seen_a, sighting_of(&f, c.0, c.1)]).unwrap();
+            assert!(
+                matches!(ev[..], [Event::Matched { .. }, Event::MapFull]),
+                "{mode:?} provisional {provisional}: {ev:?}"
+            );
+            assert_eq!(ev[0], ev_without[0]);
+            assert_eq!(f.mean(), without.mean(), "{mode:?} provisional {provisional}");
+            assert_eq!(f.packed_covariance(), without.packed_covariance());
+            assert_eq!(f.landmark_count(), 2);
+            if provisional {
+                // The promotion waits on the list: after a retirement, c's next sighting is a birth.
+                assert_eq!(f.candidates().len(), 1);
+                assert_eq!(f.candidates()[0].sightings, 2);
+                let gone = f.landmark_ids()[1];
+                f.retire_landmark(gone).unwrap();
+                let ev = f.observe(&[sighting_of(&f, c.0, c.1)]).unwrap();
+                assert!(matches!(ev[..], [Event::Born { .. }]), "{ev:?}");
+                assert!(f.candidates().is_empty());
+            } else {
+                assert_eq!(f.candidates(), without.candidates());
+            }
+        }
+    }
 }
 
 /// Every invalid config field is refused with `InvalidConfig { field }` naming it.

@@ -164,6 +164,7 @@ fn joint_and_sequential_build_the_same_map() {
                     Event::Candidate { candidate } => (2, *candidate),
                     Event::Rejected { .. } => (3, 0),
                     Event::Retired { landmark } => (4, *landmark),
+                    Event::MapFull => (5, 0),
                 })
                 .collect::<Vec<_>>()
         };

@@ -163,13 +163,21 @@ fn the_landmark_cap_is_enforced_before_anything_is_allocated() {
     }
     let before = f.clone();
     let cap = f.covariance_capacity_bytes();
-    // A sixth landmark, alone or next to a valid update of a known one.
-    for features in [vec![Feature::known(2.0, 0.1, 99)], vec![Feature::known(1.0, -0.6, 0), Feature::bare(2.5, 0.2)]] {
+    // A sixth landmark by id, alone or next to a valid update of a known one.
+    for features in
+        [vec![Feature::known(2.0, 0.1, 99)], vec![Feature::known(1.0, -0.6, 0), Feature::known(2.5, 0.2, 98)]]
+    {
         let err = f.observe(&features).unwrap_err();
         assert_eq!(err, SlamError::CapacityExceeded { max_landmarks: 5, requested: 6 });
         assert_eq!(f, before, "a refused frame changed the filter");
         assert_eq!(f.covariance_capacity_bytes(), cap, "a refused frame reserved memory");
     }
+    // A bare feature that would be a sixth is skipped instead, and reserves nothing either.
+    let mut g = f.clone();
+    let events = g.observe(&[Feature::known(1.0, -0.6, 0), Feature::bare(2.5, 0.2)]).unwrap();
+    assert!(matches!(events[..], [ekf_slam::Event::Matched { .. }, _]), "{events:?}");
+    assert_eq!(g.landmark_count(), 5);
+    assert_eq!(g.covariance_capacity_bytes(), cap, "a skipped birth reserved memory");
 }
 
 #[test]

@@ -65,6 +65,10 @@ pub enum Event {
     Rejected { nis: f64 },
     /// Landmark `landmark`'s existence log-odds sank below the floor; it was deleted.
     Retired { landmark: u32 },
+    /// The feature gated to nothing and would have created a landmark, but the map
+    /// already holds `max_landmarks`: it was discarded and the rest of the frame folded
+    /// in as usual. (A provisional candidate it would have promoted stays on the list.)
+    MapFull,
 }
 
 /// A provisional landmark: a point on the shadow map that no filter update touches.
@@ -721,9 +725,10 @@ impl EkfSlam {
     /// Returns one event per feature, in order, then one `Retired` event per landmark
     /// retired at the end of the frame.
     ///
-    /// Validation comes first (finite inputs, positive ranges, capacity counting every
-    /// new id and every bare feature as a potential birth, and every known-landmark
-    /// innovation covariance positive definite); on error nothing has changed.
+    /// Validation comes first (finite inputs, positive ranges, room under `max_landmarks`
+    /// for every new id the frame names, and every known-landmark innovation covariance
+    /// positive definite); on error nothing has changed. A bare feature that would create
+    /// a landmark in a full map is no error: its event is [`Event::MapFull`].
     pub fn observe(&mut self, features: &[Feature]) -> Result<Vec<Event>> {
         self.validate_frame(features)?;
         self.frame += 1;
@@ -756,7 +761,9 @@ impl EkfSlam {
         new_ids.sort_unstable();
         new_ids.dedup();
         let bare = features.iter().filter(|f| f.id.is_none()).count();
-        let requested = self.landmarks.len() + new_ids.len() + bare;
+        // Only the births the caller asks for by id count: a bare feature's birth is the
+        // filter's decision, and in a full map it is skipped (Event::MapFull).
+        let requested = self.landmarks.len() + new_ids.len();
         if requested > self.config.max_landmarks {
             return Err(SlamError::CapacityExceeded { max_landmarks: self.config.max_landmarks, requested });
         }
@@ -908,7 +915,11 @@ impl EkfSlam {
     /// the list off, or on its `promote_after`-th consistent sighting — a new landmark.
     fn provisional(&mut self, z: &Vector2<f64>, matched: &mut Vec<bool>) -> Event {
         let a = self.config.association;
+        let full = self.landmarks.len() >= self.config.max_landmarks;
         if !a.provisional || a.promote_after == 1 {
+            if full {
+                return Event::MapFull;
+            }
             let id = self.next_auto_id;
             matched.push(true);
             return self.birth(id, z, true);
@@ -940,7 +951,9 @@ impl EkfSlam {
                 }
                 c.sightings += 1;
                 c.last_frame = self.frame;
-                if c.sightings >= a.promote_after {
+                if c.sightings >= a.promote_after && full {
+                    Event::MapFull
+                } else if c.sightings >= a.promote_after {
                     self.candidates.remove(i);
                     let id = self.next_auto_id;
                     matched.push(true);

@@ -228,7 +228,8 @@ impl PoisonedWeb {
                 }
                 Event::Rejected { .. } => self.rejections += 1,
                 Event::Retired { .. } => self.retirements += 1,
-                Event::Candidate { .. } => {}
+                // The lab's map cap (the default 2000) is far above what a lap creates.
+                Event::Candidate { .. } | Event::MapFull => {}
             }
             out.push(WebEvent { event: ev, beacon, wrong });
         }

@@ -291,6 +291,7 @@ impl From<&WebEvent> for WebEventJs {
             EventJs::Candidate { candidate } => (e.kind, e.candidate) = ("candidate", Some(candidate)),
             EventJs::Rejected { nis } => (e.kind, e.nis) = ("rejected", Some(nis)),
             EventJs::Retired { landmark } => (e.kind, e.landmark) = ("retired", Some(landmark)),
+            EventJs::MapFull => e.kind = "mapFull",
         }
         e
     }

@@ -44,6 +44,7 @@ pub enum EventJs {
     Candidate { candidate: u32 },
     Rejected { nis: f64 },
     Retired { landmark: u32 },
+    MapFull,
 }
 
 impl From<&Event> for EventJs {
@@ -54,6 +55,7 @@ impl From<&Event> for EventJs {
             Event::Candidate { candidate } => EventJs::Candidate { candidate },
             Event::Rejected { nis } => EventJs::Rejected { nis },
             Event::Retired { landmark } => EventJs::Retired { landmark },
+            Event::MapFull => EventJs::MapFull,
         }
     }
 }
@@ -282,7 +284,9 @@ impl WasmEkfSlam {
     ///
     /// Returns one event per feature, in order, then one `retired` event per landmark
     /// deleted at the end of the frame. Throws on a malformed feature, a non-finite value,
-    /// r ≤ 0, or a frame that could pass `maxLandmarks`; the filter is then unchanged.
+    /// r ≤ 0, or a frame naming more new landmark ids than `maxLandmarks` leaves room
+    /// for; the filter is then unchanged. (A bare feature that would be born into a full
+    /// map is no error: its event is `mapFull`.)
     pub fn observe(&mut self, features: FeatureArray) -> Result<EventArray, JsError> {
         let fs = features_from_js(&features)?;
         let events = self.inner.observe(&fs).map_err(slam_error)?;

@@ -110,7 +110,9 @@ export type SlamEvent =
   /** The feature fell between γ_gate and χ²_new; nis is its smallest Mahalanobis distance to the map. */
   | { kind: 'rejected'; nis: number }
   /** Landmark `landmark`'s existence log-odds sank below the floor; it was deleted. */
-  | { kind: 'retired'; landmark: number };
+  | { kind: 'retired'; landmark: number }
+  /** The feature would have created a landmark, but the map holds `maxLandmarks`; it was discarded. */
+  | { kind: 'mapFull' };
 
 /** A provisional landmark on the shadow map. */
 export interface CandidateInfo {

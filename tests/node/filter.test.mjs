@@ -34,6 +34,7 @@ const SHAPES = {
   candidate: ['candidate', 'kind'],
   rejected: ['kind', 'nis'],
   retired: ['kind', 'landmark'],
+  mapFull: ['kind'],
 };
 function checkShape(e) {
   assert.ok(e.kind in SHAPES, `unknown kind ${e.kind}`);
@@ -249,6 +250,33 @@ test('bad inputs throw an Error and leave the filter unchanged', () => {
   const ev = f.observe([{ r: 1, phi: 0.2, id: 4 }, { r: 2, phi: 1, id: 6 }]);
   assert.deepEqual(ev.map((e) => e.kind), ['matched', 'born']);
   f.free();
+});
+
+test('a full map skips the births of bare features (mapFull) and folds the rest of the frame', () => {
+  const config = { maxLandmarks: 2, provisional: false };
+  const w = world();
+  const f = new EkfSlam(config);
+  f.observe(w.see(false).slice(0, 2));
+  assert.equal(f.landmarkCount, 2);
+  f.predict(0.5, 0.3, 0.1);
+  w.move(0.5, 0.3, 0.1);
+  // The same frame without the third beacon, on a copy: what "nothing else changed" means.
+  const without = EkfSlam.importState(f.exportState());
+  const seen = w.see(false);
+  const ref = without.observe(seen.slice(0, 2));
+  const events = f.observe(seen);
+  events.forEach(checkShape);
+  assert.deepEqual(events.map((e) => e.kind), ['matched', 'matched', 'mapFull']);
+  assert.deepEqual(events.slice(0, 2), ref);
+  assert.equal(f.landmarkCount, 2);
+  assert.deepEqual(bits(f.mean()), bits(without.mean()));
+  assert.deepEqual(bits(f.covariance()), bits(without.covariance()));
+  // Naming a new id in a full map is still an error, and changes nothing.
+  const before = f.exportState();
+  assert.match(thrown(() => f.observe([{ r: 1, phi: 0, id: 7 }])).message, /capacity exceeded/);
+  assert.equal(f.exportState(), before);
+  f.free();
+  without.free();
 });
 
 test('covariance views are detached by memory growth; re-acquired ones are right', () => {
