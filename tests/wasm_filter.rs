@@ -129,11 +129,12 @@ fn bad_inputs_throw_and_change_nothing() {
     throws_unchanged(&mut f, "true pose must be a finite number", |f| {
         f.nees(&[0.0, f64::NAN, 0.0]).map(|_| ()).map_err(message)
     });
-    // Capacity: one landmark plus a new id plus a bare feature could make three > 2.
+    // Capacity: one landmark plus two new ids would make three > 2. (Bare features do not
+    // count: in a full map their births are skipped with a `mapFull` event.)
     throws_unchanged(
         &mut f,
         "capacity exceeded",
-        o(r#"[{"r":1.5,"phi":0.3,"id":1},{"r":2,"phi":-0.5,"id":2},{"r":1,"phi":1}]"#),
+        o(r#"[{"r":1.5,"phi":0.3,"id":1},{"r":2,"phi":-0.5,"id":2},{"r":1,"phi":1,"id":3}]"#),
     );
     // After all of that the filter still works, from the state it had.
     let ev = observe(&mut f, r#"[{"r":1.5,"phi":0.3,"id":1},{"r":2,"phi":-0.5,"id":2}]"#).unwrap();
