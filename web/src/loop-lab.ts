@@ -8,29 +8,22 @@
 import uPlot from 'uplot';
 import { initWasm, type Ekf } from './wasm';
 import { LoopLabView, worldBox, lapPath, type LoopFrame } from './labs';
-import { Widget, Ticker, h, slider, checkbox, metres, reducedMotion, stepTo } from './ui';
+import { h, checkbox, metres, reducedMotion } from './ui';
+import { SteppedLabWidget } from './stepped';
 import { Viewport, fitCanvas, ellipsePath, robot, polyline, heatmap, colourBar } from './draw';
 
-export class EkfLoopLab extends Widget {
+export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
   static observedAttributes = ['seed', 'loop-length', 'diagonal-only'];
 
+  protected readonly defaultLaps = 2;
   private ekf!: Ekf;
-  private lab: LoopLabView | null = null;
-  private frame: LoopFrame | null = null;
   private trueTrail: { x: number[]; y: number[] } = { x: [], y: [] };
   private estTrail: { x: number[]; y: number[] } = { x: [], y: [] };
   private sigmaSeries: [number[], number[]] = [[], []];
-  private ticker!: Ticker;
   private chart: uPlot | null = null;
   private lastCorrDraw = 0;
 
   private ui = {
-    play: h('button', { type: 'button', 'aria-pressed': 'false' }, 'Play'),
-    step: h('button', { type: 'button' }, 'Step'),
-    jump: h('button', { type: 'button', title: 'advance 100 steps at once' }, '+100 steps'),
-    reset: h('button', { type: 'button' }, 'Reset'),
-    seed: h('input', { type: 'number', min: 0, max: 4294967295, step: 1, value: 1, 'aria-label': 'seed' }),
-    speed: slider('Speed', { min: 1, max: 20, step: 1, value: 2, format: (v) => `${v}×` }),
     ablate: checkbox('Diagonal only (cut the correlations)', false),
     map: h('canvas', { class: 'view', role: 'img', 'aria-label': 'map: true and estimated robot and beacons' }),
     heat: h('canvas', { class: 'view', role: 'img', 'aria-label': 'heatmap of the correlation matrix of Σ' }),
@@ -46,14 +39,11 @@ export class EkfLoopLab extends Widget {
 
   protected async start(): Promise<void> {
     const u = this.ui;
-    u.seed.value = String(this.num('seed', 1, 0, 4294967295));
-    u.speed.input.value = String(this.num('speed', 2, 1, 20));
-    u.speed.input.dispatchEvent(new Event('input'));
+    this.readTransportAttributes();
     u.ablate.input.checked = this.flag('diagonal-only', false);
-    const seedLabel = h('label', {}, 'Seed', u.seed);
     this.root.append(
       h('h3', {}, 'Loop lab — one Gaussian over robot and map'),
-      h('div', { class: 'controls' }, u.play, u.step, u.jump, u.speed.wrap, seedLabel, u.reset, u.ablate.wrap),
+      h('div', { class: 'controls' }, ...this.transportControls(), u.ablate.wrap),
       h(
         'div',
         { class: 'panes' },
@@ -72,16 +62,7 @@ export class EkfLoopLab extends Widget {
     );
 
     this.ekf = await initWasm();
-    this.ticker = new Ticker(this, () => this.tick(), (p) => {
-      u.play.textContent = p ? 'Pause' : 'Play';
-      u.play.setAttribute('aria-pressed', String(p));
-      this.setAttribute('data-playing', String(p));
-    });
-    u.play.addEventListener('click', () => this.ticker.set(!this.ticker.isPlaying));
-    u.step.addEventListener('click', () => this.advance(1));
-    u.jump.addEventListener('click', () => this.advance(100));
-    u.reset.addEventListener('click', () => this.reset(0));
-    u.seed.addEventListener('change', () => this.reset(0));
+    this.wireTransport();
     // Same seed, same noise: the ablated run is replayed to the current step, so the two
     // readouts compare one world with and without the threads.
     u.ablate.input.addEventListener('change', () => this.reset(this.frame?.step ?? 0));
@@ -93,26 +74,16 @@ export class EkfLoopLab extends Widget {
 
   attributeChangedCallback(name: string, old: string | null, val: string | null): void {
     if (!this.lab || old === val) return;
-    if (name === 'seed') this.ui.seed.value = String(this.num('seed', 1, 0, 4294967295));
+    if (name === 'seed') this.transport.seed.value = String(this.num('seed', 1, 0, 4294967295));
     if (name === 'diagonal-only') this.ui.ablate.input.checked = this.flag('diagonal-only', false);
     this.reset(name === 'diagonal-only' ? (this.frame?.step ?? 0) : 0);
   }
 
-  protected resume(): void {}
-  protected suspend(): void {
-    this.ticker?.stop();
-  }
-
-  private get maxSteps(): number {
-    return Math.round(this.num('laps', 2, 1, 20) * (this.lab?.world.stepsPerLap ?? 500));
-  }
-
   /** Rebuilds the lab (seed, ablation) and replays it silently to `toStep`. */
-  private reset(toStep: number): void {
+  protected reset(toStep: number): void {
     this.lab?.free();
-    const seed = Math.trunc(Number(this.ui.seed.value)) >>> 0;
     this.lab = new LoopLabView(this.ekf, {
-      seed,
+      seed: this.seed,
       loopLength: this.num('loop-length', 14, 2, 60),
       diagonalOnly: this.ui.ablate.input.checked,
     });
@@ -126,7 +97,7 @@ export class EkfLoopLab extends Widget {
     else this.draw(true);
   }
 
-  private record(f: LoopFrame): void {
+  protected record(f: LoopFrame): void {
     this.frame = f;
     this.trueTrail.x.push(f.truth.x);
     this.trueTrail.y.push(f.truth.y);
@@ -136,27 +107,7 @@ export class EkfLoopLab extends Widget {
     this.sigmaSeries[1].push(f.poseSigma);
   }
 
-  private tick(): boolean {
-    const k = Number(this.ui.speed.input.value);
-    this.advance(k);
-    return (this.frame?.step ?? 0) < this.maxSteps;
-  }
-
-  private advance(k: number): void {
-    if (!this.lab) return;
-    const end = Math.min(this.maxSteps, (this.frame?.step ?? 0) + k);
-    try {
-      const lab = this.lab;
-      stepTo(() => this.frame?.step ?? 0, end, (withMap) => lab.step(1, withMap), (f) => this.record(f));
-    } catch (e) {
-      this.ticker?.stop();
-      this.fail(e);
-      return;
-    }
-    this.draw(k > 1 || !this.ticker.isPlaying);
-  }
-
-  private draw(full: boolean): void {
+  protected draw(full: boolean): void {
     const f = this.frame;
     if (!f || !this.lab) return;
     this.drawMap(f);

@@ -6,7 +6,8 @@
 // gate (χ²(2) value, 9.21), provisional (true), laps (3), speed (2), autoplay.
 import { initWasm, type Ekf } from './wasm';
 import { PoisonedView, worldBox, lapPath, type PoisonedFrame, type WebEventLine } from './labs';
-import { Widget, Ticker, h, slider, checkbox, reducedMotion, stepTo } from './ui';
+import { h, slider, checkbox, reducedMotion } from './ui';
+import { SteppedLabWidget } from './stepped';
 import { Viewport, fitCanvas, ellipsePath, robot, polyline } from './draw';
 
 /** P(χ²(2) ≤ γ) = 1 − e^(−γ/2), exact for two degrees of freedom. */
@@ -14,24 +15,16 @@ const chi2Cdf2 = (g: number) => 1 - Math.exp(-g / 2);
 
 const LOG_LINES = 200;
 
-export class EkfPoisonedWeb extends Widget {
+export class EkfPoisonedWeb extends SteppedLabWidget<PoisonedView, PoisonedFrame> {
   static observedAttributes = ['seed', 'clutter', 'gate', 'provisional'];
 
+  protected readonly defaultLaps = 3;
   private ekf!: Ekf;
-  private lab: PoisonedView | null = null;
-  private frame: PoisonedFrame | null = null;
   private trail: { x: number[]; y: number[] } = { x: [], y: [] };
   private log: WebEventLine[] = [];
   private candidateEvents = 0;
-  private ticker!: Ticker;
 
   private ui = {
-    play: h('button', { type: 'button', 'aria-pressed': 'false' }, 'Play'),
-    step: h('button', { type: 'button' }, 'Step'),
-    jump: h('button', { type: 'button', title: 'advance 100 steps at once' }, '+100 steps'),
-    reset: h('button', { type: 'button' }, 'Reset'),
-    seed: h('input', { type: 'number', min: 0, max: 4294967295, step: 1, value: 1, 'aria-label': 'seed' }),
-    speed: slider('Speed', { min: 1, max: 20, step: 1, value: 2, format: (v) => `${v}×` }),
     clutter: slider('Clutter', { min: 0, max: 3, step: 0.1, value: 0.5, format: (v) => `${v.toFixed(1)} / step` }),
     gate: slider('Gate γ', {
       min: 1,
@@ -56,7 +49,7 @@ export class EkfPoisonedWeb extends Widget {
     this.readAttributes();
     this.root.append(
       h('h3', {}, 'Poisoned web — earning the correspondences'),
-      h('div', { class: 'controls' }, u.play, u.step, u.jump, u.speed.wrap, h('label', {}, 'Seed', u.seed), u.reset),
+      h('div', { class: 'controls' }, ...this.transportControls()),
       h('div', { class: 'controls' }, u.clutter.wrap, u.gate.wrap, u.provisional.wrap),
       h(
         'div',
@@ -71,31 +64,21 @@ export class EkfPoisonedWeb extends Widget {
       ),
     );
     this.ekf = await initWasm();
-    this.ticker = new Ticker(this, () => this.tick(), (p) => {
-      u.play.textContent = p ? 'Pause' : 'Play';
-      u.play.setAttribute('aria-pressed', String(p));
-      this.setAttribute('data-playing', String(p));
-    });
-    u.play.addEventListener('click', () => this.ticker.set(!this.ticker.isPlaying));
-    u.step.addEventListener('click', () => this.advance(1));
-    u.jump.addEventListener('click', () => this.advance(100));
-    u.reset.addEventListener('click', () => this.reset(0));
-    u.seed.addEventListener('change', () => this.reset(0));
+    this.wireTransport();
     for (const input of [u.clutter.input, u.gate.input, u.provisional.input])
       input.addEventListener('change', () => this.reset(this.frame?.step ?? 0));
-    new ResizeObserver(() => this.draw()).observe(this);
+    new ResizeObserver(() => this.draw(true)).observe(this);
     this.reset(0);
     if (this.hasAttribute('autoplay') && !reducedMotion()) this.ticker.set(true);
   }
 
   private readAttributes(): void {
     const u = this.ui;
-    u.seed.value = String(this.num('seed', 1, 0, 4294967295));
-    u.speed.input.value = String(this.num('speed', 2, 1, 20));
+    this.readTransportAttributes();
     u.clutter.input.value = String(this.num('clutter', 0.5, 0, 3));
     u.gate.input.value = String(this.num('gate', 9.21, 1, 25));
     u.provisional.input.checked = this.flag('provisional', true);
-    for (const s of [u.speed, u.clutter, u.gate]) s.input.dispatchEvent(new Event('input'));
+    for (const s of [u.clutter, u.gate]) s.input.dispatchEvent(new Event('input'));
   }
 
   attributeChangedCallback(_name: string, old: string | null, val: string | null): void {
@@ -104,19 +87,11 @@ export class EkfPoisonedWeb extends Widget {
     this.reset(this.frame?.step ?? 0);
   }
 
-  protected suspend(): void {
-    this.ticker?.stop();
-  }
-
-  private get maxSteps(): number {
-    return Math.round(this.num('laps', 3, 1, 20) * (this.lab?.world.stepsPerLap ?? 500));
-  }
-
-  private reset(toStep: number): void {
+  protected reset(toStep: number): void {
     this.lab?.free();
     const u = this.ui;
     this.lab = new PoisonedView(this.ekf, {
-      seed: Math.trunc(Number(u.seed.value)) >>> 0,
+      seed: this.seed,
       loopLength: this.num('loop-length', 14, 2, 60),
       clutterRate: Number(u.clutter.input.value),
       gate: Number(u.gate.input.value),
@@ -131,10 +106,10 @@ export class EkfPoisonedWeb extends Widget {
     this.candidateEvents = 0;
     this.record(this.lab.step(0, toStep === 0));
     if (toStep > 0) this.advance(toStep);
-    else this.draw();
+    else this.draw(true);
   }
 
-  private record(f: PoisonedFrame): void {
+  protected record(f: PoisonedFrame): void {
     this.frame = f;
     this.trail.x.push(f.pose.x);
     this.trail.y.push(f.pose.y);
@@ -145,26 +120,8 @@ export class EkfPoisonedWeb extends Widget {
     if (this.log.length > 2 * LOG_LINES) this.log.splice(0, this.log.length - LOG_LINES);
   }
 
-  private tick(): boolean {
-    this.advance(Number(this.ui.speed.input.value));
-    return (this.frame?.step ?? 0) < this.maxSteps;
-  }
-
-  private advance(k: number): void {
-    if (!this.lab) return;
-    const end = Math.min(this.maxSteps, (this.frame?.step ?? 0) + k);
-    try {
-      const lab = this.lab;
-      stepTo(() => this.frame?.step ?? 0, end, (withMap) => lab.step(1, withMap), (f) => this.record(f));
-    } catch (e) {
-      this.ticker?.stop();
-      this.fail(e);
-      return;
-    }
-    this.draw();
-  }
-
-  private draw(): void {
+  /** The whole view is cheap to redraw, so `full` changes nothing here. */
+  protected draw(_full: boolean): void {
     const f = this.frame;
     if (!f || !this.lab) return;
     this.drawMap(f);
