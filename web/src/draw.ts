@@ -55,6 +55,29 @@ export class Viewport {
   }
 }
 
+/** A cleared map canvas fitted to a world box: its height follows the box's aspect at the
+ * canvas's width, clamped to [minHeight, maxHeight] CSS px. */
+export function mapView(
+  canvas: HTMLCanvasElement,
+  box: { xmin: number; xmax: number; ymin: number; ymax: number },
+  minHeight: number,
+  maxHeight: number,
+): { ctx: CanvasRenderingContext2D; v: Viewport } {
+  const width = canvas.clientWidth || 320;
+  const height = Math.min(maxHeight, Math.max(minHeight, Viewport.heightFor(box, width)));
+  const ctx = fitCanvas(canvas, height);
+  ctx.clearRect(0, 0, width, height);
+  return { ctx, v: new Viewport(box, width, height) };
+}
+
+/** The lap the robot drives, as a wide faint band under everything else. */
+export function strokeLap(ctx: CanvasRenderingContext2D, v: Viewport, lap: { x: number[]; y: number[] }): void {
+  ctx.lineWidth = 6;
+  ctx.strokeStyle = 'rgba(0,0,0,0.04)';
+  polyline(ctx, v, lap.x, lap.y);
+  ctx.stroke();
+}
+
 /** The ellipse {d : dᵀ Σ⁻¹ d ≤ k} of a 2×2 covariance [[a, b], [b, c]]. */
 export function ellipsePath(
   ctx: CanvasRenderingContext2D,

@@ -10,7 +10,7 @@ import { initWasm, type Ekf } from './wasm';
 import { LoopLabView, worldBox, lapPath, type LoopFrame } from './labs';
 import { h, checkbox, metres, reducedMotion } from './ui';
 import { SteppedLabWidget } from './stepped';
-import { Viewport, fitCanvas, ellipsePath, robot, polyline, heatmap, colourBar } from './draw';
+import { mapView, strokeLap, ellipsePath, robot, polyline, heatmap, colourBar } from './draw';
 
 export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
   static observedAttributes = ['seed', 'loop-length', 'diagonal-only'];
@@ -127,18 +127,8 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
     const c = this.ui.map;
     const world = this.lab!.world;
     const beacons = world.beacons;
-    const box = worldBox(world);
-    const width = c.clientWidth || 320;
-    const height = Math.min(420, Math.max(160, Viewport.heightFor(box, width)));
-    const ctx = fitCanvas(c, height);
-    const v = new Viewport(box, width, height);
-    ctx.clearRect(0, 0, width, height);
-
-    const lap = lapPath(world);
-    ctx.lineWidth = 6;
-    ctx.strokeStyle = 'rgba(0,0,0,0.04)';
-    polyline(ctx, v, lap.x, lap.y);
-    ctx.stroke();
+    const { ctx, v } = mapView(c, worldBox(world), 160, 420);
+    strokeLap(ctx, v, lapPath(world));
     ctx.lineWidth = 1;
     ctx.strokeStyle = 'rgba(34,34,34,0.35)';
     polyline(ctx, v, this.trueTrail.x, this.trueTrail.y);

@@ -8,7 +8,7 @@ import { initWasm, type Ekf } from './wasm';
 import { PoisonedView, worldBox, lapPath, type PoisonedFrame, type WebEventLine } from './labs';
 import { h, slider, checkbox, reducedMotion } from './ui';
 import { SteppedLabWidget } from './stepped';
-import { Viewport, fitCanvas, ellipsePath, robot, polyline } from './draw';
+import { mapView, strokeLap, ellipsePath, robot, polyline } from './draw';
 
 /** P(χ²(2) ≤ γ) = 1 − e^(−γ/2), exact for two degrees of freedom. */
 const chi2Cdf2 = (g: number) => 1 - Math.exp(-g / 2);
@@ -133,18 +133,8 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PoisonedView, PoisonedFrame
     const c = this.ui.map;
     const world = this.lab!.world;
     const beacons = world.beacons;
-    const box = worldBox(world, 1.2);
-    const width = c.clientWidth || 320;
-    const height = Math.min(420, Math.max(160, Viewport.heightFor(box, width)));
-    const ctx = fitCanvas(c, height);
-    const v = new Viewport(box, width, height);
-    ctx.clearRect(0, 0, width, height);
-
-    const lap = lapPath(world);
-    ctx.lineWidth = 6;
-    ctx.strokeStyle = 'rgba(0,0,0,0.04)';
-    polyline(ctx, v, lap.x, lap.y);
-    ctx.stroke();
+    const { ctx, v } = mapView(c, worldBox(world, 1.2), 160, 420);
+    strokeLap(ctx, v, lapPath(world));
     ctx.strokeStyle = 'rgba(123,63,179,0.35)';
     ctx.lineWidth = 1;
     polyline(ctx, v, this.trail.x, this.trail.y);

@@ -8,7 +8,7 @@
 import { initWasm, type Ekf } from './wasm';
 import type { UtiasReplay } from '../../pkg/ekf_slam.js';
 import { Widget, Ticker, h, slider, metres, reducedMotion } from './ui';
-import { Viewport, fitCanvas, ellipsePath, robot, polyline } from './draw';
+import { mapView, ellipsePath, robot, polyline } from './draw';
 
 interface Subject {
   subject: number;
@@ -187,12 +187,7 @@ export class EkfRealData extends Widget {
     const s = this.snap;
     if (!s || !this.replay) return;
     const c = this.ui.map;
-    const box = bounds(this.truth, this.marks);
-    const width = c.clientWidth || 320;
-    const height = Math.min(520, Math.max(200, Viewport.heightFor(box, width)));
-    const ctx = fitCanvas(c, height);
-    const v = new Viewport(box, width, height);
-    ctx.clearRect(0, 0, width, height);
+    const { ctx, v } = mapView(c, bounds(this.truth, this.marks), 200, 520);
 
     ctx.lineWidth = 1;
     ctx.strokeStyle = 'rgba(0,0,0,0.28)';
