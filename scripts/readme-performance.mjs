@@ -146,7 +146,8 @@ after the phase, of which ${mb(w.memory_at_start_bytes)} is the module's own dat
 (a counting global allocator; a reallocation counts old and new block together). Σ itself is
 ${mb(w.sigma_bytes['2000'])} (the packed triangle); the only other O(N²) moment is the reallocation that grows it,
 which holds the old buffer while it copies. Growth is geometric and capped at \`max_landmarks\`, so the final
-buffer is exactly Σ's size, and a frame that would pass the cap is refused before anything is allocated.
+buffer is exactly Σ's size. A frame naming more new landmark ids than the cap leaves room for is refused before
+anything is allocated; a bare feature that would be born into a full map is skipped (\`Event::MapFull\`).
 
 ### Joint versus sequential folding
 
