@@ -111,7 +111,8 @@ pub struct Config {
     pub initial_pose: Vector3<f64>,
     /// Σxx,0; the chapter's lab uses diag(0.05², 0.05², 0.02²).
     pub initial_covariance: Matrix3<f64>,
-    /// Hard cap on N, checked before anything is allocated.
+    /// Hard cap on N, checked before anything is allocated: a frame naming new ids beyond
+    /// it is refused; a bare feature whose birth would pass it is skipped (`Event::MapFull`).
     pub max_landmarks: usize,
     /// Largest accepted dt (s); anything longer is taken for a caller's unit error.
     pub max_dt: f64,

@@ -76,7 +76,8 @@ export interface SlamConfig {
   /** Σxx,0, 3 × 3 row-major, symmetric positive semi-definite.
    *  @default [0.05 ** 2, 0, 0, 0, 0.05 ** 2, 0, 0, 0, 0.02 ** 2] */
   initialCovariance?: number[];
-  /** Hard cap on the number of landmarks.
+  /** Hard cap on the number of landmarks: a frame naming new ids beyond it throws; a bare
+   *  feature that would be born beyond it gets a `mapFull` event.
    *  @default 2000 */
   maxLandmarks?: number;
   /** Largest accepted dt, s.
