@@ -911,18 +911,23 @@ impl EkfSlam {
         }
     }
 
+    /// A landmark born by association from a feature, with the next automatic id — or, in
+    /// a full map, [`Event::MapFull`] and nothing changed.
+    fn associated_birth(&mut self, z: &Vector2<f64>, matched: &mut Vec<bool>) -> Event {
+        if self.landmarks.len() >= self.config.max_landmarks {
+            return Event::MapFull;
+        }
+        let id = self.next_auto_id;
+        matched.push(true);
+        self.birth(id, z, true)
+    }
+
     /// A feature that gated to nothing: a candidate on the provisional list, or — with
     /// the list off, or on its `promote_after`-th consistent sighting — a new landmark.
     fn provisional(&mut self, z: &Vector2<f64>, matched: &mut Vec<bool>) -> Event {
         let a = self.config.association;
-        let full = self.landmarks.len() >= self.config.max_landmarks;
         if !a.provisional || a.promote_after == 1 {
-            if full {
-                return Event::MapFull;
-            }
-            let id = self.next_auto_id;
-            matched.push(true);
-            return self.birth(id, z, true);
+            return self.associated_birth(z, matched);
         }
         let inv = inverse_measurement(&self.pose(), z[0], z[1]);
         let c_new = inv.g_x * self.pose_covariance() * inv.g_x.transpose()
@@ -951,16 +956,16 @@ impl EkfSlam {
                 }
                 c.sightings += 1;
                 c.last_frame = self.frame;
-                if c.sightings >= a.promote_after && full {
-                    Event::MapFull
-                } else if c.sightings >= a.promote_after {
-                    self.candidates.remove(i);
-                    let id = self.next_auto_id;
-                    matched.push(true);
-                    self.birth(id, z, true)
-                } else {
-                    Event::Candidate { candidate: c.id }
+                if c.sightings < a.promote_after {
+                    return Event::Candidate { candidate: c.id };
                 }
+                let event = self.associated_birth(z, matched);
+                // In a full map the candidate stays on the list, to be promoted once a
+                // landmark is retired.
+                if matches!(event, Event::Born { .. }) {
+                    self.candidates.remove(i);
+                }
+                event
             }
             None => {
                 let id = self.next_candidate_id;
