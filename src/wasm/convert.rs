@@ -166,8 +166,11 @@ pub fn array_from_js_strict<T: DeserializeOwned>(value: &JsValue, what: &str) ->
 /// Any serializable value as a JS value: structs become plain objects.
 pub fn to_js<T: serde::Serialize>(value: &T) -> JsValue {
     // Our structs hold only numbers, strings, bools and arrays of them: serialization
-    // cannot fail (u64 counters stay far below 2⁵³).
-    serde_wasm_bindgen::to_value(value).unwrap_or(JsValue::UNDEFINED)
+    // cannot fail (u64 counters stay far below 2⁵³). A struct with a `#[serde(flatten)]`
+    // field serializes as a map, which must become a plain object like the others, not
+    // a JS `Map`.
+    let serializer = serde_wasm_bindgen::Serializer::new().serialize_maps_as_objects(true);
+    value.serialize(&serializer).unwrap_or(JsValue::UNDEFINED)
 }
 
 /// A fixed-size matrix's entries in row-major order (nalgebra stores column-major).

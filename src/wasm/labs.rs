@@ -258,18 +258,13 @@ impl From<&ScalingFit> for ScalingFitJs {
     }
 }
 
-/// A filter event with the truth behind it: the event's own keys, then `beacon` (absent
-/// for clutter) and `wrong`.
+/// A filter event with the truth behind it: the event's own keys (as [`EventJs`] writes
+/// them), then `beacon` (absent for clutter) and `wrong`.
 #[derive(Serialize)]
 #[serde(rename_all = "camelCase")]
 struct WebEventJs {
-    kind: &'static str,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    landmark: Option<u32>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    nis: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    candidate: Option<u32>,
+    #[serde(flatten)]
+    event: EventJs,
     #[serde(skip_serializing_if = "Option::is_none")]
     beacon: Option<u32>,
     wrong: bool,
@@ -277,23 +272,7 @@ struct WebEventJs {
 
 impl From<&WebEvent> for WebEventJs {
     fn from(w: &WebEvent) -> Self {
-        let mut e = WebEventJs {
-            kind: "",
-            landmark: None,
-            nis: None,
-            candidate: None,
-            beacon: w.beacon.map(|b| b as u32),
-            wrong: w.wrong,
-        };
-        match EventJs::from(&w.event) {
-            EventJs::Matched { landmark, nis } => (e.kind, e.landmark, e.nis) = ("matched", Some(landmark), Some(nis)),
-            EventJs::Born { landmark } => (e.kind, e.landmark) = ("born", Some(landmark)),
-            EventJs::Candidate { candidate } => (e.kind, e.candidate) = ("candidate", Some(candidate)),
-            EventJs::Rejected { nis } => (e.kind, e.nis) = ("rejected", Some(nis)),
-            EventJs::Retired { landmark } => (e.kind, e.landmark) = ("retired", Some(landmark)),
-            EventJs::MapFull => e.kind = "mapFull",
-        }
-        e
+        WebEventJs { event: EventJs::from(&w.event), beacon: w.beacon.map(|b| b as u32), wrong: w.wrong }
     }
 }
 

@@ -157,10 +157,15 @@ test('PoisonedWeb: truth-labelled events and landmark statuses', () => {
   assert.ok(s.births > 0 && s.matches > 0);
   assert.equal(s.landmarkCount, lab.landmarkCount);
   assert.ok(s.gate < s.newThreshold);
+  // The filter's own event keys, then beacon (absent for clutter) and wrong, as a plain object.
+  const keys = { matched: ['landmark', 'nis'], born: ['landmark'], candidate: ['candidate'], rejected: ['nis'], retired: ['landmark'] };
   for (const e of s.events) {
+    assert.equal(Object.getPrototypeOf(e), Object.prototype);
     assert.equal(typeof e.wrong, 'boolean');
     assert.ok(['matched', 'born', 'candidate', 'rejected', 'retired'].includes(e.kind));
     if ('beacon' in e) assert.ok(Number.isInteger(e.beacon));
+    const expected = ['kind', ...keys[e.kind], 'wrong', ...('beacon' in e ? ['beacon'] : [])];
+    assert.deepEqual(Object.keys(e).sort(), expected.sort(), JSON.stringify(e));
   }
   assert.ok(s.events.some((e) => !('beacon' in e)), 'clutter shows up without a beacon');
   const statuses = lab.landmarks();
