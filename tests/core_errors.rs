@@ -339,6 +339,47 @@ fn a_full_map_skips_bare_births_and_folds_the_rest() {
     }
 }
 
+/// A frame that names a new id is validated against the room it needs, and that room is
+/// kept for it: a bare feature earlier in the same frame, which would otherwise be born
+/// into the last free slot, gets `MapFull`, and the named landmark is born — the map never
+/// holds more than `max_landmarks`. In both update modes, with the list off and on (a
+/// candidate's promotion is a bare birth too).
+#[test]
+fn a_frames_new_ids_keep_their_room_from_bare_births() {
+    for mode in [ekf_slam::filter::UpdateMode::Sequential, ekf_slam::filter::UpdateMode::Joint] {
+        for provisional in [false, true] {
+            let association = AssociationConfig { provisional, promote_after: 2, ..AssociationConfig::default() };
+            let config = Config { max_landmarks: 2, update_mode: mode, association, ..Config::default() };
+            let mut f = EkfSlam::new(config).unwrap();
+            let b = Vector2::new(-1.5, 2.0);
+            f.observe(&[Feature::known(2.0, 0.3, 7)]).unwrap();
+            // With the list on, b waits as a candidate; its next sighting would promote it.
+            if provisional {
+                let ev = f.observe(&[bare_sighting(&f, b)]).unwrap();
+                assert!(matches!(ev[..], [Event::Candidate { .. }]), "{ev:?}");
+            }
+            assert_eq!(f.landmark_count(), 1);
+            let named = Feature::known(1.0, -0.4, 9);
+            let ev = f.observe(&[bare_sighting(&f, b), named]).unwrap();
+            assert!(
+                matches!(ev[..], [Event::MapFull, Event::Born { landmark: 9, .. }]),
+                "{mode:?} provisional {provisional}: {ev:?}"
+            );
+            assert_eq!(f.landmark_count(), 2, "{mode:?} provisional {provisional}");
+            assert_eq!(f.landmark_ids(), &[7, 9]);
+            // Without a new id in the frame, the last slot goes to the bare feature.
+            let mut g = EkfSlam::new(f.config().clone()).unwrap();
+            g.observe(&[Feature::known(2.0, 0.3, 7)]).unwrap();
+            if provisional {
+                g.observe(&[bare_sighting(&g, b)]).unwrap();
+            }
+            let ev = g.observe(&[bare_sighting(&g, b)]).unwrap();
+            assert!(matches!(ev[..], [Event::Born { .. }]), "{mode:?} provisional {provisional}: {ev:?}");
+            assert_eq!(g.landmark_count(), 2);
+        }
+    }
+}
+
 /// Every invalid config field is refused with `InvalidConfig { field }` naming it.
 #[test]
 fn every_invalid_config_field_is_refused_by_name() {

@@ -52,9 +52,10 @@ impl EkfSlam {
     }
 
     /// A landmark born by association from a feature, with the next automatic id — or, in
-    /// a full map, [`Event::MapFull`] and nothing changed.
+    /// a full map, [`Event::MapFull`] and nothing changed. Full counts the room kept for
+    /// the frame's new ids not yet born: they were validated against it.
     fn associated_birth(&mut self, z: &Vector2<f64>, matched: &mut Vec<bool>) -> Event {
-        if self.landmarks.len() >= self.config.max_landmarks {
+        if self.landmarks.len() + self.reserved_births >= self.config.max_landmarks {
             return Event::MapFull;
         }
         let id = self.next_auto_id;

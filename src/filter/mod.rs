@@ -135,6 +135,9 @@ pub struct EkfSlam {
     jcbb_stats: JcbbStats,
     /// Which forms corrections may use (a test and benchmark hook; not state).
     correction_policy: correct::CorrectionPolicy,
+    /// During `observe`, the frame's new ids not yet born: the map room they were
+    /// validated against, which a bare feature's birth may not take. Zero between calls.
+    reserved_births: usize,
 }
 
 impl PartialEq for EkfSlam {
@@ -190,6 +193,7 @@ impl EkfSlam {
             scratch: Scratch::default(),
             jcbb_stats: JcbbStats::default(),
             correction_policy: correct::CorrectionPolicy::Guarded,
+            reserved_births: 0,
         })
     }
 }

@@ -148,7 +148,7 @@ impl EkfSlam {
     /// - [`SlamError::NotPositiveDefinite`]: a known landmark's innovation covariance S is
     ///   not positive definite, or the landmark sits on the robot.
     pub fn observe(&mut self, features: &[Feature]) -> Result<Vec<Event>> {
-        self.validate_frame(features)?;
+        self.reserved_births = self.validate_frame(features)?;
         self.frame += 1;
         let before = self.landmarks.len();
         let mut events = vec![Event::Rejected { nis: f64::NAN }; features.len()];
@@ -178,6 +178,8 @@ impl EkfSlam {
         if let Some(p) = plan.as_ref().filter(|p| p.capped) {
             events.push(Event::AssociationCapped { nodes: p.nodes, kept: p.kept });
         }
+        debug_assert_eq!(self.reserved_births, 0, "every new id of the frame is born");
+        self.reserved_births = 0;
         self.existence_and_retirement(before, &matched, &mut events);
         self.candidates.retain(|c| self.frame - c.first_frame < self.config.association.candidate_window as u64);
         Ok(events)
@@ -203,7 +205,9 @@ impl EkfSlam {
         Ok(())
     }
 
-    fn validate_frame(&self, features: &[Feature]) -> Result<()> {
+    /// Checks the whole frame before anything changes; returns how many new ids it names
+    /// (the births the map must keep room for).
+    fn validate_frame(&self, features: &[Feature]) -> Result<usize> {
         for f in features {
             self.check_feature(f)?;
         }
@@ -213,7 +217,8 @@ impl EkfSlam {
         new_ids.dedup();
         let bare = features.iter().filter(|f| f.id.is_none()).count();
         // Only the births the caller asks for by id count: a bare feature's birth is the
-        // filter's decision, and in a full map it is skipped (Event::MapFull).
+        // filter's decision, and in a map full — counting the room these new ids keep —
+        // it is skipped (Event::MapFull).
         let requested = self.landmarks.len() + new_ids.len();
         if requested > self.config.max_landmarks {
             return Err(SlamError::CapacityExceeded { max_landmarks: self.config.max_landmarks, requested });
@@ -269,7 +274,7 @@ impl EkfSlam {
                 }
             }
         }
-        Ok(())
+        Ok(new_ids.len())
     }
 
     /// Folds feature `i` of the frame in; `plan` is the frame's joint association, if any.
@@ -290,6 +295,7 @@ impl EkfSlam {
                 },
                 None => {
                     matched.push(true);
+                    self.reserved_births -= 1;
                     self.birth(id, &z, false)
                 }
             },
