@@ -5,10 +5,11 @@
 # rebuild) and by the test stages that need the package (to say what to run first).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-if [ ! -f pkg/ekf_slam_bg.wasm ]; then
+if [ ! -f pkg/ekf_slam_bg.wasm ] || [ ! -f pkg/runs/ekf_slam_runs_bg.wasm ]; then
   echo "pkg/ has not been built" >&2
   exit 1
 fi
+# scripts/build-pkg.sh builds the main module first: it is the older of the two.
 newer=$(
   find src Cargo.toml Cargo.lock pkg-template -newer pkg/ekf_slam_bg.wasm -print -quit
   find bench -name '*.rs' -newer pkg/ekf_slam_bg.wasm -print -quit

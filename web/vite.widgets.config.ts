@@ -8,9 +8,10 @@
 //   widgets/data/           the UTIAS export <ekf-real-data> loads by default
 //
 // Every file sits in widgets/ itself, so one relative URL is right from any of them: the
-// widgets import the package's module as `../ekf_slam.js` (not a copy: a course page's own
-// `import init from 'ekf-slam'` gets the same instance) and fetch `../ekf_slam_bg.wasm`
-// and `data/…` with `new URL(…, import.meta.url)`, which a bundler (Vite, webpack)
+// widgets import the package's modules as `../ekf_slam.js` and `../runs/ekf_slam_runs.js`
+// (not copies: a course page's own `import init from 'ekf-slam'` gets the same instance)
+// and fetch `../ekf_slam_bg.wasm`, `../runs/ekf_slam_runs_bg.wasm` and `data/…` with
+// `new URL(…, import.meta.url)`, which a bundler (Vite, webpack)
 // rewrites to its emitted assets and a browser resolves against wherever the files are
 // served from (a CDN path, another origin). The worker's script is a module of text
 // (`shared-worker-source.js`), loaded with the first background job.
@@ -24,31 +25,43 @@ import { ELEMENTS, accepted, defaultText, type ElementDef } from './src/attribut
 const here = fileURLToPath(new URL('.', import.meta.url));
 const pkg = resolve(here, '../pkg');
 const out = resolve(pkg, 'widgets');
-const glue = resolve(pkg, 'ekf_slam.js');
+/** The package's modules, as the widgets import them from widgets/. */
+const glues = new Map([
+  [resolve(pkg, 'ekf_slam.js'), '../ekf_slam.js'],
+  [resolve(pkg, 'runs/ekf_slam_runs.js'), '../runs/ekf_slam_runs.js'],
+]);
+/** Their binaries, as wasm.ts names them and as widgets/ sees them. */
+const binaries = [
+  ['../../pkg/ekf_slam_bg.wasm', '../ekf_slam_bg.wasm'],
+  ['../../pkg/runs/ekf_slam_runs_bg.wasm', '../runs/ekf_slam_runs_bg.wasm'],
+];
 
 /** The element's module name: `ekf-loop-lab` → `loop-lab`. */
 const moduleName = (el: ElementDef) => el.tag.replace(/^ekf-/, '');
 /** Its class: `ekf-loop-lab` → `EkfLoopLab`. */
 const className = (el: ElementDef) => el.tag.replace(/(^|-)([a-z])/g, (_, __, c: string) => c.toUpperCase());
 
-/** The package's module stays the package's: imported from beside widgets/, never bundled. */
+/** The package's modules stay the package's: imported from beside widgets/, never bundled. */
 function packageModule(): Plugin {
   return {
     name: 'ekf-package-module',
     enforce: 'pre',
     async resolveId(source, importer, opts) {
-      if (!source.endsWith('/pkg/ekf_slam.js')) return null;
+      if (!source.endsWith('/pkg/ekf_slam.js') && !source.endsWith('/pkg/runs/ekf_slam_runs.js')) return null;
       const r = await this.resolve(source, importer, { ...opts, skipSelf: true });
-      if (r?.id !== glue) this.error(`${source} from ${importer} is not ${glue}`);
-      return { id: glue, external: true };
+      if (!r || !glues.has(r.id)) this.error(`${source} from ${importer} is not one of ${[...glues.keys()].join(', ')}`);
+      return { id: r.id, external: true };
     },
     transform(code, id) {
       if (!id.endsWith('/web/src/wasm.ts')) return null;
-      // The binary beside the package's module, seen from widgets/; the comment keeps
-      // Vite from inlining it here (a consuming bundler still emits it as an asset).
-      const from = "new URL('../../pkg/ekf_slam_bg.wasm', import.meta.url)";
-      if (!code.includes(from)) this.error(`wasm.ts no longer says ${from}`);
-      return code.replace(from, "new URL(/* @vite-ignore */ '../ekf_slam_bg.wasm', import.meta.url)");
+      // Each binary beside its module, seen from widgets/; the comment keeps Vite from
+      // inlining it here (a consuming bundler still emits it as an asset).
+      for (const [path, fromWidgets] of binaries) {
+        const from = `new URL('${path}', import.meta.url)`;
+        if (!code.includes(from)) this.error(`wasm.ts no longer says ${from}`);
+        code = code.replace(from, `new URL(/* @vite-ignore */ '${fromWidgets}', import.meta.url)`);
+      }
+      return code;
     },
     // The output's `new URL(…, import.meta.url)` are for the consuming bundler to emit:
     // without the comment that kept this build from doing it.
@@ -77,6 +90,9 @@ ${ELEMENTS.map((el) => `${doc(el)}\nexport declare class ${className(el)} extend
 
 /** Instantiates the package's wasm module, once per page; every widget awaits it. */
 export declare function initWasm(): Promise<typeof import('../ekf_slam.js')>;
+
+/** Instantiates the package's runs module (the long runs and the real-data replay), once per page, on the first call. */
+export declare function initRuns(): Promise<typeof import('../runs/ekf_slam_runs.js')>;
 
 /** Every element's tag, title and attribute definitions (what the README's table shows). */
 export declare const ELEMENTS: readonly {
@@ -146,7 +162,7 @@ export default defineConfig({
       output: {
         entryFileNames: '[name].js',
         chunkFileNames: 'shared-[name].js',
-        paths: (id) => (id === glue ? '../ekf_slam.js' : id),
+        paths: (id) => glues.get(id) ?? id,
       },
     },
   },

@@ -8,14 +8,13 @@
 
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
-use wasm_bindgen::JsCast;
 
 use super::convert::{array_from_js_strict, error, from_js_strict, slam_error, to_js};
+use super::lab_config::{js_clock, lab_config, read, PoisonedConfigJs};
 use super::reads::{self, filter_reads};
 use super::slam::WasmEkfSlam;
 use super::types::*;
-use crate::filter::serde_form::Metric;
-use crate::filter::{Association, Linearization};
+use crate::filter::Linearization;
 use crate::labs::{
     self, LoopConfig, NeesConfig, PoisonedConfig, ScalingConfig, ScalingFit, ScalingPoint, WorldConfig,
     MAX_SCALING_LANDMARKS,
@@ -23,71 +22,6 @@ use crate::labs::{
 use crate::sim::Bounds;
 use crate::EkfSlam;
 
-/// Declares a lab config struct: the world's fields, then the lab's own.
-macro_rules! lab_config {
-    ($(#[$meta:meta])* $name:ident { $($(#[$fm:meta])* $field:ident : $ty:ty,)* }) => {
-        $(#[$meta])*
-        ///
-        /// Every field is optional (a missing one is the lab's default); the world's
-        /// fields are `WorldConfig`'s, flat (`sigmaR`, not `noise.sigmaR`).
-        #[derive(Debug, Clone, Default, Deserialize)]
-        #[serde(deny_unknown_fields, rename_all = "camelCase")]
-        pub struct $name {
-            beacons: Option<Vec<[f64; 2]>>,
-            straight_length_m: Option<f64>,
-            turn_radius_m: Option<f64>,
-            speed: Option<f64>,
-            dt: Option<f64>,
-            lookahead_m: Option<f64>,
-            along_track: Option<f64>,
-            cross_track: Option<f64>,
-            heading_per_metre: Option<f64>,
-            heading_per_radian: Option<f64>,
-            sigma_r: Option<f64>,
-            sigma_phi: Option<f64>,
-            max_range: Option<f64>,
-            field_of_view: Option<f64>,
-            clutter_rate: Option<f64>,
-            detection_probability: Option<f64>,
-            initial_sigma: Option<[f64; 3]>,
-            $($(#[$fm])* $field: $ty,)*
-        }
-
-        impl $name {
-            /// `base` with every world field given here overridden.
-            fn world(&self, base: WorldConfig) -> WorldConfig {
-                let mut w = base;
-                macro_rules! set {
-                    ($dst:expr, $src:expr) => {
-                        if let Some(v) = $src.clone() {
-                            $dst = v;
-                        }
-                    };
-                }
-                set!(w.beacons, self.beacons.clone());
-                set!(w.straight_length_m, self.straight_length_m);
-                set!(w.turn_radius_m, self.turn_radius_m);
-                set!(w.speed, self.speed);
-                set!(w.dt, self.dt);
-                set!(w.lookahead_m, self.lookahead_m);
-                set!(w.noise.along_track, self.along_track);
-                set!(w.noise.cross_track, self.cross_track);
-                set!(w.noise.heading_per_metre, self.heading_per_metre);
-                set!(w.noise.heading_per_radian, self.heading_per_radian);
-                set!(w.noise.sigma_r, self.sigma_r);
-                set!(w.noise.sigma_phi, self.sigma_phi);
-                set!(w.sensor.max_range, self.max_range);
-                set!(w.sensor.field_of_view, self.field_of_view);
-                set!(w.clutter_rate, self.clutter_rate);
-                set!(w.detection_probability, self.detection_probability);
-                set!(w.initial_sigma, self.initial_sigma);
-                w
-            }
-        }
-    };
-}
-
-pub(crate) use lab_config;
 
 lab_config!(
     /// The loop lab's config as JS passes it (`LoopLabConfig` in the `.d.ts`).
@@ -106,63 +40,12 @@ lab_config!(
     linearization: Option<Linearization>,
 });
 
-lab_config!(
-    /// The poisoned web's config as JS passes it (`PoisonedWebConfig`); also the `base`
-    /// of the gate and clutter sweeps.
-    PoisonedConfigJs {
-    seed: Option<u64>,
-    gate: Option<f64>,
-    new_over_gate: Option<f64>,
-    provisional: Option<bool>,
-    metric: Option<Metric>,
-    association: Option<Association>,
-});
-
-impl PoisonedConfigJs {
-    /// `base` with every field given here overridden: one place that turns the JS form
-    /// into the core's, for the poisoned web and the sweeps built on it.
-    pub(crate) fn over(&self, base: PoisonedConfig) -> PoisonedConfig {
-        // A core field without a JS key keeps the base's value.
-        #[allow(clippy::needless_update)]
-        PoisonedConfig {
-            world: self.world(base.world.clone()),
-            seed: self.seed.unwrap_or(base.seed),
-            gate: self.gate.unwrap_or(base.gate),
-            new_over_gate: self.new_over_gate.unwrap_or(base.new_over_gate),
-            provisional: self.provisional.unwrap_or(base.provisional),
-            use_log_det: self.metric.map_or(base.use_log_det, |m| m == Metric::Likelihood),
-            association: self.association.unwrap_or(base.association),
-            ..base
-        }
-    }
-
-    /// The first of `fields` (Rust names) given here, for a sweep that sets them itself.
-    pub(crate) fn given(&self, fields: &[&'static str]) -> Option<&'static str> {
-        fields.iter().copied().find(|&f| match f {
-            "seed" => self.seed.is_some(),
-            "gate" => self.gate.is_some(),
-            "provisional" => self.provisional.is_some(),
-            "clutter_rate" => self.clutter_rate.is_some(),
-            "association" => self.association.is_some(),
-            _ => false,
-        })
-    }
-}
-
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "camelCase")]
 struct ScalingConfigJs {
     landmark_counts: Option<Vec<u32>>,
     updates_per_point: Option<u32>,
     seed: Option<u64>,
-}
-
-/// Reads an optional config object strictly (`undefined`/`null` → all defaults).
-pub(crate) fn read<T: serde::de::DeserializeOwned + Default>(v: Option<JsValue>, what: &str) -> Result<T, JsError> {
-    match v {
-        Some(v) if !v.is_undefined() && !v.is_null() => from_js_strict(&v, what),
-        _ => Ok(T::default()),
-    }
 }
 
 // ------------------------------------------------------------------ snapshot shapes
@@ -410,6 +293,79 @@ impl NeesLabJs {
 
 filter_copy!(NeesLabJs, NeesLab, "run 0's filter");
 
+// ------------------------------------------------------------------ NeesLab statics
+
+#[wasm_bindgen(js_class = NeesLab)]
+impl NeesLabJs {
+    /// [lo, hi], the acceptance band with probability `probability` (default 0.95) of
+    /// the mean of `runs` pose NEES values. Throws for runs outside 1..=10000 or a
+    /// probability outside (0, 1).
+    #[wasm_bindgen(js_name = meanBand)]
+    pub fn mean_band(runs: u32, probability: Option<f64>) -> Result<Vec<f64>, JsError> {
+        let (lo, hi) = labs::nees_band(runs as usize, probability.unwrap_or(0.95)).map_err(slam_error)?;
+        Ok(vec![lo, hi])
+    }
+
+    /// The fewest runs whose band (same probability, default 0.95) is at most `fraction`
+    /// (default 0.5) times as wide as the band of `runs` runs, from the χ² quantiles.
+    /// Throws for runs outside 1..=10000, a probability outside (0, 1) or a fraction
+    /// outside [0.05, 1].
+    #[wasm_bindgen(js_name = runsForBandFraction)]
+    pub fn runs_for_band_fraction(runs: u32, probability: Option<f64>, fraction: Option<f64>) -> Result<f64, JsError> {
+        labs::runs_for_band_fraction(runs as usize, probability.unwrap_or(0.95), fraction.unwrap_or(0.5))
+            .map(|m| m as f64)
+            .map_err(slam_error)
+    }
+}
+
+// ------------------------------------------------------------------ defaultLoopSeed
+
+/// The loop lab's default seed: the smallest seed whose one lap of the chapter's
+/// apartment shows exercise 4's lesson plainly — honest RMSE / claimed σ ≥ 0.8 and
+/// diagonal-only RMSE / claimed σ ≥ 10 (searched once, then remembered). A `LoopLab`
+/// built without a `seed` uses it.
+#[wasm_bindgen(js_name = defaultLoopSeed)]
+pub fn default_loop_seed() -> f64 {
+    labs::default_loop_seed() as f64
+}
+
+// ------------------------------------------------------------------ runDefaults
+
+/// What the runs module's long runs do with a config that leaves these out.
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct RunDefaultsJs {
+    seed_pool: SeedPoolDefaultsJs,
+    loop_length_sweep: LoopSweepDefaultsJs,
+}
+
+#[derive(Serialize)]
+struct SeedPoolDefaultsJs {
+    seeds: usize,
+    laps: usize,
+}
+
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct LoopSweepDefaultsJs {
+    runs: usize,
+    batches: usize,
+}
+
+/// The defaults of the runs module's `SeedPool` (seeds, laps) and `LoopLengthSweep` (runs,
+/// batches), the package's own: what a widget names on its buttons before it runs one,
+/// without fetching that module.
+#[wasm_bindgen(js_name = runDefaults)]
+pub fn run_defaults() -> RunDefaultsObject {
+    let pool = labs::SeedPoolConfig::default();
+    let sweep = labs::LoopLengthSweepConfig::default();
+    to_js(&RunDefaultsJs {
+        seed_pool: SeedPoolDefaultsJs { seeds: pool.seeds, laps: pool.laps },
+        loop_length_sweep: LoopSweepDefaultsJs { runs: sweep.runs, batches: sweep.batches },
+    })
+    .into()
+}
+
 // ------------------------------------------------------------------ ScalingMeter
 
 /// w14.3, the scaling meter: dense filters of N landmarks, timed observation updates,
@@ -425,23 +381,6 @@ pub struct ScalingMeterJs {
 impl ScalingMeterJs {
     fn filter(&self) -> &EkfSlam {
         self.inner.filter().unwrap_or(&self.empty)
-    }
-}
-
-/// Calls a JS clock, or `performance.now()`; NaN if neither is callable.
-pub(crate) fn js_clock(clock: &Option<js_sys::Function>) -> impl FnMut() -> f64 + '_ {
-    let perf = js_sys::Reflect::get(&js_sys::global(), &"performance".into()).ok();
-    move || {
-        let r = match clock {
-            Some(f) => f.call0(&JsValue::UNDEFINED),
-            None => match &perf {
-                Some(p) => js_sys::Reflect::get(p, &"now".into())
-                    .and_then(|now| now.dyn_into::<js_sys::Function>())
-                    .and_then(|now| now.call0(p)),
-                None => Ok(JsValue::from(f64::NAN)),
-            },
-        };
-        r.ok().and_then(|v| v.as_f64()).unwrap_or(f64::NAN)
     }
 }
 

@@ -22,15 +22,22 @@
 pub mod bench;
 pub mod config;
 pub mod convert;
+pub mod lab_config;
+#[cfg(feature = "filter")]
 pub mod labs;
+#[cfg(feature = "filter")]
 pub mod reads;
+#[cfg(feature = "filter")]
 pub mod slam;
+#[cfg(feature = "runs")]
 pub mod sweeps;
 pub mod types;
+#[cfg(feature = "runs")]
 pub mod utias;
 
 use wasm_bindgen::prelude::*;
 
+#[cfg(feature = "filter")]
 pub use slam::WasmEkfSlam;
 
 /// Installs the panic hook once, when the module is instantiated, so that a Rust panic

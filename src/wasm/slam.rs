@@ -6,6 +6,7 @@
 use serde::de::{DeserializeSeed, Deserializer, IntoDeserializer, MapAccess, Visitor};
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
+use wasm_bindgen::JsCast;
 
 use super::config::config_from_js;
 use super::convert::{array_from_js_strict, error, slam_error, to_js};
@@ -46,16 +47,23 @@ pub fn export_state_json(f: &EkfSlam) -> String {
 /// Rebuilds a filter from [`export_state_json`]'s output; the core checks that the
 /// pieces fit together.
 ///
+/// The text is parsed by the engine's `JSON.parse`, which reads every number the
+/// export printed (at most 17 significant digits) to the same f64, −0 included, and the
+/// object is then read by [`FilterState`]'s own `Deserialize`: keeping a JSON parser out
+/// of the module is most of the difference between this and the export.
+///
 /// Errors: a JS `Error` for malformed JSON, another format or version, an unknown or
 /// missing key ("invalid state JSON: …"), or a state whose pieces do not fit ("invalid
 /// state: …").
 pub fn import_state_json(json: &str) -> Result<EkfSlam, JsError> {
     let bad = |e: String| error(format!("invalid state JSON: {e}"));
+    let value = js_sys::JSON::parse(json).map_err(|e| {
+        bad(e.dyn_ref::<js_sys::Error>().map_or_else(|| "it does not parse".to_string(), |e| String::from(e.message())))
+    })?;
     let mut header = Header::default();
-    let mut de = serde_json::Deserializer::from_str(json);
-    let state = FilterState::deserialize(WithHeader { inner: &mut de, header: &mut header })
-        .and_then(|state| de.end().map(|()| state))
-        .map_err(|e| bad(e.to_string()))?;
+    let de = serde_wasm_bindgen::Deserializer::from(value);
+    let state =
+        FilterState::deserialize(WithHeader { inner: de, header: &mut header }).map_err(|e| bad(e.to_string()))?;
     if header.format.as_deref() != Some(STATE_FORMAT) || header.version != Some(STATE_VERSION) {
         return Err(bad(format!(
             "format {:?} version {:?}, expected {STATE_FORMAT:?} version {STATE_VERSION}",

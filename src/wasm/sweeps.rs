@@ -15,7 +15,7 @@ use serde::Deserialize;
 use wasm_bindgen::prelude::*;
 
 use super::convert::{error, from_js_strict, slam_error, to_js};
-use super::labs::{js_clock, lab_config, read, NeesLabJs, PoisonedConfigJs};
+use super::lab_config::{js_clock, lab_config, read, PoisonedConfigJs};
 use super::types::*;
 use crate::filter::Linearization;
 use crate::labs::figures::{table::Row, FigureSetup, FigureTable};
@@ -49,17 +49,6 @@ macro_rules! chunked_class {
             }
         }
     };
-}
-
-// ------------------------------------------------------------------ defaultLoopSeed
-
-/// The loop lab's default seed: the smallest seed whose one lap of the chapter's
-/// apartment shows exercise 4's lesson plainly — honest RMSE / claimed σ ≥ 0.8 and
-/// diagonal-only RMSE / claimed σ ≥ 10 (searched once, then remembered). A `LoopLab`
-/// built without a `seed` uses it.
-#[wasm_bindgen(js_name = defaultLoopSeed)]
-pub fn default_loop_seed() -> f64 {
-    labs::default_loop_seed() as f64
 }
 
 // ------------------------------------------------------------------ SeedPool
@@ -117,31 +106,6 @@ chunked_class! {
     advance: "Does at most `budget` frames (a seed costs 2 × laps × stepsPerLap) and returns the progress in [0, 1].";
     progress: "Frames done over frames in all, in [0, 1].";
     result: "The finished seeds and their pool.";
-}
-
-// ------------------------------------------------------------------ NeesLab statics
-
-#[wasm_bindgen(js_class = NeesLab)]
-impl NeesLabJs {
-    /// [lo, hi], the acceptance band with probability `probability` (default 0.95) of
-    /// the mean of `runs` pose NEES values. Throws for runs outside 1..=10000 or a
-    /// probability outside (0, 1).
-    #[wasm_bindgen(js_name = meanBand)]
-    pub fn mean_band(runs: u32, probability: Option<f64>) -> Result<Vec<f64>, JsError> {
-        let (lo, hi) = labs::nees_band(runs as usize, probability.unwrap_or(0.95)).map_err(slam_error)?;
-        Ok(vec![lo, hi])
-    }
-
-    /// The fewest runs whose band (same probability, default 0.95) is at most `fraction`
-    /// (default 0.5) times as wide as the band of `runs` runs, from the χ² quantiles.
-    /// Throws for runs outside 1..=10000, a probability outside (0, 1) or a fraction
-    /// outside [0.05, 1].
-    #[wasm_bindgen(js_name = runsForBandFraction)]
-    pub fn runs_for_band_fraction(runs: u32, probability: Option<f64>, fraction: Option<f64>) -> Result<f64, JsError> {
-        labs::runs_for_band_fraction(runs as usize, probability.unwrap_or(0.95), fraction.unwrap_or(0.5))
-            .map(|m| m as f64)
-            .map_err(slam_error)
-    }
 }
 
 // ------------------------------------------------------------------ LoopLengthSweep

@@ -3,6 +3,7 @@
 
 use wasm_bindgen::prelude::*;
 
+#[cfg(feature = "filter")]
 #[wasm_bindgen(typescript_custom_section)]
 const TS_FILTER_TYPES: &'static str = r#"
 /** The filter's config: one flat object, every field optional, `@default` the chapter's lab. */
@@ -195,8 +196,10 @@ export interface CandidateInfo {
 }
 "#;
 
+// The world's config and drawing, the poisoned web's config and the spread over seeds:
+// in both modules' `.d.ts`, since the labs and the runs take and return them alike.
 #[wasm_bindgen(typescript_custom_section)]
-const TS_LAB_TYPES: &'static str = r#"
+const TS_WORLD_TYPES: &'static str = r#"
 /** The simulated world every lab but the scaling meter drives in. Every field is optional;
  *  the defaults are the chapter's apartment (read them back with a lab's `world()`).
  *  Noise and sensor fields are shared by the simulator and the filter ("rigged in the filter's favour"). */
@@ -229,6 +232,70 @@ export interface WorldConfig {
   initialSigma?: [number, number, number];
 }
 
+export interface PoisonedWebConfig extends WorldConfig {
+  seed?: number;
+  /** γ_gate as a χ²(2) value. */
+  gate?: number;
+  /** χ²_new = newOverGate × γ_gate. */
+  newOverGate?: number;
+  /** Hold unmatched features on the provisional list before birth. */
+  provisional?: boolean;
+  metric?: 'mahalanobis' | 'likelihood';
+  /** The filter's association: the chapter's individual ML, or joint compatibility (see `SlamConfig.association`).
+   *  @default 'individual' */
+  association?: 'individual' | 'jcbb';
+}
+
+/** A statistic over seeds or batches: mean, quartiles (order statistics at (n − 1)/4 and 3(n − 1)/4,
+ *  interpolated), extremes, and every value in seed (or batch) order. */
+export interface Spread {
+  mean: number;
+  min: number;
+  q1: number;
+  median: number;
+  q3: number;
+  max: number;
+  values: number[];
+}
+
+/** An axis-aligned box in the world frame, m. */
+export interface Bounds {
+  xmin: number;
+  xmax: number;
+  ymin: number;
+  ymax: number;
+}
+
+/** The world a lab drives in, for drawing. */
+export interface World {
+  /** Beacon positions [[x, y], …], m; beacon j is landmark id j with known correspondences. */
+  beacons: [number, number][];
+  /** Length of each straight, m: the loop length. */
+  straightLengthM: number;
+  /** Radius of the two half turns, m. */
+  turnRadiusM: number;
+  /** Length of one lap, m. */
+  perimeterM: number;
+  /** Frames one lap takes at the commanded speed (rounded up). */
+  stepsPerLap: number;
+  /** Time step, s. */
+  dt: number;
+  /** Sensor range limit, m. */
+  maxRange: number;
+  /** Full field of view centred on the heading, rad. */
+  fieldOfView: number;
+  /** The lap as the simulator's controller follows it: a closed polyline [[x, y], …] (m) from the
+   *  start point (0, 0), counter-clockwise, back to it. Exact on the straights; each half turn in
+   *  32 chords through points of the path. */
+  lapPath: [number, number][];
+  /** The smallest box holding the whole lap and every beacon (no margin). */
+  bounds: Bounds;
+}
+"#;
+
+#[cfg(feature = "filter")]
+#[wasm_bindgen(typescript_custom_section)]
+const TS_LAB_TYPES: &'static str = r#"
 export interface LoopLabConfig extends WorldConfig {
   /** Seed of the world's noise (a non-negative integer below 2⁵³). */
   seed?: number;
@@ -255,20 +322,6 @@ export interface ScalingMeterConfig {
   /** Observation updates timed per point (their mean is reported). */
   updatesPerPoint?: number;
   seed?: number;
-}
-
-export interface PoisonedWebConfig extends WorldConfig {
-  seed?: number;
-  /** γ_gate as a χ²(2) value. */
-  gate?: number;
-  /** χ²_new = newOverGate × γ_gate. */
-  newOverGate?: number;
-  /** Hold unmatched features on the provisional list before birth. */
-  provisional?: boolean;
-  metric?: 'mahalanobis' | 'likelihood';
-  /** The filter's association: the chapter's individual ML, or joint compatibility (see `SlamConfig.association`).
-   *  @default 'individual' */
-  association?: 'individual' | 'jcbb';
 }
 
 /** One detection of the last frame: range, bearing and the true beacon (absent for clutter). */
@@ -420,18 +473,18 @@ export interface LandmarkStatus {
   existence: number;
 }
 
-/** A statistic over seeds or batches: mean, quartiles (order statistics at (n − 1)/4 and 3(n − 1)/4,
- *  interpolated), extremes, and every value in seed (or batch) order. */
-export interface Spread {
-  mean: number;
-  min: number;
-  q1: number;
-  median: number;
-  q3: number;
-  max: number;
-  values: number[];
+/** The runs module's defaults that widgets show before they run anything (`runDefaults()`). */
+export interface RunDefaults {
+  /** `SeedPool`: how many seeds, and the laps each drives. */
+  seedPool: { seeds: number; laps: number };
+  /** `LoopLengthSweep`: runs per Monte Carlo, and batches at every loop length. */
+  loopLengthSweep: { runs: number; batches: number };
 }
+"#;
 
+#[cfg(feature = "runs")]
+#[wasm_bindgen(typescript_custom_section)]
+const TS_RUN_TYPES: &'static str = r#"
 export interface SeedPoolConfig extends WorldConfig {
   /** The pool runs seeds firstSeed, firstSeed + 1, … (non-negative integers below 2⁵³).
    *  @default 1 */
@@ -658,41 +711,9 @@ export interface FigureRow {
   quick: boolean;
 }
 
-/** An axis-aligned box in the world frame, m. */
-export interface Bounds {
-  xmin: number;
-  xmax: number;
-  ymin: number;
-  ymax: number;
-}
-
-/** The world a lab drives in, for drawing. */
-export interface World {
-  /** Beacon positions [[x, y], …], m; beacon j is landmark id j with known correspondences. */
-  beacons: [number, number][];
-  /** Length of each straight, m: the loop length. */
-  straightLengthM: number;
-  /** Radius of the two half turns, m. */
-  turnRadiusM: number;
-  /** Length of one lap, m. */
-  perimeterM: number;
-  /** Frames one lap takes at the commanded speed (rounded up). */
-  stepsPerLap: number;
-  /** Time step, s. */
-  dt: number;
-  /** Sensor range limit, m. */
-  maxRange: number;
-  /** Full field of view centred on the heading, rad. */
-  fieldOfView: number;
-  /** The lap as the simulator's controller follows it: a closed polyline [[x, y], …] (m) from the
-   *  start point (0, 0), counter-clockwise, back to it. Exact on the straights; each half turn in
-   *  32 chords through points of the path. */
-  lapPath: [number, number][];
-  /** The smallest box holding the whole lap and every beacon (no margin). */
-  bounds: Bounds;
-}
 "#;
 
+#[cfg(feature = "runs")]
 #[wasm_bindgen(typescript_custom_section)]
 const TS_UTIAS_TYPES: &'static str = r#"
 /** What a UTIAS reading's barcode stands for: a landmark's subject number, or another robot (real clutter). */
@@ -827,6 +848,9 @@ extern "C" {
     /// A `World` returned to JS.
     #[wasm_bindgen(typescript_type = "World")]
     pub type WorldObject;
+    /// `RunDefaults` returned to JS.
+    #[wasm_bindgen(typescript_type = "RunDefaults")]
+    pub type RunDefaultsObject;
 
     /// A `SeedPoolConfig` from JS.
     #[wasm_bindgen(typescript_type = "SeedPoolConfig")]

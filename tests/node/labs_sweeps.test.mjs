@@ -10,9 +10,10 @@ import { existsSync, mkdtempSync, readFileSync, rmSync, symlinkSync, writeFileSy
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { slam, thrown, repoUrl } from './load.mjs';
+import { slam, runs, thrown, repoUrl } from './load.mjs';
 
-const { SeedPool, LoopLengthSweep, GateSweep, ClutterSweep, FigureTable, NeesLab, LoopLab, defaultLoopSeed } = slam;
+const { SeedPool, LoopLengthSweep, GateSweep, ClutterSweep, FigureTable } = runs;
+const { NeesLab, LoopLab, defaultLoopSeed, runDefaults } = slam;
 
 /** Advances `runner` with a fixed budget until progress 1, checking the progress never
  * falls and reaches 1 exactly when the runner says it is done; returns the calls. */
@@ -296,10 +297,12 @@ test('a strict TypeScript worker type-checks against the sweeps and the figure t
   symlinkSync(fileURLToPath(new URL('pkg/', repoUrl)), join(dir, 'pkg'));
   writeFileSync(
     join(dir, 'worker.ts'),
-    `import init, { SeedPool, LoopLengthSweep, GateSweep, ClutterSweep, FigureTable, NeesLab, defaultLoopSeed,
+    `import init, { NeesLab, defaultLoopSeed, type NeesSnapshot } from './pkg/ekf_slam.js';
+import initRuns, { SeedPool, LoopLengthSweep, GateSweep, ClutterSweep, FigureTable,
   type SeedPoolResult, type LoopLengthSweepResult, type GateSweepResult, type ClutterSweepResult, type FigureRow,
-  type Spread, type NeesSnapshot } from './pkg/ekf_slam.js';
+  type Spread } from './pkg/runs/ekf_slam_runs.js';
 await init();
+await initRuns();
 const seed: number = defaultLoopSeed();
 const pool = new SeedPool({ seeds: 20, laps: 2, straightLengthM: 14 });
 while (pool.advance(2000) < 1) { /* post pool.progress */ }

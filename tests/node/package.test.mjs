@@ -29,10 +29,11 @@ test('npm pack installs offline into a scratch project and the README samples ru
 
   const packed = JSON.parse(npm(['pack', pkgDir, '--json', '--pack-destination', dir], dir));
   const files = packed[0].files.map((f) => f.path).sort();
-  // The filter's files, and the widgets under widgets/ (tests/browser/package.test.mjs drives them).
+  // The main module's files, the runs module's under runs/, and the widgets under widgets/
+  // (tests/browser/package.test.mjs drives them).
   assert.deepEqual(
     files.filter((f) => !f.startsWith('widgets/')),
-    ['README.md', 'ekf_slam.d.ts', 'ekf_slam.js', 'ekf_slam_bg.wasm', 'package.json'],
+    ['README.md', 'ekf_slam.d.ts', 'ekf_slam.js', 'ekf_slam_bg.wasm', 'package.json', 'runs/ekf_slam_runs.d.ts', 'runs/ekf_slam_runs.js', 'runs/ekf_slam_runs_bg.wasm'],
   );
   assert.ok(files.includes('widgets/index.js'), files.join(', '));
   const tgz = join(dir, packed[0].filename);
@@ -62,6 +63,12 @@ test('npm pack installs offline into a scratch project and the README samples ru
   assert.notEqual(alt, sample('In Node', 'js'));
   writeFileSync(join(project, 'alt.mjs'), alt);
   assert.equal(execFileSync('node', ['alt.mjs'], { cwd: project, encoding: 'utf8' }), out);
+
+  // "The long runs": the runs module from its own export, its binary from the package.
+  writeFileSync(join(project, 'runs.mjs'), sample('The long runs', 'js'));
+  const gates = JSON.parse(execFileSync('node', ['runs.mjs'], { cwd: project, encoding: 'utf8' }).trim());
+  assert.deepEqual(gates.map((g) => g[0]), [3, 20]);
+  for (const [, duplicates, wrong] of gates) assert.ok(Number.isFinite(duplicates) && Number.isFinite(wrong), JSON.stringify(gates));
 
   // "On a course page": the module script, with Node's init and a stub document.
   const html = sample('On a course page', 'html');

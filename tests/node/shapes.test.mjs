@@ -5,10 +5,12 @@
 import test from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
-import { slam, thrown, repoUrl } from './load.mjs';
+import { slam, runs, thrown, repoUrl } from './load.mjs';
 
-const { EkfSlam, LoopLab, NeesLab, ScalingMeter, PoisonedWeb, UtiasReplay } = slam;
-const dts = readFileSync(new URL('pkg/ekf_slam.d.ts', repoUrl), 'utf8');
+const { EkfSlam, LoopLab, NeesLab, ScalingMeter, PoisonedWeb } = slam;
+const { UtiasReplay } = runs;
+// Both modules' declarations: an interface is looked up in the one that declares it.
+const dts = ['pkg/ekf_slam.d.ts', 'pkg/runs/ekf_slam_runs.d.ts'].map((f) => readFileSync(new URL(f, repoUrl), 'utf8')).join('\n');
 
 /** The keys of `export interface name { … }` in the .d.ts: { required: [...], optional: [...] }. */
 function declared(name) {

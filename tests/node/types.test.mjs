@@ -39,8 +39,10 @@ test('a strict TypeScript page type-checks against ekf_slam.d.ts', { skip: !exis
   symlinkSync(pkgDir, join(dir, 'pkg'));
   writeFileSync(
     join(dir, 'page.ts'),
-    `import init, { EkfSlam, LoopLab, NeesLab, ScalingMeter, UtiasReplay, type SlamEvent, type SlamConfig, type UtiasSnapshot, type Bounds } from './pkg/ekf_slam.js';
+    `import init, { EkfSlam, LoopLab, NeesLab, ScalingMeter, type SlamEvent, type SlamConfig, type Bounds } from './pkg/ekf_slam.js';
+import initRuns, { UtiasReplay, type UtiasSnapshot } from './pkg/runs/ekf_slam_runs.js';
 await init();
+await initRuns();
 const config: SlamConfig = { sigmaR: 0.1, metric: 'mahalanobis', initialPose: [0, 0, 0] };
 const f = new EkfSlam(config);
 f.predict(0.5, 0.1, 0.1);

@@ -5,7 +5,7 @@
 // README's pass count. The quick setting runs a smaller Monte Carlo, and its rows say so.
 //
 // Attributes: FIGURES in attributes.ts.
-import type { FigureRow } from '../../pkg/ekf_slam.js';
+import type { FigureRow } from '../../pkg/runs/ekf_slam_runs.js';
 import { FIGURES } from './attributes';
 import { h, checkbox, reducedMotion, seconds } from './ui';
 import { initWasm } from './wasm';

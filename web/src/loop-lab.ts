@@ -8,7 +8,8 @@
 //
 // Attributes: LOOP_LAB in attributes.ts.
 import uPlot from 'uplot';
-import type { Bounds, ClaimAndError, SeedPoolResult } from '../../pkg/ekf_slam.js';
+import type { Bounds } from '../../pkg/ekf_slam.js';
+import type { ClaimAndError, SeedPoolResult } from '../../pkg/runs/ekf_slam_runs.js';
 import { initWasm, type Ekf } from './wasm';
 import { LOOP_LAB } from './attributes';
 import { LoopLabView, type LoopFrame } from './labs';
@@ -156,14 +157,9 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
     for (const s of u.stops) s.input.addEventListener('change', () => this.setData({ 'pause-steps': this.pauseSteps().join(',') }));
     await super.start();
     const ekf = await initWasm();
-    // What the package's pool runs by default: an empty pool says so before it runs.
-    const empty = new ekf.SeedPool();
-    try {
-      const r = empty.result();
-      this.poolPlan = { seeds: r.seedsTotal, laps: r.laps };
-    } finally {
-      empty.free();
-    }
+    // What the package's pool runs by default (its runs module is fetched only when a
+    // pool is run).
+    this.poolPlan = ekf.runDefaults().seedPool;
     u.poolRun.textContent = `Pool ${this.poolPlan.seeds} seeds`;
     this.poolWords.retry = `Press ${u.poolRun.textContent} to try again.`;
     u.poolLap.replaceChildren(...Array.from({ length: this.poolPlan.laps }, (_, i) => h('option', { value: i + 1 }, `lap ${i + 1}`)));

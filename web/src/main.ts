@@ -8,5 +8,5 @@ export { EkfScalingMeter } from './scaling-meter';
 export { EkfPoisonedWeb } from './poisoned-web';
 export { EkfRealData } from './real-data';
 export { EkfFigures } from './figures';
-export { initWasm } from './wasm';
+export { initWasm, initRuns } from './wasm';
 export { ELEMENTS } from './attributes';

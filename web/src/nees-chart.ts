@@ -12,7 +12,7 @@
 //
 // Attributes: NEES_CHART in attributes.ts.
 import uPlot from 'uplot';
-import type { LoopLengthSweepResult } from '../../pkg/ekf_slam.js';
+import type { LoopLengthSweepResult } from '../../pkg/runs/ekf_slam_runs.js';
 import { NEES_CHART, definitionOf, rangeOf } from './attributes';
 import { LINEARIZATIONS, type Linearization, type NeesResult } from './labs';
 import { h, slider, checkbox, choice, swatch, chartWidth, fitChart, reducedMotion, named } from './ui';
@@ -148,15 +148,10 @@ export class EkfNeesChart extends Widget {
     // shows here, before anything is asked of the widget.
     const ekf = await initWasm();
     this.ekf = ekf;
-    // The package's default batches, from an empty sweep.
-    const empty = new ekf.LoopLengthSweep();
-    try {
-      const b = empty.result().batches;
-      if (!QUICK_BATCHES.includes(b)) u.sweepBatches.append(h('option', { value: b }, `${b} (the figure table’s)`));
-      u.sweepBatches.value = String(b);
-    } finally {
-      empty.free();
-    }
+    // The package's default batches (its runs module is fetched only when a sweep runs).
+    const b = ekf.runDefaults().loopLengthSweep.batches;
+    if (!QUICK_BATCHES.includes(b)) u.sweepBatches.append(h('option', { value: b }, `${b} (the figure table’s)`));
+    u.sweepBatches.value = String(b);
     u.run.addEventListener('click', () => this.run());
     u.length.input.addEventListener('change', () => this.run());
     for (const field of [u.runs, u.seed]) field.addEventListener('change', () => this.fieldChanged(field));

@@ -3,7 +3,8 @@
 // provisional list poison the map with duplicates and false landmarks.
 //
 // Attributes: POISONED_WEB in attributes.ts.
-import type { Bounds, ClutterSweepResult, GateSweepResult, Spread, World } from '../../pkg/ekf_slam.js';
+import type { Bounds, Spread, World } from '../../pkg/ekf_slam.js';
+import type { ClutterSweepResult, GateSweepResult } from '../../pkg/runs/ekf_slam_runs.js';
 import type { Ekf } from './wasm';
 import { POISONED_WEB, definitionOf, rangeOf } from './attributes';
 import { PoisonedView, type PoisonedCounters, type PoisonedFrame, type PoisonedSettings, type WebEventLine } from './labs';

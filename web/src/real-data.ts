@@ -5,8 +5,8 @@
 //
 // Attributes: REAL_DATA in attributes.ts. The export, the page's largest file, is fetched only when the
 // widget comes near the viewport; a missing or damaged one is explained over the map.
-import { initWasm, type Ekf } from './wasm';
-import type { UtiasReplay, UtiasSnapshot, UtiasSummary } from '../../pkg/ekf_slam.js';
+import { initRuns, type Runs } from './wasm';
+import type { UtiasReplay, UtiasSnapshot, UtiasSummary } from '../../pkg/runs/ekf_slam_runs.js';
 import { REAL_DATA, stopsOf } from './attributes';
 import { FaultError } from './faults';
 import { h, choice, legend, metres, reducedMotion } from './ui';
@@ -44,7 +44,8 @@ const missing = (src: string, detail: string, cause?: unknown) =>
 export class EkfRealData extends Widget {
   static spec = REAL_DATA;
 
-  private ekf!: Ekf;
+  /** The package's runs module (the replay is there), loaded with the export. */
+  private runs!: Runs;
   private replay: UtiasReplay | null = null;
   private snap: UtiasSnapshot | null = null;
   private truth: { x: number[]; y: number[] } = { x: [], y: [] };
@@ -107,7 +108,6 @@ export class EkfRealData extends Widget {
     for (const c of this.controls) c.disabled = true;
     u.status.textContent = 'The recorded run loads when this widget comes into view.';
     this.setAttribute('data-state', 'deferred');
-    this.ekf = await initWasm();
     this.transport.wire({
       frame: (seconds) => this.tick(seconds),
       jump: () => this.advanceTo(this.clock + 60),
@@ -167,6 +167,10 @@ export class EkfRealData extends Widget {
     this.setAttribute('data-state', 'loading');
     this.setData({ src });
     this.ui.status.textContent = 'loading the recorded run…';
+    // The replay's module is fetched beside the export, so neither waits for the other; its
+    // failure is reported once the export has arrived (a failed export is reported first).
+    const runs = initRuns();
+    runs.catch(() => {});
     let bytes: Uint8Array;
     try {
       let res: Response;
@@ -180,6 +184,7 @@ export class EkfRealData extends Widget {
       if (res.headers.get('Content-Type')?.startsWith('text/html'))
         throw missing(src, 'the server answered with a web page, not the file');
       bytes = new Uint8Array(await res.arrayBuffer());
+      this.runs = await runs;
       if (stale()) return;
       const replay = this.parse(bytes, src);
       this.replay?.free();
@@ -199,7 +204,7 @@ export class EkfRealData extends Widget {
   /** The replay of an export's bytes; a file that is not the export is a `data` fault. */
   private parse(bytes: Uint8Array, src: string): UtiasReplay {
     try {
-      return new this.ekf.UtiasReplay(bytes, this.ui.mode.value);
+      return new this.runs.UtiasReplay(bytes, this.ui.mode.value);
     } catch (e) {
       throw new FaultError(
         {

@@ -1,57 +1,98 @@
-// One wasm module per page: every widget awaits the same promise, so the binary is
-// fetched and compiled once however many widgets a page embeds, and they all share one
-// instance — the one `import init from 'ekf-slam'` gives a course page's own code, since
-// the widgets import the package's module rather than a copy of it. Workers cannot share
-// an instance (each has its own global scope); they get the compiled module
-// (`wasmModule`) in their first message and instantiate it without fetching anything,
-// which is what lets them run when the widgets are served from another origin.
+// The package's two wasm modules, each fetched, compiled and instantiated once per page:
+// every widget awaits the same promise, so a binary is fetched once however many widgets
+// a page embeds, and they all share one instance — the one `import init from 'ekf-slam'`
+// (or `'ekf-slam/runs'`) gives a course page's own code, since the widgets import the
+// package's modules rather than copies of them.
+//
+// - `filter` (pkg/ekf_slam_bg.wasm): the filter and the four labs, what every widget draws
+//   with first.
+// - `runs` (pkg/runs/ekf_slam_runs_bg.wasm): the exercises' long runs (seed pool, sweeps,
+//   figure table) and the real-data replay, fetched only when one of them is asked for.
+//
+// Workers cannot share an instance (each has its own global scope); they get the compiled
+// module in their first message and instantiate it without fetching anything, which is
+// what lets them run when the widgets are served from another origin.
 import init, * as ekf from '../../pkg/ekf_slam.js';
+import initRunsGlue, * as runs from '../../pkg/runs/ekf_slam_runs.js';
 import { FaultError } from './faults';
 
 export type Ekf = typeof ekf;
-
-/** The package's binary, beside its JavaScript module. */
-const wasmUrl = (): URL => new URL('../../pkg/ekf_slam_bg.wasm', import.meta.url);
-
-let compiled: Promise<WebAssembly.Module> | null = null;
-let ready: Promise<Ekf> | null = null;
-
-/** Fetches and compiles the binary (once). Rejects with a `FaultError` of kind `file`
- * (the page was opened from a file) or `wasm` (the binary did not load). */
-export function wasmModule(): Promise<WebAssembly.Module> {
-  compiled ??= compile();
-  return compiled;
+export type Runs = typeof runs;
+/** The package's modules, by name. */
+export interface Modules {
+  filter: Ekf;
+  runs: Runs;
 }
 
-/** The package, instantiated (once). Rejects as `wasmModule` does. */
-export function initWasm(): Promise<Ekf> {
+/** Each module's binary, beside its JavaScript module. */
+const URLS: { [M in keyof Modules]: () => URL } = {
+  filter: () => new URL('../../pkg/ekf_slam_bg.wasm', import.meta.url),
+  runs: () => new URL('../../pkg/runs/ekf_slam_runs_bg.wasm', import.meta.url),
+};
+/** wasm-bindgen's `init` of either module, as it is called here. */
+type Init = (options: { module_or_path: Promise<WebAssembly.Module> }) => Promise<unknown>;
+const GLUE: { [M in keyof Modules]: { init: Init; exports: Modules[M] } } = {
+  filter: { init, exports: ekf },
+  runs: { init: initRunsGlue, exports: runs },
+};
+
+const compiled: { [M in keyof Modules]?: Promise<WebAssembly.Module> } = {};
+const ready: { [M in keyof Modules]?: Promise<unknown> } = {};
+
+/** Fetches and compiles a module's binary (once). Rejects with a `FaultError` of kind
+ * `file` (the page was opened from a file) or `wasm` (the binary did not load). */
+export function wasmModule(name: keyof Modules = 'filter'): Promise<WebAssembly.Module> {
+  const p = (compiled[name] ??= compile(URLS[name]()));
+  // A failed fetch is tried again by the next caller (a widget's retry, the next job).
+  p.catch(() => {
+    if (compiled[name] === p) delete compiled[name];
+  });
+  return p;
+}
+
+/** A module, instantiated (once). Rejects as `wasmModule` does. */
+function instantiate<M extends keyof Modules>(name: M): Promise<Modules[M]> {
   // wasm-bindgen's init is called at once with the module still compiling, so a page's
   // own `init()` made after it waits for this same instance instead of fetching the
   // binary again; made before, it is that one the widgets get.
-  ready ??= init({ module_or_path: wasmModule() }).then(
-    () => ekf,
+  const glue = GLUE[name];
+  const p: Promise<unknown> = (ready[name] ??= glue.init({ module_or_path: wasmModule(name) }).then(
+    () => glue.exports,
     (e: unknown) => {
-      throw e instanceof FaultError ? e : wasmFault(`it did not start: ${message(e)}`, e);
+      if (ready[name] === p) delete ready[name];
+      throw e instanceof FaultError ? e : wasmFault(URLS[name](), `it did not start: ${message(e)}`, e);
     },
-  );
-  return ready;
+  ));
+  return p as Promise<Modules[M]>;
+}
+
+/** The package's main module (the filter and the labs), instantiated once per page. */
+export function initWasm(): Promise<Ekf> {
+  return instantiate('filter');
+}
+
+/** The package's runs module (the long runs and the real-data replay), instantiated once
+ * per page, on the first call. */
+export function initRuns(): Promise<Runs> {
+  return instantiate('runs');
 }
 
 const message = (e: unknown) => (e instanceof Error ? e.message : String(e));
 
-function wasmFault(detail: string, cause?: unknown): FaultError {
+function wasmFault(url: URL, detail: string, cause?: unknown): FaultError {
+  const file = url.pathname.split('/').pop();
   return new FaultError(
     {
       kind: 'wasm',
       what: 'The filter could not be loaded.',
-      todo: 'Reload the page. If this keeps happening, tell the page’s author that the widgets’ WebAssembly file (ekf_slam_bg.wasm) is missing or not served.',
-      detail: `${wasmUrl().href}: ${detail}`,
+      todo: `Reload the page. If this keeps happening, tell the page’s author that the widgets’ WebAssembly file (${file}) is missing or not served.`,
+      detail: `${url.href}: ${detail}`,
     },
     cause,
   );
 }
 
-async function compile(): Promise<WebAssembly.Module> {
+async function compile(url: URL): Promise<WebAssembly.Module> {
   if (typeof location !== 'undefined' && location.protocol === 'file:') {
     throw new FaultError({
       kind: 'file',
@@ -60,21 +101,20 @@ async function compile(): Promise<WebAssembly.Module> {
       detail: `opened from ${location.href}`,
     });
   }
-  const url = wasmUrl();
   let res: Response;
   try {
     res = await fetch(url);
   } catch (e) {
-    throw wasmFault(`the request failed (${message(e)})`, e);
+    throw wasmFault(url, `the request failed (${message(e)})`, e);
   }
-  if (!res.ok) throw wasmFault(`the server answered HTTP ${res.status}`);
+  if (!res.ok) throw wasmFault(url, `the server answered HTTP ${res.status}`);
   // A server that answers every unknown path with its front page.
-  if (res.headers.get('Content-Type')?.startsWith('text/html')) throw wasmFault('the server answered with a web page, not the file');
+  if (res.headers.get('Content-Type')?.startsWith('text/html')) throw wasmFault(url, 'the server answered with a web page, not the file');
   try {
     if (res.headers.get('Content-Type')?.startsWith('application/wasm')) return await WebAssembly.compileStreaming(res);
     // Served under another MIME type: compile from the bytes.
     return await WebAssembly.compile(await res.arrayBuffer());
   } catch (e) {
-    throw wasmFault(`it is not a valid WebAssembly module (${message(e)})`, e);
+    throw wasmFault(url, `it is not a valid WebAssembly module (${message(e)})`, e);
   }
 }

@@ -8,7 +8,7 @@
 // replaced job terminates its worker, so a stale job can never report.
 import { FaultError } from './faults';
 import { wasmModule } from './wasm';
-import type { Envelope, Jobs, Start } from './worker-protocol';
+import { JOB_MODULES, type Envelope, type Jobs, type Start } from './worker-protocol';
 
 /** The page's handlers of one job; exactly one of `done` and `error` is called, last. */
 export interface JobHandlers<P extends Jobs[keyof Jobs]> {
@@ -62,7 +62,7 @@ export class WorkerJob<K extends keyof Jobs> {
       this.stop();
       on.error(new FaultError({ kind: 'worker', what, todo: this.words.retry, detail }));
     };
-    wasmModule().then(
+    wasmModule(JOB_MODULES[this.job]).then(
       async (module) => {
         if (this.current !== token) return;
         let worker: Worker;

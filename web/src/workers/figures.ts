@@ -1,7 +1,7 @@
 // The chapter's figure table (F1–F7), off the main thread: the Rust FigureTable, the same
 // code as `cargo run --example chapter_figures`, advanced in chunks; after each chunk the
 // page gets the rows filled so far, the figure under way and its progress.
-import type { FigureRow } from '../../../pkg/ekf_slam.js';
+import type { FigureRow } from '../../../pkg/runs/ekf_slam_runs.js';
 import type { Job } from '../worker-protocol';
 import { runInChunks } from './chunks';
 
@@ -24,6 +24,7 @@ export interface FigureProgress {
 }
 
 export interface FiguresJob {
+  module: 'runs';
   request: { quick: boolean };
   progress: FigureProgress;
   done: FigureProgress;

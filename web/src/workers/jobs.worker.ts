@@ -1,9 +1,9 @@
-// The widgets' worker: one script for every job, bundled whole (the package's module
-// included) and inlined into the widgets as text (see worker-job.ts), so it starts from a
-// Blob URL on any origin and needs no file of its own.
-import * as ekf from '../../../pkg/ekf_slam.js';
-import init from '../../../pkg/ekf_slam.js';
-import type { Envelope, Jobs, Job, Protocol, Start } from '../worker-protocol';
+// The widgets' worker: one script for every job, bundled whole (the package's two modules'
+// JavaScript included) and inlined into the widgets as text (see worker-job.ts), so it
+// starts from a Blob URL on any origin and needs no file of its own.
+import init, * as ekf from '../../../pkg/ekf_slam.js';
+import initRuns, * as runs from '../../../pkg/runs/ekf_slam_runs.js';
+import { JOB_MODULES, type Envelope, type Jobs, type Job, type Protocol, type Start } from '../worker-protocol';
 import { neesJob } from './nees';
 import { scalingJob } from './scaling';
 import { seedPoolJob } from './pool';
@@ -27,10 +27,12 @@ const post = <P extends Protocol>(m: Envelope<P>) => scope.postMessage(m);
 scope.onmessage = async <K extends keyof Jobs>(ev: MessageEvent<Start<K>>) => {
   const { module, job, request } = ev.data;
   try {
-    await init({ module_or_path: module });
     const run = JOBS[job] as Job<Jobs[K]>;
     if (!run) throw new Error(`the worker has no job "${String(job)}"`);
-    const done = await run(ekf, request, (progress) => post<Jobs[K]>({ kind: 'progress', progress }));
+    const onRuns = JOB_MODULES[job] === 'runs';
+    await (onRuns ? initRuns : init)({ module_or_path: module });
+    const wasm = (onRuns ? runs : ekf) as Parameters<typeof run>[0];
+    const done = await run(wasm, request, (progress) => post<Jobs[K]>({ kind: 'progress', progress }));
     post<Jobs[K]>({ kind: 'done', done });
   } catch (e) {
     post({ kind: 'error', message: e instanceof Error ? e.message : String(e) });

@@ -3,12 +3,13 @@
 // lab's one rule. The worker posts the progress after each chunk, with the finished loop
 // lengths whenever one more is done (so the page draws the curve as it grows), and the
 // sweep's result at the end.
-import type { LoopLengthSweepConfig, LoopLengthSweepResult } from '../../../pkg/ekf_slam.js';
+import type { LoopLengthSweepConfig, LoopLengthSweepResult } from '../../../pkg/runs/ekf_slam_runs.js';
 import type { Job } from '../worker-protocol';
 import { advanceToEnd } from './advance';
 
 /** What the page asks and what this job answers. */
 export interface LoopSweepJob {
+  module: 'runs';
   request: LoopLengthSweepConfig;
   /** Run-steps done over the estimate of all; `partial` when a loop length was finished
    * since the last message. */

@@ -8,6 +8,7 @@ import type { Job } from '../worker-protocol';
 
 /** What the page asks and what this job answers. */
 export interface NeesJob {
+  module: 'filter';
   request: NeesRequest;
   /** The fraction of all the requested runs done so far, in [0, 1]. */
   progress: { fraction: number };

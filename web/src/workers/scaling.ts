@@ -18,6 +18,7 @@ export interface ScalingRequest {
 
 /** What the page asks and what this job answers. */
 export interface ScalingJob {
+  module: 'filter';
   request: ScalingRequest;
   /** N about to be measured; then its point and the Rust fit over every point so far
    * (null under three points). */

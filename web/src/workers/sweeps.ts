@@ -2,13 +2,14 @@
 // and wrong associations after three laps against γ_gate) and ClutterSweep (false
 // landmarks after 500 steps against the clutter rate, with and without the provisional
 // list). Each posts its finished points as it goes, so the page draws the curve growing.
-import type { ClutterSweepConfig, ClutterSweepResult, GateSweepConfig, GateSweepResult } from '../../../pkg/ekf_slam.js';
+import type { ClutterSweepConfig, ClutterSweepResult, GateSweepConfig, GateSweepResult } from '../../../pkg/runs/ekf_slam_runs.js';
 import type { Job } from '../worker-protocol';
 import { runInChunks } from './chunks';
 
 /** What the page asks and what this job answers: one sweep per config, in turn (the same
  * gates and seeds, say, under two association modes). */
 export interface GateSweepJob {
+  module: 'runs';
   request: { configs: GateSweepConfig[] };
   /** The fraction of every sweep done, and each sweep's gates finished so far. */
   progress: { fraction: number; results: GateSweepResult[] };
@@ -16,6 +17,7 @@ export interface GateSweepJob {
 }
 
 export interface ClutterSweepJob {
+  module: 'runs';
   request: { config: ClutterSweepConfig };
   /** The fraction done (the package's estimate, which grows with the maps), and the rates
    * finished so far. */
