@@ -5,7 +5,9 @@ cd "$(dirname "$0")/../.."
 cargo fmt --check
 cargo clippy --all-targets -- -D warnings
 # The wasm-bindgen layer (src/wasm) only compiles for wasm32: lint it there too.
+# The wasm bindings as the package's two modules are built (scripts/build-pkg.sh).
 cargo clippy --target wasm32-unknown-unknown --lib -- -D warnings
+cargo clippy --target wasm32-unknown-unknown --lib --no-default-features --features runs -- -D warnings
 # The crate docs' links resolve (a renamed or moved item breaks them silently otherwise).
 RUSTDOCFLAGS='-D warnings' cargo doc --no-deps --lib --quiet
 

@@ -131,7 +131,7 @@ pub fn from_js_strict<T: DeserializeOwned>(value: &JsValue, what: &str) -> Resul
 
 /// The message of a serde-wasm-bindgen error (its `Display` is the JS `Error`'s
 /// `toString()`, with an "Error: " prefix).
-fn serde_message(e: serde_wasm_bindgen::Error) -> String {
+pub fn serde_message(e: serde_wasm_bindgen::Error) -> String {
     let v: JsValue = e.into();
     match v.dyn_ref::<js_sys::Error>() {
         Some(err) => String::from(err.message()),

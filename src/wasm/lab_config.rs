@@ -145,4 +145,3 @@ pub(crate) fn js_clock(clock: &Option<js_sys::Function>) -> impl FnMut() -> f64 
         r.ok().and_then(|v| v.as_f64()).unwrap_or(f64::NAN)
     }
 }
-

@@ -22,7 +22,6 @@ use crate::labs::{
 use crate::sim::Bounds;
 use crate::EkfSlam;
 
-
 lab_config!(
     /// The loop lab's config as JS passes it (`LoopLabConfig` in the `.d.ts`).
     LoopConfigJs {

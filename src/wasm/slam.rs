@@ -9,10 +9,10 @@ use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 
 use super::config::config_from_js;
-use super::convert::{array_from_js_strict, error, slam_error, to_js};
+use super::convert::{array_from_js_strict, error, serde_message, slam_error, struct_fields, to_js};
 use super::reads::filter_reads;
 use super::types::{EventArray, FeatureArray, SlamConfigArg, SlamConfigObject};
-use crate::filter::{Feature, FilterState};
+use crate::filter::{Candidate, Config, Feature, FilterState, LandmarkState};
 use crate::EkfSlam;
 
 /// Reads `[{ r, phi, id? }]` strictly; a JS `Error` names the feature and its missing,
@@ -60,10 +60,11 @@ pub fn import_state_json(json: &str) -> Result<EkfSlam, JsError> {
     let value = js_sys::JSON::parse(json).map_err(|e| {
         bad(e.dyn_ref::<js_sys::Error>().map_or_else(|| "it does not parse".to_string(), |e| String::from(e.message())))
     })?;
+    check_nested_keys(&value).map_err(bad)?;
     let mut header = Header::default();
     let de = serde_wasm_bindgen::Deserializer::from(value);
     let state =
-        FilterState::deserialize(WithHeader { inner: de, header: &mut header }).map_err(|e| bad(e.to_string()))?;
+        FilterState::deserialize(WithHeader { inner: de, header: &mut header }).map_err(|e| bad(serde_message(e)))?;
     if header.format.as_deref() != Some(STATE_FORMAT) || header.version != Some(STATE_VERSION) {
         return Err(bad(format!(
             "format {:?} version {:?}, expected {STATE_FORMAT:?} version {STATE_VERSION}",
@@ -71,6 +72,39 @@ pub fn import_state_json(json: &str) -> Result<EkfSlam, JsError> {
         )));
     }
     EkfSlam::from_state(state).map_err(slam_error)
+}
+
+/// Refuses a key unknown to the state's nested objects: `config`, every `landmarks[i]`
+/// and `candidates[i]` (the state's only objects below the top, which the header's map
+/// reading checks). serde-wasm-bindgen reads a struct by looking up the fields it
+/// declares, so the `deny_unknown_fields` of those types never sees another key.
+fn check_nested_keys(state: &JsValue) -> Result<(), String> {
+    let get = |v: &JsValue, k: &str| js_sys::Reflect::get(v, &JsValue::from_str(k)).unwrap_or(JsValue::UNDEFINED);
+    let check = |v: &JsValue, what: &str, known: &[&str]| -> Result<(), String> {
+        if !v.is_object() || js_sys::Array::is_array(v) {
+            // Not an object: the deserializer names the type it expected.
+            return Ok(());
+        }
+        let keys = js_sys::Object::keys(v.unchecked_ref::<js_sys::Object>());
+        match keys.iter().filter_map(|k| k.as_string()).find(|k| !known.contains(&k.as_str())) {
+            Some(k) => Err(format!("{what}: unknown field `{k}`, expected one of {}", known.join(", "))),
+            None => Ok(()),
+        }
+    };
+    if !state.is_object() {
+        return Ok(());
+    }
+    check(&get(state, "config"), "config", struct_fields::<Config>())?;
+    for (list, known) in [("landmarks", struct_fields::<LandmarkState>()), ("candidates", struct_fields::<Candidate>())]
+    {
+        let items = get(state, list);
+        if let Some(items) = items.dyn_ref::<js_sys::Array>() {
+            for (i, item) in items.iter().enumerate() {
+                check(&item, &format!("{list}[{i}]"), known)?;
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The exported state's `format` and `version`, as read.

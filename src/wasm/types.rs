@@ -134,29 +134,6 @@ export interface Feature {
   id?: number;
 }
 
-/** What became of one feature, or of one landmark at the end of a frame. */
-export type SlamEvent =
-  /** The feature updated landmark `landmark` (an id); nis = νᵀS⁻¹ν. */
-  | { kind: 'matched'; landmark: number; nis: number }
-  /** The feature created landmark `landmark`. */
-  | { kind: 'born'; landmark: number }
-  /** The feature went to (or re-sighted) provisional candidate `candidate`. */
-  | { kind: 'candidate'; candidate: number }
-  /** The feature fell between γ_gate and χ²_new (nis is its smallest Mahalanobis distance to the map), or its
-   *  update could not be made and changed nothing (nis Infinity): S stopped being positive definite within the
-   *  frame, Σ is too ill-conditioned for the correction to keep it a covariance, or the correction would move a
-   *  position beyond maxPosition. */
-  | { kind: 'rejected'; nis: number }
-  /** Landmark `landmark`'s existence log-odds sank below the floor; it was deleted. */
-  | { kind: 'retired'; landmark: number }
-  /** The feature would have created a landmark, but the map holds `maxLandmarks`; it was discarded. */
-  | { kind: 'mapFull' }
-  /** No feature's event: with association 'jcbb', the frame's search reached `jcbbMaxNodes` (`nodes`).
-   *  Its best jointly compatible hypothesis (`kept` pairings) was kept and the frame's other bare
-   *  features were associated individually. It follows the features' events and precedes the
-   *  frame's `retired` events, so event i is still feature i's. */
-  | { kind: 'associationCapped'; nodes: number; kept: number };
-
 /** The innovation of a hypothetical observation (r, φ) of one landmark, as the update would compute it. */
 export interface Innovation {
   /** ν = z − ẑ: [range m, bearing rad], the bearing wrapped to (−π, π]. */
@@ -196,10 +173,34 @@ export interface CandidateInfo {
 }
 "#;
 
-// The world's config and drawing, the poisoned web's config and the spread over seeds:
-// in both modules' `.d.ts`, since the labs and the runs take and return them alike.
+// The filter's events, the world's config and drawing, the poisoned web's config and the
+// spread over seeds: in both modules' `.d.ts`, since the labs and the runs take and
+// return them alike.
 #[wasm_bindgen(typescript_custom_section)]
 const TS_WORLD_TYPES: &'static str = r#"
+/** What became of one feature, or of one landmark at the end of a frame. */
+export type SlamEvent =
+  /** The feature updated landmark `landmark` (an id); nis = νᵀS⁻¹ν. */
+  | { kind: 'matched'; landmark: number; nis: number }
+  /** The feature created landmark `landmark`. */
+  | { kind: 'born'; landmark: number }
+  /** The feature went to (or re-sighted) provisional candidate `candidate`. */
+  | { kind: 'candidate'; candidate: number }
+  /** The feature fell between γ_gate and χ²_new (nis is its smallest Mahalanobis distance to the map), or its
+   *  update could not be made and changed nothing (nis Infinity): S stopped being positive definite within the
+   *  frame, Σ is too ill-conditioned for the correction to keep it a covariance, or the correction would move a
+   *  position beyond maxPosition. */
+  | { kind: 'rejected'; nis: number }
+  /** Landmark `landmark`'s existence log-odds sank below the floor; it was deleted. */
+  | { kind: 'retired'; landmark: number }
+  /** The feature would have created a landmark, but the map holds `maxLandmarks`; it was discarded. */
+  | { kind: 'mapFull' }
+  /** No feature's event: with association 'jcbb', the frame's search reached `jcbbMaxNodes` (`nodes`).
+   *  Its best jointly compatible hypothesis (`kept` pairings) was kept and the frame's other bare
+   *  features were associated individually. It follows the features' events and precedes the
+   *  frame's `retired` events, so event i is still feature i's. */
+  | { kind: 'associationCapped'; nodes: number; kept: number };
+
 /** The simulated world every lab but the scaling meter drives in. Every field is optional;
  *  the defaults are the chapter's apartment (read them back with a lab's `world()`).
  *  Noise and sensor fields are shared by the simulator and the filter ("rigged in the filter's favour"). */

@@ -214,6 +214,7 @@ function fuzz(seed, calls) {
     }
   };
   const invariant = (f, i, what) => {
+    assert.ok(f.landmarkCount <= f.config().maxLandmarks, `${where(i, what)}: ${f.landmarkCount} landmarks in a map of at most ${f.config().maxLandmarks}`);
     const c = f.checkCovariance();
     const o = oracle(packed(f), f.dim);
     assert.ok(c.ok, `${where(i, what)}: checkCovariance refused Σ: ${c.message}`);

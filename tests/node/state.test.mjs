@@ -71,6 +71,32 @@ test('the fixtures cover the format: candidates, associated landmarks, every non
   assert.ok(configs.some((c) => Object.is(c.initialPose[0], -0)), 'an initialPose of −0');
 });
 
+test('importState refuses an unknown key in every object of a state, at any depth, naming it', () => {
+  for (const file of files) {
+    const json = readFileSync(new URL(file, dir), 'utf8');
+    // Every object of the exported state (the top, config, each landmark and candidate), by
+    // path; the key goes in as text so the numbers stay the file's (−0 included).
+    const objects = [];
+    const walk = (v, path) => {
+      if (Array.isArray(v)) v.forEach((x, i) => walk(x, `${path}[${i}]`));
+      else if (v && typeof v === 'object') {
+        objects.push(path);
+        for (const [k, x] of Object.entries(v)) walk(x, path ? `${path}.${k}` : k);
+      }
+    };
+    walk(JSON.parse(json), '');
+    assert.ok(objects.some((p) => p.startsWith('landmarks[')) && objects.includes('config'), `${file}: ${objects.join(' ')}`);
+    for (const path of objects) {
+      // The n-th '{' of the text opens the n-th object of the walk (both in document order).
+      const n = objects.indexOf(path);
+      let at = -1;
+      for (let k = 0; k <= n; k++) at = json.indexOf('{', at + 1);
+      const text = `${json.slice(0, at + 1)}"bogusKey":1,${json.slice(at + 1)}`;
+      assert.match(thrown(() => EkfSlam.importState(text)).message, /unknown field `bogusKey`/, `${file}: at ${path || 'the top'}`);
+    }
+  }
+});
+
 test('importState refuses another format or version, unknown and missing keys, naming them', () => {
   const json = readFileSync(new URL(files[0], dir), 'utf8');
   const cases = [
@@ -78,9 +104,9 @@ test('importState refuses another format or version, unknown and missing keys, n
     [json.replace('"version":1', '"version":2'), /version Some\(2\)/],
     [json.replace('"format":"ekf-slam-state",', ''), /format None/],
     [json.replace('"nextAutoId"', '"nextAutoID"'), /invalid state JSON: unknown field `nextAutoID`/],
-    [json.replace('"sigmaR"', '"sigma_r"'), /invalid state JSON: unknown field `sigma_r`/],
+    [json.replace('"sigmaR"', '"sigma_r"'), /invalid state JSON: config: unknown field `sigma_r`/],
     [json.replace(/,"poseFirst":\[[^\]]*\]/, ''), /invalid state JSON: missing field `poseFirst`/],
-    [json + ' {}', /invalid state JSON: trailing characters/],
+    [json + ' {}', /invalid state JSON: .*after JSON/],
     ['[]', /invalid state JSON/],
   ];
   for (const [text, message] of cases) {
