@@ -8,7 +8,7 @@
 import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { writeFileSync } from 'node:fs';
-import { slam } from '../node/load.mjs';
+import { slam, runs } from '../node/load.mjs';
 import { breakableWorkers, clickButton, launch, num, outDir, pngStats, settled, shadowText, startServer, waitState, watchedPage } from './harness.mjs';
 
 let server;
@@ -107,7 +107,7 @@ describe('exercise 4 in the loop lab', () => {
     assert.ok(ablated.claimed < honest.claimed && ablated.rmse > honest.rmse, 'the ablation shrinks the claim while the error grows');
     // The same numbers as the package's seed pool for this seed, bit for bit.
     const seed = await num(w.page, LAB, 'data-seed');
-    const pool = new slam.SeedPool({ firstSeed: seed, seeds: 1, laps: 1 });
+    const pool = new runs.SeedPool({ firstSeed: seed, seeds: 1, laps: 1 });
     while (pool.advance(100000) < 1);
     const [one] = pool.result().perSeed[0].laps;
     pool.free();
@@ -168,7 +168,7 @@ describe('exercise 4 in the loop lab', () => {
   });
 
   test('pool seeds: in a worker, pooled honest ratio in [0.8, 3] and ablated > 10, the package’s numbers; one point per seed and filter', async () => {
-    const seeds = new slam.SeedPool().result().seedsTotal;
+    const seeds = new runs.SeedPool().result().seedsTotal;
     await clickButton(w.page, LAB, `Pool ${seeds} seeds`);
     await until(w.page, LAB, 'data-pool-state', 'done');
     const honest = await num(w.page, LAB, 'data-pool-honest-ratio');
@@ -177,7 +177,7 @@ describe('exercise 4 in the loop lab', () => {
     assert.ok(honest >= 0.8 && honest <= 3, `pooled honest ratio ${honest}`);
     assert.ok(ablated > 10, `pooled ablated ratio ${ablated}`);
     // The same pool in Node, over the lab's loop length.
-    const pool = new slam.SeedPool({ straightLengthM: await num(w.page, LAB, 'data-straight-length-m') });
+    const pool = new runs.SeedPool({ straightLengthM: await num(w.page, LAB, 'data-straight-length-m') });
     while (pool.advance(100000) < 1);
     const r = pool.result();
     pool.free();
@@ -289,7 +289,7 @@ describe('exercise 5 in the NEES chart', () => {
     await clickButton(w.page, NEES, 'Sweep loop lengths');
     await until(w.page, NEES, 'data-sweep-state', 'done', 300000);
     const secs = (Date.now() - t0) / 1000;
-    const sweep = new slam.LoopLengthSweep({ batches: 3, runs: 40, firstSeed: 1 });
+    const sweep = new runs.LoopLengthSweep({ batches: 3, runs: 40, firstSeed: 1 });
     while (sweep.advance(1000000) < 1);
     const r = sweep.result();
     sweep.free();
@@ -364,7 +364,7 @@ describe('at 390 px', () => {
     const m = await watchedPage(browser, { viewport: { width: 390, height: 844 }, deviceScaleFactor: 2, reducedMotion: 'reduce' });
     await m.page.goto(server.url);
     for (const tag of [LAB, NEES, 'ekf-scaling-meter']) await waitState(m.page, tag, ['ready', 'idle']);
-    await clickButton(m.page, LAB, `Pool ${new slam.SeedPool().result().seedsTotal} seeds`);
+    await clickButton(m.page, LAB, `Pool ${new runs.SeedPool().result().seedsTotal} seeds`);
     await clickButton(m.page, NEES, 'Run Monte Carlo');
     await m.page.locator(NEES).getByLabel('Batches', { exact: true }).selectOption('3');
     await clickButton(m.page, NEES, 'Sweep loop lengths');
@@ -400,7 +400,7 @@ describe('a worker dies', () => {
     await b.context.addInitScript(breakableWorkers);
     await b.page.goto(server.url);
     for (const tag of [LAB, NEES]) await waitState(b.page, tag, ['ready', 'idle']);
-    const pool = `Pool ${new slam.SeedPool().result().seedsTotal} seeds`;
+    const pool = `Pool ${new runs.SeedPool().result().seedsTotal} seeds`;
     for (const [tag, button, state, words] of [
       [LAB, pool, 'data-pool-state', new RegExp(`^The seed pool stopped: its background worker failed\\.\\n+Press ${pool} to try again\\.`)],
       [NEES, 'Sweep loop lengths', 'data-sweep-state', /^The loop-length sweep stopped: its background worker failed\.\n+Press Sweep loop lengths to try again\./],

@@ -69,13 +69,20 @@ describe('the wasm binary is missing', () => {
     await w.context.route('**/*.wasm', (r) => r.fulfill({ status: 404, body: 'not found' }));
     await w.page.goto(server.url);
     for (const tag of WIDGETS) {
+      // The real-data widget asks for its module (the package's runs module) only when it
+      // comes near the viewport, with its export.
+      if (tag === 'ekf-real-data') {
+        assert.equal((await faultOf(w.page, tag)).state, 'deferred');
+        await w.page.evaluate((t) => document.querySelector(t).scrollIntoView(), tag);
+      }
       await waitState(w.page, tag, ['error']).catch(() => {});
       const f = await faultOf(w.page, tag);
       assert.equal(f.state, 'error', tag);
       assert.equal(f.fault, 'wasm', tag);
       assert.equal(f.shown, 1, `${tag}: ${f.shown} messages`);
       assert.match(f.text, /^The filter could not be loaded\.\n+Reload the page\. If this keeps happening, tell the page’s author/, tag);
-      assert.match(f.text, /ekf_slam_bg.*\.wasm: the server answered HTTP 404/, tag);
+      const binary = tag === 'ekf-real-data' ? /ekf_slam_runs_bg.*\.wasm: the server answered HTTP 404/ : /ekf_slam_bg.*\.wasm: the server answered HTTP 404/;
+      assert.match(f.text, binary, tag);
       assert.ok(f.overDrawing && f.box > 100, `${tag}: the message is not over the drawing (${f.box} px)`);
       const enabled = Object.entries(f.controls).filter(([, d]) => !d).map(([n]) => n);
       assert.deepEqual(enabled, [], `${tag}: controls still enabled`);
@@ -232,6 +239,8 @@ describe('the page opened as a file', () => {
       const p = await lax.newPage({ viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
       await p.goto(page);
       for (const tag of WIDGETS) {
+        // The real-data widget loads its module when it comes near the viewport.
+        if (tag === 'ekf-real-data') await p.evaluate((t) => document.querySelector(t).scrollIntoView(), tag);
         await waitState(p, tag, ['error']).catch(() => {});
         const f = await faultOf(p, tag);
         assert.equal(f.fault, 'file', tag);

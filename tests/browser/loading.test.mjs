@@ -83,10 +83,16 @@ describe('the UTIAS export', () => {
   });
 });
 
-describe('the wasm binary', () => {
-  test('is fetched once for every widget and worker of the page; the worker script once, with the first job', async () => {
+describe('the wasm binaries', () => {
+  test('each is fetched once for every widget and worker of the page, the runs module only when asked for; the worker script once, with the first job', async () => {
     const w = await recordingPage();
-    await w.page.goto(`${server.url}#real-data`);
+    const binaries = () =>
+      w.requests.filter((u) => new URL(u).pathname.endsWith('.wasm')).map((u) => new URL(u).pathname.replace(/-[\w-]{8}\.wasm$/, '.wasm'));
+    await w.page.goto(server.url);
+    for (const tag of ['ekf-loop-lab', 'ekf-poisoned-web']) await waitState(w.page, tag, ['ready', 'paused', 'playing', 'done']);
+    // At the top of the page: the main module only (the real-data widget waits off screen).
+    assert.deepEqual(binaries(), ['/assets/ekf_slam_bg.wasm']);
+    await w.page.evaluate(() => document.querySelector('ekf-real-data').scrollIntoView());
     await waitState(w.page, 'ekf-real-data', ['ready']);
     await w.page.evaluate(() => {
       document.querySelector('ekf-nees-chart').setAttribute('runs', '4');
@@ -96,8 +102,10 @@ describe('the wasm binary', () => {
     await waitState(w.page, 'ekf-nees-chart', ['done'], 60000);
     await clickButton(w.page, 'ekf-scaling-meter', 'Measure');
     await waitState(w.page, 'ekf-scaling-meter', ['done'], 60000);
-    const wasm = w.requests.filter((u) => new URL(u).pathname.endsWith('.wasm'));
-    assert.equal(wasm.length, 1, wasm.join('\n'));
+    // The real-data widget and the runs module's jobs share one fetch of it.
+    await clickButton(w.page, 'ekf-poisoned-web', 'Sweep gates');
+    await w.page.waitForFunction(() => document.querySelector('ekf-poisoned-web').getAttribute('data-gate-sweep-state') === 'running', null, { timeout: 30000 });
+    assert.deepEqual(binaries().sort(), ['/assets/ekf_slam_bg.wasm', '/assets/ekf_slam_runs_bg.wasm']);
     // The workers start from a Blob URL made from the worker's script, a module of the
     // bundle fetched once, with the first job.
     const worker = w.requests.filter((u) => /worker/i.test(u) && !u.startsWith('blob:'));

@@ -149,7 +149,11 @@ describe('bundled by Vite from the installed package', () => {
   test('import "ekf-slam/widgets": every element works, with no console error', async () => {
     const assets = readdirSync(join(dir, 'dist/assets'));
     console.log(`Vite emitted: ${assets.join(', ')}`);
-    assert.equal(assets.filter((a) => a.endsWith('.wasm')).length, 1, 'one wasm asset, shared by the package and the widgets');
+    // One asset per module of the package, shared by the package's own imports and the widgets.
+    assert.deepEqual(
+      assets.filter((a) => a.endsWith('.wasm')).map((a) => a.replace(/-[\w-]{8}\.wasm$/, '.wasm')).sort(),
+      ['ekf_slam_bg.wasm', 'ekf_slam_runs_bg.wasm'],
+    );
     assert.ok(assets.some((a) => a.startsWith('utias-compact')), 'the real-data export is an asset');
     const w = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
     await w.page.goto(url);
@@ -233,7 +237,10 @@ describe('unbundled, from another origin (as from a CDN)', () => {
     assert.equal(await w.page.evaluate(() => window.__dim), 3);
     const fromCdn = cdn.requests.filter((p) => p.endsWith('.wasm') || p.endsWith('.json'));
     console.log(`from the CDN origin: ${cdn.requests.length} requests, ${fromCdn.join(', ')}`);
-    assert.equal(cdn.requests.filter((p) => p.endsWith('.wasm')).length, 1, 'the wasm binary once, for the page, the widgets and the workers');
+    // Each binary once, for the page, the widgets and the workers.
+    const wasm = cdn.requests.filter((p) => p.endsWith('.wasm'));
+    assert.equal(wasm.length, 2, wasm.join(', '));
+    for (const f of ['/ekf_slam_bg.wasm', '/runs/ekf_slam_runs_bg.wasm']) assert.equal(wasm.filter((p) => p.endsWith(f)).length, 1, `${f}: ${wasm.join(', ')}`);
     assert.ok(cdn.requests.some((p) => p.endsWith('/widgets/data/utias-compact.json')));
     assert.deepEqual(w.problems, []);
     await w.context.close();

@@ -7,7 +7,7 @@
 import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { writeFileSync } from 'node:fs';
-import { slam } from '../node/load.mjs';
+import { slam, runs } from '../node/load.mjs';
 import { breakableWorkers, clickButton, launch, num, outDir, settled, shadowText, startServer, waitState, watchedPage } from './harness.mjs';
 
 const el = 'ekf-poisoned-web';
@@ -211,7 +211,7 @@ describe('the poisoned web, exercises 6 and 7', () => {
     assert.equal(await w.page.getAttribute(el, 'data-with-below-without'), 'true');
     // The rule the package states: the first rate above 0 where the filter without the
     // list keeps fewer than helpsFactor (twice) as many; the sweep ends there.
-    const empty = new slam.ClutterSweep();
+    const empty = new runs.ClutterSweep();
     const factor = empty.result().helpsFactor;
     empty.free();
     assert.equal(factor, 2);

@@ -167,24 +167,16 @@ export class EkfRealData extends Widget {
     this.setAttribute('data-state', 'loading');
     this.setData({ src });
     this.ui.status.textContent = 'loading the recorded run…';
-    // The replay's module is fetched beside the export, so neither waits for the other; its
-    // failure is reported once the export has arrived (a failed export is reported first).
+    // The replay's module (the package's runs module) is fetched beside the export, so
+    // neither waits for the other; a module that does not load is reported first (nothing
+    // works without it), then an export that does not.
     const runs = initRuns();
-    runs.catch(() => {});
+    const exported = this.fetchExport(src);
+    exported.catch(() => {});
     let bytes: Uint8Array;
     try {
-      let res: Response;
-      try {
-        res = await fetch(src);
-      } catch (e) {
-        throw missing(src, `the request failed (${message(e)})`, e);
-      }
-      if (!res.ok) throw missing(src, `the server answered HTTP ${res.status}`);
-      // A server that answers every unknown path with its front page.
-      if (res.headers.get('Content-Type')?.startsWith('text/html'))
-        throw missing(src, 'the server answered with a web page, not the file');
-      bytes = new Uint8Array(await res.arrayBuffer());
       this.runs = await runs;
+      bytes = await exported;
       if (stale()) return;
       const replay = this.parse(bytes, src);
       this.replay?.free();
@@ -199,6 +191,21 @@ export class EkfRealData extends Widget {
     this.reset();
     this.setAttribute('data-state', 'ready');
     if (this.flag('autoplay') && !reducedMotion()) this.transport.setPlaying(true);
+  }
+
+  /** The export's bytes; a request that fails, or an answer that is not the file, is a
+   * `data` fault naming `src`. */
+  private async fetchExport(src: string): Promise<Uint8Array> {
+    let res: Response;
+    try {
+      res = await fetch(src);
+    } catch (e) {
+      throw missing(src, `the request failed (${message(e)})`, e);
+    }
+    if (!res.ok) throw missing(src, `the server answered HTTP ${res.status}`);
+    // A server that answers every unknown path with its front page.
+    if (res.headers.get('Content-Type')?.startsWith('text/html')) throw missing(src, 'the server answered with a web page, not the file');
+    return new Uint8Array(await res.arrayBuffer());
   }
 
   /** The replay of an export's bytes; a file that is not the export is a `data` fault. */
