@@ -10,7 +10,9 @@
 //   document order) has left data-state "loading" and one of its canvases holds a painted
 //   pixel, read in the first animation frame that shows it;
 // - all_widgets_ready_ms: until every widget has left "loading";
-// - utias_export_fetched: whether the load fetched the UTIAS export (data/utias-*.json).
+// - utias_export_fetched: whether the load fetched the UTIAS export (data/utias-*.json);
+// - runs_module_fetched: whether it fetched the package's runs module (ekf_slam_runs_bg*.wasm),
+//   which only a long run or the real-data widget asks for.
 // Writes bench-output/bench-page.json (the `page` object of bench.json).
 //
 //   node bench/page.mjs [--loads 5] [--dist web/dist]
@@ -117,12 +119,13 @@ try {
       all_widgets_ready_ms: m.allReady,
       ...timing,
       utias_export_fetched: files.some((f) => /\/data\/utias[^/]*\.json$/.test(f.path)),
+      runs_module_fetched: files.some((f) => /ekf_slam_runs_bg[^/]*\.wasm$/.test(f.path)),
       files,
       errors,
     });
     console.error(
       `page load ${k + 1}/${loads}: ${runs.at(-1).bytes} bytes in ${files.length} requests, first widget drawn at ` +
-        `${m.firstDrawn?.toFixed(0)} ms, all ready at ${m.allReady?.toFixed(0)} ms, UTIAS export ${runs.at(-1).utias_export_fetched ? 'fetched' : 'not fetched'}`,
+        `${m.firstDrawn?.toFixed(0)} ms, all ready at ${m.allReady?.toFixed(0)} ms, UTIAS export ${runs.at(-1).utias_export_fetched ? 'fetched' : 'not fetched'}, runs module ${runs.at(-1).runs_module_fetched ? 'fetched' : 'not fetched'}`,
     );
     await context.close();
   }
@@ -131,12 +134,21 @@ try {
   await server.close();
 }
 
-// The package's module as scripts/build-pkg.sh reports it (raw and gzip -9), and the
-// page's copy of it as served.
-const pkgWasm = resolve(root, 'pkg/ekf_slam_bg.wasm');
-const wasmFile = readdirSync(join(dist, 'assets')).find((f) => f.endsWith('.wasm'));
-const wasmRaw = wasmFile ? readFileSync(join(dist, 'assets', wasmFile)) : null;
-const pkgRaw = existsSync(pkgWasm) ? readFileSync(pkgWasm) : null;
+// The package's two modules as scripts/build-pkg.sh reports them (raw and gzip -9), and the
+// page's copies as served.
+const gzip9 = (buf) => execFileSync('gzip', ['-9c'], { input: buf }).length;
+const packaged = (path) => {
+  const file = resolve(root, path);
+  if (!existsSync(file)) return null;
+  const raw = readFileSync(file);
+  return { path, bytes: raw.length, gzip9_bytes: gzip9(raw) };
+};
+const served = (prefix) => {
+  const file = readdirSync(join(dist, 'assets')).find((f) => f.startsWith(prefix) && f.endsWith('.wasm'));
+  if (!file) return null;
+  const raw = readFileSync(join(dist, 'assets', file));
+  return { path: `web/dist/assets/${file}`, bytes: raw.length, gzip_bytes: gzipSync(raw, { level: GZIP_LEVEL }).length };
+};
 const json = {
   loads,
   viewport: '1280×800, the page top in view',
@@ -148,6 +160,7 @@ const json = {
       'navigation start → the first widget (document order) has left data-state "loading" and a canvas of it holds a painted pixel (first animation frame that shows it)',
     all_widgets_ready_ms: 'navigation start → every widget has left data-state "loading"',
     utias_export_fetched: 'the load fetched data/utias-*.json',
+    runs_module_fetched: "the load fetched the package's runs module (ekf_slam_runs_bg*.wasm)",
   },
   median: {
     bytes: median(runs.map((r) => r.bytes)),
@@ -163,12 +176,14 @@ const json = {
   },
   first_widget: runs[0]?.first_widget ?? null,
   utias_export_fetched: runs.some((r) => r.utias_export_fetched),
+  runs_module_fetched: runs.some((r) => r.runs_module_fetched),
   wasm: {
-    // `gzip -9`, as scripts/build-pkg.sh reports it.
-    package: pkgRaw ? { path: 'pkg/ekf_slam_bg.wasm', bytes: pkgRaw.length, gzip9_bytes: execFileSync('gzip', ['-9c'], { input: pkgRaw }).length } : null,
-    page: wasmRaw
-      ? { path: `web/dist/assets/${wasmFile}`, bytes: wasmRaw.length, gzip_bytes: gzipSync(wasmRaw, { level: GZIP_LEVEL }).length }
-      : null,
+    // `gzip -9`, as scripts/build-pkg.sh reports them: the main module every widget needs
+    // first, and the runs module fetched on demand.
+    package: packaged('pkg/ekf_slam_bg.wasm'),
+    package_runs: packaged('pkg/runs/ekf_slam_runs_bg.wasm'),
+    page: served('ekf_slam_bg'),
+    page_runs: served('ekf_slam_runs_bg'),
   },
   runs: runs.map(({ files, ...r }, i) => (i === 0 ? { ...r, files } : r)),
 };

@@ -121,6 +121,7 @@ function pageSection() {
   if (!page) return 'Not measured in this run.';
   const md = page.median;
   const pkg = page.wasm?.package;
+  const runsPkg = page.wasm?.package_runs;
   const lines = [
     `Generated from the \`page\` object (\`node bench/page.mjs\`, run by \`npm run bench\`): ${page.loads} cold loads of the built`,
     `page (\`web/dist\`) in ${page.browser}, each in a fresh browser context (empty cache), ${page.viewport}, served by`,
@@ -135,10 +136,19 @@ function pageSection() {
     `| first widget drawn (\`<${page.first_widget}>\`) | ${md.first_widget_drawn_ms?.toFixed(0)} ms |`,
     `| every widget out of \`loading\` | ${md.all_widgets_ready_ms?.toFixed(0)} ms |`,
     `| the UTIAS export fetched by a load of the page's top | ${page.utias_export_fetched ? '**yes**' : 'no'} |`,
+    `| the runs module fetched by a load of the page's top | ${page.runs_module_fetched === undefined ? 'not measured' : page.runs_module_fetched ? '**yes**' : 'no'} |`,
     '',
     `"First widget drawn": from navigation start until the first widget in document order has left`,
     `\`data-state="loading"\` and one of its canvases holds a painted pixel, read in the first animation frame that`,
-    `shows it. The package's module, \`${pkg?.path}\` (\`bash scripts/build-pkg.sh\`), is ${pkg ? `${pkg.bytes.toLocaleString('en')} bytes, ${pkg.gzip9_bytes.toLocaleString('en')} with \`gzip -9\` (${kb(pkg.gzip9_bytes)}): the target of ≤ 200 kB (200,000 bytes) gzip is ${pkg.gzip9_bytes <= 200000 ? 'met' : '**not met**'}` : 'not measured'}.`,
+    `shows it. The package's main module, \`${pkg?.path}\` (\`bash scripts/build-pkg.sh\`: the filter and the four labs, all`,
+    `a page needs before anything is asked of it), is ${pkg ? `${pkg.bytes.toLocaleString('en')} bytes, ${pkg.gzip9_bytes.toLocaleString('en')} with \`gzip -9\` (${kb(pkg.gzip9_bytes)}): the target of ≤ 200 kB (200,000 bytes) gzip is ${pkg.gzip9_bytes <= 200000 ? 'met' : '**not met**'}` : 'not measured'}.`,
+    ...(runsPkg
+      ? [
+          `Its runs module, \`${runsPkg.path}\` (the seed pool, the sweeps, the figure table and the UTIAS replay), is`,
+          `${runsPkg.bytes.toLocaleString('en')} bytes, ${runsPkg.gzip9_bytes.toLocaleString('en')} with \`gzip -9\` (${kb(runsPkg.gzip9_bytes)}), fetched once when a long run starts or the`,
+          `real-data widget comes near the viewport.`,
+        ]
+      : []),
   ];
   return lines.join('\n');
 }

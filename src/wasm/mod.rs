@@ -7,16 +7,23 @@
 //! carrying the core's [`SlamError`](crate::SlamError) message and, like the core,
 //! changes nothing when it does.
 //!
-//! | module | JS |
-//! | --- | --- |
-//! | [`slam`] | `EkfSlam`, and the exported state's JSON |
-//! | [`labs`] | `LoopLab`, `NeesLab`, `ScalingMeter`, `PoisonedWeb` |
-//! | [`sweeps`] | `SeedPool`, `LoopLengthSweep`, `GateSweep`, `ClutterSweep`, `FigureTable`, `defaultLoopSeed()`; `NeesLab.meanBand`, `NeesLab.runsForBandFraction` |
-//! | [`utias`] | `UtiasReplay`, the real-data run |
-//! | [`reads`] | the filter reads every one of those classes but `UtiasReplay` offers |
-//! | [`config`], [`convert`] | the strict reader of JS objects, errors, conversions |
-//! | [`types`] | the `.d.ts` interfaces |
-//! | `bench` | the benchmark's exports, only with the `bench` feature (`scripts/bench.sh`); not in the npm package |
+//! The bindings build as two modules, chosen by Cargo feature, so that a page fetches
+//! only what it draws first: `filter` (the default; the npm package's main module) and
+//! `runs` (its `ekf-slam/runs` module, `--no-default-features --features runs`, fetched
+//! when a long run or the real-data replay is asked for). Both together make one module
+//! with everything.
+//!
+//! | module | feature | JS |
+//! | --- | --- | --- |
+//! | [`slam`] | `filter` | `EkfSlam`, and the exported state's JSON |
+//! | [`labs`] | `filter` | `LoopLab`, `NeesLab` (with `meanBand`, `runsForBandFraction`), `ScalingMeter`, `PoisonedWeb`, `defaultLoopSeed()`, `runDefaults()` |
+//! | [`reads`] | `filter` | the filter reads every one of those classes offers |
+//! | [`sweeps`] | `runs` | `SeedPool`, `LoopLengthSweep`, `GateSweep`, `ClutterSweep`, `FigureTable` |
+//! | [`utias`] | `runs` | `UtiasReplay`, the real-data run |
+//! | [`lab_config`] | both | the flat lab configs the labs and the runs read |
+//! | [`config`], [`convert`] | both | the strict reader of JS objects, errors, conversions |
+//! | [`types`] | both | the `.d.ts` interfaces (each module's own, and those they share) |
+//! | `bench` | `bench` | the benchmark's exports (`scripts/bench.sh`); not in the npm package |
 
 #[cfg(feature = "bench")]
 pub mod bench;
