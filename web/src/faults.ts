@@ -36,3 +36,18 @@ export function explain(err: unknown, todo = 'Press Reset to start again.'): Fau
   if (err instanceof FaultError) return err.fault;
   return { kind: 'lab', what: 'The filter stopped on an error.', todo, detail: message(err) };
 }
+
+/** Fetches a file a widget needs, refusing what is not the file: a request that fails, an
+ * HTTP error, or a web page sent in its place (a server that answers every unknown path
+ * with its front page). Each refusal is `fault(detail)`, the caller's words for it. */
+export async function fetchFile(url: string | URL, fault: (detail: string, cause?: unknown) => FaultError): Promise<Response> {
+  let res: Response;
+  try {
+    res = await fetch(url);
+  } catch (e) {
+    throw fault(`the request failed (${e instanceof Error ? e.message : String(e)})`, e);
+  }
+  if (!res.ok) throw fault(`the server answered HTTP ${res.status}`);
+  if (res.headers.get('Content-Type')?.startsWith('text/html')) throw fault('the server answered with a web page, not the file');
+  return res;
+}

@@ -8,7 +8,7 @@
 import { initRuns, type Runs } from './wasm';
 import type { UtiasReplay, UtiasSnapshot, UtiasSummary } from '../../pkg/runs/ekf_slam_runs.js';
 import { REAL_DATA, stopsOf } from './attributes';
-import { FaultError } from './faults';
+import { FaultError, fetchFile } from './faults';
 import { h, choice, legend, metres, reducedMotion } from './ui';
 import { Widget } from './widget';
 import { Chunked } from './chunked';
@@ -196,15 +196,7 @@ export class EkfRealData extends Widget {
   /** The export's bytes; a request that fails, or an answer that is not the file, is a
    * `data` fault naming `src`. */
   private async fetchExport(src: string): Promise<Uint8Array> {
-    let res: Response;
-    try {
-      res = await fetch(src);
-    } catch (e) {
-      throw missing(src, `the request failed (${message(e)})`, e);
-    }
-    if (!res.ok) throw missing(src, `the server answered HTTP ${res.status}`);
-    // A server that answers every unknown path with its front page.
-    if (res.headers.get('Content-Type')?.startsWith('text/html')) throw missing(src, 'the server answered with a web page, not the file');
+    const res = await fetchFile(src, (detail, cause) => missing(src, detail, cause));
     return new Uint8Array(await res.arrayBuffer());
   }
 

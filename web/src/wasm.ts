@@ -14,7 +14,7 @@
 // what lets them run when the widgets are served from another origin.
 import init, * as ekf from '../../pkg/ekf_slam.js';
 import initRunsGlue, * as runs from '../../pkg/runs/ekf_slam_runs.js';
-import { FaultError } from './faults';
+import { FaultError, fetchFile } from './faults';
 
 export type Ekf = typeof ekf;
 export type Runs = typeof runs;
@@ -101,15 +101,7 @@ async function compile(url: URL): Promise<WebAssembly.Module> {
       detail: `opened from ${location.href}`,
     });
   }
-  let res: Response;
-  try {
-    res = await fetch(url);
-  } catch (e) {
-    throw wasmFault(url, `the request failed (${message(e)})`, e);
-  }
-  if (!res.ok) throw wasmFault(url, `the server answered HTTP ${res.status}`);
-  // A server that answers every unknown path with its front page.
-  if (res.headers.get('Content-Type')?.startsWith('text/html')) throw wasmFault(url, 'the server answered with a web page, not the file');
+  const res = await fetchFile(url, (detail, cause) => wasmFault(url, detail, cause));
   try {
     if (res.headers.get('Content-Type')?.startsWith('application/wasm')) return await WebAssembly.compileStreaming(res);
     // Served under another MIME type: compile from the bytes.
