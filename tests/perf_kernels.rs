@@ -28,8 +28,9 @@ fn packed(n: usize, salt: u64) -> PackedSymmetric {
 #[test]
 fn the_fast_downdate_equals_the_reference_bit_for_bit() {
     // Every pair count the blocked kernel splits into (1..4 pairs per sweep, then the
-    // remainder), odd and even row lengths, and sizes around the vector width.
-    for n in [1usize, 2, 3, 4, 5, 7, 8, 9, 31, 64, 203] {
+    // remainder), odd and even row lengths, sizes around the vector width, and every
+    // n mod 4 (the rows go four at a time, then the last n mod 4 one by one).
+    for n in [1usize, 2, 3, 4, 5, 6, 7, 8, 9, 10, 31, 64, 203] {
         for comps in [2usize, 4, 6, 8, 10, 12, 16, 18] {
             let salt = (n * 100 + comps) as u64;
             let k: Vec<f64> = (0..comps * n).map(|i| val(i, salt + 1)).collect();

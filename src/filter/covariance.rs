@@ -24,6 +24,25 @@
 
 use nalgebra::DMatrix;
 
+/// Runs `kernel::<P>(…, c)` over the component pairs of a downdate in blocks of up to
+/// four pairs (`P` = 4, 3, 2 or 1), `c` the block's first component: the pair count is a
+/// constant inside each kernel, so its pair loop unrolls and its j loop vectorises.
+macro_rules! by_pair_blocks {
+    ($components:expr, $c:ident, $kernel:ident($($arg:expr),*)) => {{
+        let mut $c = 0;
+        while $c < $components {
+            let pairs = (($components - $c) / 2).min(4);
+            match pairs {
+                4 => $kernel::<4>($($arg),*),
+                3 => $kernel::<3>($($arg),*),
+                2 => $kernel::<2>($($arg),*),
+                _ => $kernel::<1>($($arg),*),
+            }
+            $c += 2 * pairs;
+        }
+    }};
+}
+
 /// Offset of row `i` in the packed buffer.
 #[inline(always)]
 pub const fn row_offset(i: usize) -> usize {
@@ -262,38 +281,21 @@ impl PackedSymmetric {
     pub fn downdate(&mut self, k: &[f64], p: &[f64], components: usize) {
         let n = self.dim;
         assert!(components % 2 == 0 && k.len() >= components * n && p.len() >= components * n);
-        // Rows two at a time: rows i and i + 1 share the loads of p[0..=i], which halves
-        // the traffic from the p columns (measured under Node: about 15 % off a single
-        // observation's update, 5 % off a stacked four).
+        // Rows four at a time: rows i..i + 4 share the loads of p[0..=i] (see
+        // `downdate_row_quad` for what that was measured to save); the last n mod 4 rows
+        // one by one (a kernel for two rows would only add code for at most three rows).
         let mut i = 0;
-        while i + 1 < n {
-            let (r0, r1) = self.data[row_offset(i)..row_offset(i + 2)].split_at_mut(i + 1);
-            let mut c = 0;
-            while c < components {
-                let pairs = ((components - c) / 2).min(4);
-                match pairs {
-                    4 => downdate_row_pair::<4>(r0, r1, k, p, n, i, c),
-                    3 => downdate_row_pair::<3>(r0, r1, k, p, n, i, c),
-                    2 => downdate_row_pair::<2>(r0, r1, k, p, n, i, c),
-                    _ => downdate_row_pair::<1>(r0, r1, k, p, n, i, c),
-                }
-                c += 2 * pairs;
-            }
-            i += 2;
+        while i + 3 < n {
+            let (r0, rest) = self.data[row_offset(i)..row_offset(i + 4)].split_at_mut(i + 1);
+            let (r1, rest) = rest.split_at_mut(i + 2);
+            let (r2, r3) = rest.split_at_mut(i + 3);
+            by_pair_blocks!(components, c, downdate_row_quad(r0, r1, r2, r3, k, p, n, i, c));
+            i += 4;
         }
-        if i < n {
+        while i < n {
             let row = &mut self.data[row_offset(i)..row_offset(i + 1)];
-            let mut c = 0;
-            while c < components {
-                let pairs = ((components - c) / 2).min(4);
-                match pairs {
-                    4 => downdate_row::<4>(row, k, p, n, i, c),
-                    3 => downdate_row::<3>(row, k, p, n, i, c),
-                    2 => downdate_row::<2>(row, k, p, n, i, c),
-                    _ => downdate_row::<1>(row, k, p, n, i, c),
-                }
-                c += 2 * pairs;
-            }
+            by_pair_blocks!(components, c, downdate_row(row, k, p, n, i, c));
+            i += 1;
         }
     }
 
@@ -338,13 +340,40 @@ impl PackedSymmetric {
     }
 }
 
-/// Rows i (`r0`, i + 1 entries) and i + 1 (`r1`, i + 2 entries) of the downdate for `P`
-/// component pairs from `c0`: the same operations per entry as [`downdate_row`], with each
-/// load of p serving both rows; the last entry of row i + 1 is done on its own.
+/// Rows i..i + 4 (`r0`…`r3`, of i + 1 … i + 4 entries) of the downdate for `P` component
+/// pairs from `c0`: the same operations per entry as [`downdate_row`], with each load of
+/// p[j] serving four rows; the six entries of rows i + 1..i + 4 past column i (the
+/// triangle the four rows end in) are done one by one.
+///
+/// Why four rows: the loop is mostly issue-bound — with two rows it ran at about
+/// 2.8 G entries/s at N = 250 and 2.4 G at N = 1000 under Node, Σ's 16 MB at N = 1000
+/// being in this machine's L3. Per `f64x2` of one row it does the fixed arithmetic (two
+/// `mul`, one `add`, one `sub`), a load and a store of Σ, and its share of what the rows
+/// processed together have in common: the two loads of p and the loop's address
+/// arithmetic. Four rows instead of two halve that share. Measured in wasm, two rows
+/// against four, same session, interleaved:
+///
+/// - the kernel alone, rank 2, n = 2003 (N = 1000): 0.84–0.90 → 0.70–0.75 ms under
+///   Node 20, 0.80–0.85 → 0.72 ms in Chromium 156; n = 503 (N = 250): 0.046–0.048 →
+///   0.040–0.042 ms and 0.039 → 0.034 ms; rank 4 (n = 2001) 1.37 → 1.23 ms and
+///   1.09 → 1.07 ms, rank 8 (n = 1002) 0.60 → 0.57 ms and 0.54 → 0.54 ms;
+/// - the benchmark's `update` (medians of 4 runs under Node, 5 in Chromium): N = 1000
+///   0.885 → 0.797 ms (Node) and 0.963 → 0.773 ms (Chromium), N = 250 0.061 → 0.045 ms
+///   and 0.058 → 0.046 ms.
+///
+/// Six rows was within 3 % of four at rank 2 and 5 % slower at rank 8; eight rows no
+/// better at rank 2 and a third slower at rank 8 (its 32 gains at rank 8 cannot all stay
+/// in registers); a hand-written `core::arch::wasm32` form (two, four or six rows, one
+/// or two `f64x2` per row and step, the same operations) was slower than this
+/// auto-vectorised loop in both engines. The wasm loop has no bounds checks (checked in
+/// the module: the slices are cut to `len` before it).
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn downdate_row_pair<const P: usize>(
+fn downdate_row_quad<const P: usize>(
     r0: &mut [f64],
     r1: &mut [f64],
+    r2: &mut [f64],
+    r3: &mut [f64],
     k: &[f64],
     p: &[f64],
     n: usize,
@@ -352,40 +381,64 @@ fn downdate_row_pair<const P: usize>(
     c0: usize,
 ) {
     let len = r0.len();
-    let (r1, last) = r1.split_at_mut(len);
-    let mut ka0 = [0.0; P];
-    let mut kb0 = [0.0; P];
-    let mut ka1 = [0.0; P];
-    let mut kb1 = [0.0; P];
+    let (r1, t1) = r1.split_at_mut(len);
+    let (r2, t2) = r2.split_at_mut(len);
+    let (r3, t3) = r3.split_at_mut(len);
+    // ka[r][q], kb[r][q]: row i + r's gains of pair q.
+    let mut ka = [[0.0; P]; 4];
+    let mut kb = [[0.0; P]; 4];
     let mut pa: [&[f64]; P] = [&[]; P];
     let mut pb: [&[f64]; P] = [&[]; P];
     for q in 0..P {
         let (a, b) = (c0 + 2 * q, c0 + 2 * q + 1);
-        ka0[q] = k[a * n + i];
-        kb0[q] = k[b * n + i];
-        ka1[q] = k[a * n + i + 1];
-        kb1[q] = k[b * n + i + 1];
+        for r in 0..4 {
+            ka[r][q] = k[a * n + i + r];
+            kb[r][q] = k[b * n + i + r];
+        }
         pa[q] = &p[a * n..a * n + len];
         pb[q] = &p[b * n..b * n + len];
     }
     for j in 0..len {
-        let mut s0 = r0[j];
-        let mut s1 = r1[j];
+        let (mut s0, mut s1, mut s2, mut s3) = (r0[j], r1[j], r2[j], r3[j]);
         for q in 0..P {
             let (x, y) = (pa[q][j], pb[q][j]);
-            s0 -= ka0[q] * x + kb0[q] * y;
-            s1 -= ka1[q] * x + kb1[q] * y;
+            s0 -= ka[0][q] * x + kb[0][q] * y;
+            s1 -= ka[1][q] * x + kb[1][q] * y;
+            s2 -= ka[2][q] * x + kb[2][q] * y;
+            s3 -= ka[3][q] * x + kb[3][q] * y;
         }
         r0[j] = s0;
         r1[j] = s1;
+        r2[j] = s2;
+        r3[j] = s3;
     }
-    // Entry (i + 1, i + 1).
-    let mut s = last[0];
-    for q in 0..P {
-        let (a, b) = (c0 + 2 * q, c0 + 2 * q + 1);
-        s -= ka1[q] * p[a * n + i + 1] + kb1[q] * p[b * n + i + 1];
+    // Entries (i + 1, i + 1), (i + 2, i + 1..=i + 2), (i + 3, i + 1..=i + 3).
+    downdate_entries::<P>(t1, &ka[1], &kb[1], p, n, len, c0);
+    downdate_entries::<P>(t2, &ka[2], &kb[2], p, n, len, c0);
+    downdate_entries::<P>(t3, &ka[3], &kb[3], p, n, len, c0);
+}
+
+/// Entries j0.. of one row (`t`, a few entries), whose gains of the `P` pairs from `c0`
+/// are `ka`, `kb`: each `s ← s − (ka p_a[j] + kb p_b[j])`, pairs in order.
+#[inline(always)]
+fn downdate_entries<const P: usize>(
+    t: &mut [f64],
+    ka: &[f64; P],
+    kb: &[f64; P],
+    p: &[f64],
+    n: usize,
+    j0: usize,
+    c0: usize,
+) {
+    for (d, e) in t.iter_mut().enumerate() {
+        let j = j0 + d;
+        let mut s = *e;
+        for q in 0..P {
+            let (a, b) = (c0 + 2 * q, c0 + 2 * q + 1);
+            s -= ka[q] * p[a * n + j] + kb[q] * p[b * n + j];
+        }
+        *e = s;
     }
-    last[0] = s;
 }
 
 /// t = G s for the first three entries of one row: `t_r = (g_r0 s0 + g_r1 s1) + g_r2 s2`.
