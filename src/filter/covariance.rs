@@ -357,16 +357,21 @@ impl PackedSymmetric {
 ///   Node 20, 0.80–0.85 → 0.72 ms in Chromium 156; n = 503 (N = 250): 0.046–0.048 →
 ///   0.040–0.042 ms and 0.039 → 0.034 ms; rank 4 (n = 2001) 1.37 → 1.23 ms and
 ///   1.09 → 1.07 ms, rank 8 (n = 1002) 0.60 → 0.57 ms and 0.54 → 0.54 ms;
-/// - the benchmark's `update` (medians of 4 runs under Node, 5 in Chromium): N = 1000
-///   0.885 → 0.797 ms (Node) and 0.963 → 0.773 ms (Chromium), N = 250 0.061 → 0.045 ms
-///   and 0.058 → 0.046 ms.
+/// - the benchmark's `update`, 6 runs of `bench/run.mjs` and of `bench/browser.mjs` per
+///   build, alternating, on a loaded machine: median over the runs of each run's median
+///   (and of its minimum over rounds) at N = 1000 0.98 → 0.92 ms (0.86 → 0.76) under
+///   Node, 0.95 → 0.81 ms (0.87 → 0.71) in Chromium; at N = 250 0.063 → 0.050 ms
+///   (0.048 → 0.044) and 0.052 → 0.053 ms (0.048 → 0.042). Against `js_packed` timed in
+///   the same rounds, wasm went from 2.8× to 3.0× faster at N = 1000 under Node and
+///   from 2.1× to 2.5× in Chromium.
 ///
-/// Six rows was within 3 % of four at rank 2 and 5 % slower at rank 8; eight rows no
-/// better at rank 2 and a third slower at rank 8 (its 32 gains at rank 8 cannot all stay
-/// in registers); a hand-written `core::arch::wasm32` form (two, four or six rows, one
-/// or two `f64x2` per row and step, the same operations) was slower than this
-/// auto-vectorised loop in both engines. The wasm loop has no bounds checks (checked in
-/// the module: the slices are cut to `len` before it).
+/// Six rows was within 3 % of four at rank 2 and N = 1000, 9 % slower at N = 250 in
+/// Chromium and 5 % slower at rank 8; eight rows no better at rank 2 and slower at rank 8
+/// (by a third under Node: its 32 gains cannot all stay in registers); a hand-written
+/// `core::arch::wasm32` form (two, three, four or six rows, one or two `f64x2` per row
+/// and step, the same operations) was slower than this auto-vectorised loop in both
+/// engines. The wasm loop has no bounds checks (checked in the module: the slices are
+/// cut to `len` before it).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn downdate_row_quad<const P: usize>(
