@@ -80,7 +80,9 @@ describe('the wasm binary is missing', () => {
       assert.equal(f.state, 'error', tag);
       assert.equal(f.fault, 'wasm', tag);
       assert.equal(f.shown, 1, `${tag}: ${f.shown} messages`);
-      assert.match(f.text, /^The filter could not be loaded\.\n+Reload the page\. If this keeps happening, tell the page’s author/, tag);
+      const what = tag === 'ekf-real-data' ? 'The exercises’ long runs and the real-data replay could not be loaded.' : 'The filter could not be loaded.';
+      assert.ok(f.text.startsWith(`${what}\n`), `${tag}: ${f.text}`);
+      assert.match(f.text, /\n+Reload the page\. If this keeps happening, tell the page’s author/, tag);
       const binary = tag === 'ekf-real-data' ? /ekf_slam_runs_bg.*\.wasm: the server answered HTTP 404/ : /ekf_slam_bg.*\.wasm: the server answered HTTP 404/;
       assert.match(f.text, binary, tag);
       assert.ok(f.overDrawing && f.box > 100, `${tag}: the message is not over the drawing (${f.box} px)`);
@@ -94,7 +96,7 @@ describe('the wasm binary is missing', () => {
     await w.page.waitForTimeout(200);
     assert.equal((await faultOf(w.page, 'ekf-nees-chart')).overlays, 1);
     await w.page.screenshot({ path: `${root}test-output/fault-wasm.png`, fullPage: true });
-    assert.deepEqual(unexpected(w.problems, 'HTTP 404', 'status of 404', 'The filter could not be loaded.'), []);
+    assert.deepEqual(unexpected(w.problems, 'HTTP 404', 'status of 404', 'The filter could not be loaded.', 'could not be loaded.'), []);
     await w.context.close();
   });
 });

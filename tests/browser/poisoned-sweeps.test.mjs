@@ -231,7 +231,7 @@ describe('the poisoned web, exercises 6 and 7', () => {
     filter.free();
     lab.free();
     const summary = await shadowText(w.page, el, 'section.sweep:last-of-type .summary');
-    assert.ok(summary.includes(`fewer than ${factor}× as many (the package’s rule, its LIST_HELPS_FACTOR)`), summary);
+    assert.ok(summary.includes(`fewer than ${factor}× as many (the sweep’s rule for “helping”)`), summary);
     assert.ok(summary.includes(`a candidate becomes a landmark only with ${promoteAfter} consistent sightings`), summary);
     assert.ok(summary.includes(`within ${candidateWindow} frames of its first`), summary);
     assert.ok(summary.includes(`fall near one another ${promoteAfter} times in ${candidateWindow} frames`), summary);

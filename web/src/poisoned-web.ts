@@ -860,7 +860,7 @@ function clutterSummary(r: ClutterSweepResult, association: string, { promoteAft
       : '';
   return (
     `${head} It stops helping at ${at} false detections per frame, the first rate at which the filter without it keeps ` +
-    `fewer than ${r.helpsFactor}× as many (the package’s rule, its LIST_HELPS_FACTOR): ${p.without.mean.toFixed(1)} without, ` +
+    `fewer than ${r.helpsFactor}× as many (the sweep’s rule for “helping”): ${p.without.mean.toFixed(1)} without, ` +
     `${p.with.mean.toFixed(1)} with, ${p.reduction.toFixed(2)}×.${why}${grows} Where the count with the list comes that ` +
     `close to the count without it, the list has stopped earning its delay: every real beacon, too, waits for ` +
     `${promoteAfter} sightings before it is mapped.`

@@ -24,6 +24,12 @@ export interface Modules {
   runs: Runs;
 }
 
+/** What a reader is told does not work when a module does not load. */
+const WHAT: { [M in keyof Modules]: string } = {
+  filter: 'The filter could not be loaded.',
+  runs: 'The exercises’ long runs and the real-data replay could not be loaded.',
+};
+
 /** Each module's binary, beside its JavaScript module. */
 const URLS: { [M in keyof Modules]: () => URL } = {
   filter: () => new URL('../../pkg/ekf_slam_bg.wasm', import.meta.url),
@@ -42,7 +48,7 @@ const ready: { [M in keyof Modules]?: Promise<unknown> } = {};
 /** Fetches and compiles a module's binary (once). Rejects with a `FaultError` of kind
  * `file` (the page was opened from a file) or `wasm` (the binary did not load). */
 export function wasmModule(name: keyof Modules = 'filter'): Promise<WebAssembly.Module> {
-  const p = (compiled[name] ??= compile(URLS[name]()));
+  const p = (compiled[name] ??= compile(name));
   // A failed fetch is tried again by the next caller (a widget's retry, the next job).
   p.catch(() => {
     if (compiled[name] === p) delete compiled[name];
@@ -60,7 +66,7 @@ function instantiate<M extends keyof Modules>(name: M): Promise<Modules[M]> {
     () => glue.exports,
     (e: unknown) => {
       if (ready[name] === p) delete ready[name];
-      throw e instanceof FaultError ? e : wasmFault(URLS[name](), `it did not start: ${message(e)}`, e);
+      throw e instanceof FaultError ? e : wasmFault(name, URLS[name](), `it did not start: ${message(e)}`, e);
     },
   ));
   return p as Promise<Modules[M]>;
@@ -79,12 +85,12 @@ export function initRuns(): Promise<Runs> {
 
 const message = (e: unknown) => (e instanceof Error ? e.message : String(e));
 
-function wasmFault(url: URL, detail: string, cause?: unknown): FaultError {
+function wasmFault(name: keyof Modules, url: URL, detail: string, cause?: unknown): FaultError {
   const file = url.pathname.split('/').pop();
   return new FaultError(
     {
       kind: 'wasm',
-      what: 'The filter could not be loaded.',
+      what: WHAT[name],
       todo: `Reload the page. If this keeps happening, tell the page’s author that the widgets’ WebAssembly file (${file}) is missing or not served.`,
       detail: `${url.href}: ${detail}`,
     },
@@ -92,7 +98,8 @@ function wasmFault(url: URL, detail: string, cause?: unknown): FaultError {
   );
 }
 
-async function compile(url: URL): Promise<WebAssembly.Module> {
+async function compile(name: keyof Modules): Promise<WebAssembly.Module> {
+  const url = URLS[name]();
   if (typeof location !== 'undefined' && location.protocol === 'file:') {
     throw new FaultError({
       kind: 'file',
@@ -101,12 +108,12 @@ async function compile(url: URL): Promise<WebAssembly.Module> {
       detail: `opened from ${location.href}`,
     });
   }
-  const res = await fetchFile(url, (detail, cause) => wasmFault(url, detail, cause));
+  const res = await fetchFile(url, (detail, cause) => wasmFault(name, url, detail, cause));
   try {
     if (res.headers.get('Content-Type')?.startsWith('application/wasm')) return await WebAssembly.compileStreaming(res);
     // Served under another MIME type: compile from the bytes.
     return await WebAssembly.compile(await res.arrayBuffer());
   } catch (e) {
-    throw wasmFault(url, `it is not a valid WebAssembly module (${message(e)})`, e);
+    throw wasmFault(name, url, `it is not a valid WebAssembly module (${message(e)})`, e);
   }
 }
