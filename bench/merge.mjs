@@ -13,6 +13,18 @@ import { cpus } from 'node:os';
 
 const root = resolve(dirname(fileURLToPath(import.meta.url)), '..');
 const commit = process.argv.includes('--commit');
+
+/** The core's clock in MHz: Node's, else Linux's /proc/cpuinfo (virtual machines often give
+ * Node 0), else null. */
+function cpuMhz() {
+  if (cpus()[0]?.speed) return cpus()[0].speed;
+  try {
+    const m = readFileSync('/proc/cpuinfo', 'utf8').match(/^cpu MHz\s*:\s*([\d.]+)/m);
+    return m ? Math.round(Number(m[1])) : null;
+  } catch {
+    return null;
+  }
+}
 const part = (name, required) => {
   const p = resolve(root, `bench-output/bench-${name}.json`);
   if (!existsSync(p)) {
@@ -37,6 +49,8 @@ const bench = {
     node: wasm.runtime?.node,
     browser: browser?.runtime?.browser,
     cpu: cpus()[0]?.model ?? 'unknown',
+    // The clock the README counts flops per cycle at (MHz, as the OS reports it).
+    cpu_mhz: cpuMhz(),
     cores: cpus().length,
     load_average: wasm.runtime?.load_average,
     method: wasm.method ?? native.method,

@@ -117,6 +117,26 @@ const worstCheck = (p) =>
   Math.max(...['js_textbook', 'js_packed'].flatMap((k) => Object.values(p.js_check?.[k] ?? {})).filter(Number.isFinite));
 const checkText = engines.map(([e, p]) => `${sci(worstCheck(p))} in ${e}`).join(', ');
 
+/** Why (h)/(a) has a ceiling in this run: (a) must read and write every stored entry of the
+ * triangle once, and the probe (c) measures what reading and writing an entry costs here. */
+function ceilingText() {
+  const n = 3 + 2 * at;
+  const stored = (n * (n + 1)) / 2;
+  const rows = engines
+    .filter(([, p]) => p.js_packed?.[at] && p.update?.[at] && p.probe?.[at])
+    .map(([e, p]) => {
+      const floor = (p.probe[at] * stored) / (n * n);
+      return `under ${e} ${ms(floor)}, so (h)/(a) ≤ ${ratio(p.js_packed[at] / floor, 1)} × ((a) takes ${ratio(p.update[at] / floor)} × that)`;
+    });
+  if (!rows.length) return '';
+  return (
+    ` And (a) cannot go much further down: it reads and writes each of the triangle's ${stored.toLocaleString('en')} entries once,` +
+    ` and at the probe's cost per entry ((c) reads and writes n² of them) that alone takes ${rows.join('; ')}.` +
+    ` A target of 4 × over js_packed asks for more than this machine's memory moves at that rate, for any kernel that` +
+    ` reads and writes each entry once.`
+  );
+}
+
 function pageSection() {
   if (!page) return 'Not measured in this run.';
   const md = page.median;
@@ -359,7 +379,7 @@ core's peak for this instruction mix. A fused multiply–add would halve the flo
 one (relaxed SIMD's \`madd\` may or may not fuse), and the filter must give the same bits natively and in wasm.
 Why JavaScript cannot follow (a) down: JavaScript has no SIMD, so (h) does each entry's 2 multiplies and
 2 adds one lane at a time with a bounds check per load and store; at N = ${at} it spends
-${((1e6 * w.js_packed?.[at]) / ((((3 + 2 * at) * (4 + 2 * at)) / 2))).toFixed(2)} ns per stored entry under Node, (a) ${((1e6 * w.update[at]) / ((((3 + 2 * at) * (4 + 2 * at)) / 2))).toFixed(2)} ns. The machine is shared: under load the
+${((1e6 * w.js_packed?.[at]) / ((((3 + 2 * at) * (4 + 2 * at)) / 2))).toFixed(2)} ns per stored entry under Node, (a) ${((1e6 * w.update[at]) / ((((3 + 2 * at) * (4 + 2 * at)) / 2))).toFixed(2)} ns.${ceilingText()} The machine is shared: under load the
 memory-bound probe slows more than the arithmetic-bound kernels, which flatters (a)/(c).
 
 ### The page
