@@ -4,7 +4,10 @@
 // load's bytes on the wire can be read off the server (`stats()`, `reset()`).
 //
 // Options: `root` (the folder), `isolate` (send COOP/COEP headers: a cross-origin
-// isolated page gets performance.now() at 5 µs rather than 100 µs), `gzip` (default on).
+// isolated page gets performance.now() at 5 µs rather than 100 µs), `gzip` (default on),
+// `cache` (Cache-Control as a host sends it, default on; off, every fetch of a file reaches
+// the server and is counted), `cors` (Access-Control-Allow-Origin: *, as a CDN sends it).
+// The browser tests serve their scratch sites with it too (tests/browser/harness.mjs).
 import { createServer } from 'node:http';
 import { readFile, stat } from 'node:fs/promises';
 import { extname, join, normalize, resolve, sep } from 'node:path';
@@ -27,15 +30,16 @@ const COMPRESSIBLE = /^(text\/|application\/(json|wasm)|image\/svg)/;
 /** The gzip level of the served files: zlib's default, what hosts commonly use. */
 export const GZIP_LEVEL = 6;
 
-export async function serve({ root, isolate = false, gzip = true }) {
+export async function serve({ root, isolate = false, gzip = true, cache: cacheable = true, cors = false }) {
   const base = resolve(root);
   const cache = new Map();
   let log = [];
+  const origin = cors ? { 'Access-Control-Allow-Origin': '*' } : {};
   const server = createServer(async (req, res) => {
     const url = new URL(req.url, 'http://localhost');
     let path = normalize(join(base, decodeURIComponent(url.pathname)));
     if (path !== base && !path.startsWith(base + sep)) {
-      res.writeHead(403).end();
+      res.writeHead(403, origin).end();
       return;
     }
     try {
@@ -49,14 +53,10 @@ export async function serve({ root, isolate = false, gzip = true }) {
       }
       const useGzip = entry.gz && /\bgzip\b/.test(req.headers['accept-encoding'] ?? '');
       const body = useGzip ? entry.gz : entry.raw;
-      const headers = {
-        'Content-Type': type,
-        'Content-Length': body.length,
-        // Cacheable like a real host's assets: a second request of a file within one load
-        // (a worker's copy of the wasm) is served from the browser's cache.
-        'Cache-Control': 'public, max-age=600',
-        Vary: 'Accept-Encoding',
-      };
+      const headers = { ...origin, 'Content-Type': type, 'Content-Length': body.length, Vary: 'Accept-Encoding' };
+      // Cacheable like a real host's assets: a second request of a file within one load
+      // (a worker's copy of the wasm) is served from the browser's cache.
+      if (cacheable) headers['Cache-Control'] = 'public, max-age=600';
       if (useGzip) headers['Content-Encoding'] = 'gzip';
       if (isolate) {
         headers['Cross-Origin-Opener-Policy'] = 'same-origin';
@@ -66,7 +66,7 @@ export async function serve({ root, isolate = false, gzip = true }) {
       res.end(req.method === 'HEAD' ? undefined : body);
       log.push({ path: url.pathname, bytes: req.method === 'HEAD' ? 0 : body.length, raw: entry.raw.length, gzip: !!useGzip });
     } catch {
-      res.writeHead(404).end();
+      res.writeHead(404, origin).end('not found');
       log.push({ path: url.pathname, bytes: 0, raw: 0, status: 404 });
     }
   });

@@ -2,13 +2,12 @@
 // server the start command uses) or any folder with a plain static server (optionally
 // with CORS, as a CDN), launches Debian's Chromium through playwright-core, and records
 // every console error, page error and failed request so a test can assert none.
-import { mkdirSync, readFileSync, statSync } from 'node:fs';
-import { createServer } from 'node:http';
-import { extname, join, normalize } from 'node:path';
+import { mkdirSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { PNG } from 'pngjs';
 import { chromium } from 'playwright-core';
 import { preview } from 'vite';
+import { serve } from '../../bench/serve.mjs';
 
 export const root = fileURLToPath(new URL('../../', import.meta.url));
 export const outDir = `${root}test-output`;
@@ -25,40 +24,19 @@ export async function startServer() {
   return { url, close: () => new Promise((r) => server.httpServer.close(r)) };
 }
 
-const TYPES = {
-  '.html': 'text/html; charset=utf-8',
-  '.js': 'text/javascript; charset=utf-8',
-  '.mjs': 'text/javascript; charset=utf-8',
-  '.css': 'text/css; charset=utf-8',
-  '.json': 'application/json',
-  '.wasm': 'application/wasm',
-  '.png': 'image/png',
-  '.svg': 'image/svg+xml',
-};
-
-/** Serves folder `dir` on 127.0.0.1 (a free port): GET only, `index.html` for a folder,
- * every response with `Access-Control-Allow-Origin: *` when `cors` (as a CDN sends), and
- * each request's path recorded in `requests`. */
+/** Serves folder `dir` on 127.0.0.1 (a free port), as it is (no compression, no
+ * Cache-Control, so that every fetch of a file reaches the server), every response with
+ * `Access-Control-Allow-Origin: *` when `cors` (as a CDN sends), and each request's path in
+ * `requests`. The benchmark's server (bench/serve.mjs). */
 export async function staticServer(dir, { cors = false } = {}) {
-  const requests = [];
-  const server = createServer((req, res) => {
-    const path = decodeURIComponent(new URL(req.url, 'http://x').pathname);
-    requests.push(path);
-    const headers = cors ? { 'Access-Control-Allow-Origin': '*' } : {};
-    let file = normalize(join(dir, path));
-    if (!file.startsWith(normalize(dir))) return res.writeHead(403, headers).end();
-    try {
-      if (statSync(file).isDirectory()) file = join(file, 'index.html');
-      const body = readFileSync(file);
-      res.writeHead(200, { ...headers, 'Content-Type': TYPES[extname(file)] ?? 'application/octet-stream' });
-      res.end(body);
-    } catch {
-      res.writeHead(404, headers).end('not found');
-    }
-  });
-  await new Promise((r) => server.listen(0, '127.0.0.1', r));
-  const url = `http://127.0.0.1:${server.address().port}/`;
-  return { url, requests, close: () => new Promise((r) => server.close(r)) };
+  const s = await serve({ root: dir, gzip: false, cache: false, cors });
+  return {
+    url: s.url,
+    get requests() {
+      return s.stats().map((r) => r.path);
+    },
+    close: s.close,
+  };
 }
 
 export async function launch() {
