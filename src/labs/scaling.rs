@@ -449,17 +449,8 @@ mod tests {
         // Times over four decades, like a browser's run: 1 µs overhead plus 1 ns per N²,
         // and a largest point twice the curve (Σ no longer in cache). In absolute residuals
         // that one point would set the fit; in relative ones the small N still fit.
-        let point = |n: usize, ms: f64| ScalingPoint {
-            landmarks: n,
-            dim: 3 + 2 * n,
-            entries_per_update: 0,
-            entries_per_prediction: 0,
-            ms_per_update: ms,
-            updates: 1,
-            covariance_bytes: 0,
-        };
         let curve = |n: f64| 1e-3 + 1e-6 * n * n;
-        let ns = [10, 14, 20, 30, 50, 70, 100, 140, 200, 300, 500, 700, 1000, 1400, 2000, 3000];
+        let ns = SCHEDULE;
         let pts: Vec<_> = ns.iter().map(|&n| point(n, if n == 3000 { 2.0 } else { 1.0 } * curve(n as f64))).collect();
         let fit = fit_points(&pts).unwrap();
         for &n in &ns[..ns.len() - 1] {
