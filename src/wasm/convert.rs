@@ -90,6 +90,16 @@ fn keys(obj: &js_sys::Object) -> Vec<String> {
     js_sys::Object::keys(obj).iter().filter_map(|k| k.as_string()).collect()
 }
 
+/// "`what`: unknown field `k`; expected one of …" for the first key of `obj` not in
+/// `known` (the field names of a `Deserialize`, from [`struct_fields`]); `None` if there
+/// is none.
+pub fn unknown_key(obj: &js_sys::Object, known: &[&str], what: &str) -> Option<String> {
+    keys(obj)
+        .into_iter()
+        .find(|k| !known.contains(&k.as_str()))
+        .map(|k| format!("{what}: unknown field `{k}`; expected one of {}", known.join(", ")))
+}
+
 /// Reads a plain JS object into `T`, strictly: a key `T` does not declare is an error
 /// naming it, and a value of the wrong type is an error naming its key.
 ///
@@ -102,13 +112,8 @@ pub fn from_js_strict<T: DeserializeOwned>(value: &JsValue, what: &str) -> Resul
         return Err(error(format!("{what} must be a plain object, got {}", type_name(value))));
     }
     let obj: &js_sys::Object = value.unchecked_ref();
-    let known = struct_fields::<T>();
+    unknown_key(obj, struct_fields::<T>(), what).map_or(Ok(()), |e| Err(error(e)))?;
     let present = keys(obj);
-    for k in &present {
-        if !known.contains(&k.as_str()) {
-            return Err(error(format!("{what}: unknown field `{k}`; expected one of {}", known.join(", "))));
-        }
-    }
     match serde_wasm_bindgen::from_value::<T>(value.clone()) {
         Ok(t) => Ok(t),
         Err(whole) => {

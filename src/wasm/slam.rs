@@ -9,7 +9,7 @@ use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 
 use super::config::config_from_js;
-use super::convert::{array_from_js_strict, error, serde_message, slam_error, struct_fields, to_js};
+use super::convert::{array_from_js_strict, error, serde_message, slam_error, struct_fields, to_js, unknown_key};
 use super::reads::filter_reads;
 use super::types::{EventArray, FeatureArray, SlamConfigArg, SlamConfigObject};
 use crate::filter::{Candidate, Config, Feature, FilterState, LandmarkState};
@@ -81,15 +81,11 @@ pub fn import_state_json(json: &str) -> Result<EkfSlam, JsError> {
 fn check_nested_keys(state: &JsValue) -> Result<(), String> {
     let get = |v: &JsValue, k: &str| js_sys::Reflect::get(v, &JsValue::from_str(k)).unwrap_or(JsValue::UNDEFINED);
     let check = |v: &JsValue, what: &str, known: &[&str]| -> Result<(), String> {
+        // Not an object: the deserializer names the type it expected.
         if !v.is_object() || js_sys::Array::is_array(v) {
-            // Not an object: the deserializer names the type it expected.
             return Ok(());
         }
-        let keys = js_sys::Object::keys(v.unchecked_ref::<js_sys::Object>());
-        match keys.iter().filter_map(|k| k.as_string()).find(|k| !known.contains(&k.as_str())) {
-            Some(k) => Err(format!("{what}: unknown field `{k}`, expected one of {}", known.join(", "))),
-            None => Ok(()),
-        }
+        unknown_key(v.unchecked_ref(), known, what).map_or(Ok(()), Err)
     };
     if !state.is_object() {
         return Ok(());
