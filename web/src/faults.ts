@@ -28,13 +28,14 @@ export class FaultError extends Error {
   }
 }
 
-const message = (e: unknown) => (e instanceof Error ? e.message : String(e));
+/** An error's message, or the thrown value as text. */
+export const errorMessage = (e: unknown) => (e instanceof Error ? e.message : String(e));
 
 /** The fault for `err`: its own when it carries one, otherwise the filter stopped on
  * something it refused (`lab`), with `todo` as the way out. */
 export function explain(err: unknown, todo = 'Press Reset to start again.'): Fault {
   if (err instanceof FaultError) return err.fault;
-  return { kind: 'lab', what: 'The filter stopped on an error.', todo, detail: message(err) };
+  return { kind: 'lab', what: 'The filter stopped on an error.', todo, detail: errorMessage(err) };
 }
 
 /** Fetches a file a widget needs, refusing what is not the file: a request that fails, an
@@ -45,7 +46,7 @@ export async function fetchFile(url: string | URL, fault: (detail: string, cause
   try {
     res = await fetch(url);
   } catch (e) {
-    throw fault(`the request failed (${e instanceof Error ? e.message : String(e)})`, e);
+    throw fault(`the request failed (${errorMessage(e)})`, e);
   }
   if (!res.ok) throw fault(`the server answered HTTP ${res.status}`);
   if (res.headers.get('Content-Type')?.startsWith('text/html')) throw fault('the server answered with a web page, not the file');

@@ -8,7 +8,7 @@
 import { initRuns, type Runs } from './wasm';
 import type { UtiasReplay, UtiasSnapshot, UtiasSummary } from '../../pkg/runs/ekf_slam_runs.js';
 import { REAL_DATA, stopsOf } from './attributes';
-import { FaultError, fetchFile } from './faults';
+import { FaultError, errorMessage, fetchFile } from './faults';
 import { h, choice, legend, metres, reducedMotion } from './ui';
 import { Widget } from './widget';
 import { Chunked } from './chunked';
@@ -27,7 +27,6 @@ const defaultSrc = (): string =>
     ? new URL('/data/utias-compact.json', location.href).href
     : new URL(/* @vite-ignore */ './data/utias-compact.json', import.meta.url).href;
 
-const message = (e: unknown) => (e instanceof Error ? e.message : String(e));
 
 /** The export did not arrive. */
 const missing = (src: string, detail: string, cause?: unknown) =>
@@ -210,7 +209,7 @@ export class EkfRealData extends Widget {
           kind: 'data',
           what: 'The recorded run’s file is damaged, so it cannot be replayed.',
           todo: 'Reload the page. If this keeps happening, tell the page’s author that the file needs replacing (the widget’s `src`).',
-          detail: `${src}: ${message(e)}`,
+          detail: `${src}: ${errorMessage(e)}`,
         },
         e,
       );

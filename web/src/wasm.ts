@@ -12,17 +12,10 @@
 // Workers cannot share an instance (each has its own global scope); they get the compiled
 // module in their first message and instantiate it without fetching anything, which is
 // what lets them run when the widgets are served from another origin.
-import init, * as ekf from '../../pkg/ekf_slam.js';
-import initRunsGlue, * as runs from '../../pkg/runs/ekf_slam_runs.js';
-import { FaultError, fetchFile } from './faults';
+import { FaultError, errorMessage, fetchFile } from './faults';
+import { GLUE, type Ekf, type Modules, type Runs } from './glue';
 
-export type Ekf = typeof ekf;
-export type Runs = typeof runs;
-/** The package's modules, by name. */
-export interface Modules {
-  filter: Ekf;
-  runs: Runs;
-}
+export type { Ekf, Modules, Runs };
 
 /** What a reader is told does not work when a module does not load. */
 const WHAT: { [M in keyof Modules]: string } = {
@@ -35,24 +28,22 @@ const URLS: { [M in keyof Modules]: () => URL } = {
   filter: () => new URL('../../pkg/ekf_slam_bg.wasm', import.meta.url),
   runs: () => new URL('../../pkg/runs/ekf_slam_runs_bg.wasm', import.meta.url),
 };
-/** wasm-bindgen's `init` of either module, as it is called here. */
-type Init = (options: { module_or_path: Promise<WebAssembly.Module> }) => Promise<unknown>;
-const GLUE: { [M in keyof Modules]: { init: Init; exports: Modules[M] } } = {
-  filter: { init, exports: ekf },
-  runs: { init: initRunsGlue, exports: runs },
-};
 
 const compiled: { [M in keyof Modules]?: Promise<WebAssembly.Module> } = {};
 const ready: { [M in keyof Modules]?: Promise<unknown> } = {};
 
 /** Fetches and compiles a module's binary (once). Rejects with a `FaultError` of kind
  * `file` (the page was opened from a file) or `wasm` (the binary did not load). */
-export function wasmModule(name: keyof Modules = 'filter'): Promise<WebAssembly.Module> {
-  const p = (compiled[name] ??= compile(name));
-  // A failed fetch is tried again by the next caller (a widget's retry, the next job).
-  p.catch(() => {
-    if (compiled[name] === p) delete compiled[name];
-  });
+export function wasmModule(name: keyof Modules): Promise<WebAssembly.Module> {
+  let p = compiled[name];
+  if (!p) {
+    const fresh = compile(name);
+    // A failed fetch is tried again by the next caller (a widget's retry, the next job).
+    fresh.catch(() => {
+      if (compiled[name] === fresh) delete compiled[name];
+    });
+    p = compiled[name] = fresh;
+  }
   return p;
 }
 
@@ -66,7 +57,7 @@ function instantiate<M extends keyof Modules>(name: M): Promise<Modules[M]> {
     () => glue.exports,
     (e: unknown) => {
       if (ready[name] === p) delete ready[name];
-      throw e instanceof FaultError ? e : wasmFault(name, URLS[name](), `it did not start: ${message(e)}`, e);
+      throw e instanceof FaultError ? e : wasmFault(name, `it did not start: ${errorMessage(e)}`, e);
     },
   ));
   return p as Promise<Modules[M]>;
@@ -83,9 +74,9 @@ export function initRuns(): Promise<Runs> {
   return instantiate('runs');
 }
 
-const message = (e: unknown) => (e instanceof Error ? e.message : String(e));
 
-function wasmFault(name: keyof Modules, url: URL, detail: string, cause?: unknown): FaultError {
+function wasmFault(name: keyof Modules, detail: string, cause?: unknown): FaultError {
+  const url = URLS[name]();
   const file = url.pathname.split('/').pop();
   return new FaultError(
     {
@@ -108,12 +99,12 @@ async function compile(name: keyof Modules): Promise<WebAssembly.Module> {
       detail: `opened from ${location.href}`,
     });
   }
-  const res = await fetchFile(url, (detail, cause) => wasmFault(name, url, detail, cause));
+  const res = await fetchFile(url, (detail, cause) => wasmFault(name, detail, cause));
   try {
     if (res.headers.get('Content-Type')?.startsWith('application/wasm')) return await WebAssembly.compileStreaming(res);
     // Served under another MIME type: compile from the bytes.
     return await WebAssembly.compile(await res.arrayBuffer());
   } catch (e) {
-    throw wasmFault(name, url, `it is not a valid WebAssembly module (${message(e)})`, e);
+    throw wasmFault(name, `it is not a valid WebAssembly module (${errorMessage(e)})`, e);
   }
 }

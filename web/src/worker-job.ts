@@ -6,7 +6,7 @@
 // worker that dies or fails to start and a message that cannot be cloned all reach the
 // page as one `FaultError` whose words the widget chose; a finished, failed, stopped or
 // replaced job terminates its worker, so a stale job can never report.
-import { FaultError } from './faults';
+import { FaultError, errorMessage } from './faults';
 import { wasmModule } from './wasm';
 import { JOB_MODULES, type Envelope, type Jobs, type Start } from './worker-protocol';
 
@@ -71,7 +71,7 @@ export class WorkerJob<K extends keyof Jobs> {
           if (this.current !== token) return;
           worker = new Worker(url, { type: 'module', name: String(this.job) });
         } catch (e) {
-          fail(`${this.words.name} could not start its background worker.`, e instanceof Error ? e.message : String(e));
+          fail(`${this.words.name} could not start its background worker.`, errorMessage(e));
           return;
         }
         this.worker = worker;

@@ -1,6 +1,6 @@
 // What crosses between the page and the widgets' worker: the jobs it can run, each typed
 // by one protocol (its request, its progress messages, its result), and the envelopes.
-import type { Modules } from './wasm';
+import type { Modules } from './glue';
 import type { NeesJob } from './workers/nees';
 import type { ScalingJob } from './workers/scaling';
 import type { SeedPoolJob } from './workers/pool';

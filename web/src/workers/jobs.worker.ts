@@ -1,8 +1,8 @@
 // The widgets' worker: one script for every job, bundled whole (the package's two modules'
 // JavaScript included) and inlined into the widgets as text (see worker-job.ts), so it
 // starts from a Blob URL on any origin and needs no file of its own.
-import init, * as ekf from '../../../pkg/ekf_slam.js';
-import initRuns, * as runs from '../../../pkg/runs/ekf_slam_runs.js';
+import { errorMessage } from '../faults';
+import { GLUE } from '../glue';
 import { JOB_MODULES, type Envelope, type Jobs, type Job, type Protocol, type Start } from '../worker-protocol';
 import { neesJob } from './nees';
 import { scalingJob } from './scaling';
@@ -29,12 +29,12 @@ scope.onmessage = async <K extends keyof Jobs>(ev: MessageEvent<Start<K>>) => {
   try {
     const run = JOBS[job] as Job<Jobs[K]>;
     if (!run) throw new Error(`the worker has no job "${String(job)}"`);
-    const onRuns = JOB_MODULES[job] === 'runs';
-    await (onRuns ? initRuns : init)({ module_or_path: module });
-    const wasm = (onRuns ? runs : ekf) as Parameters<typeof run>[0];
+    const glue = GLUE[JOB_MODULES[job]];
+    await glue.init({ module_or_path: module });
+    const wasm = glue.exports as Parameters<typeof run>[0];
     const done = await run(wasm, request, (progress) => post<Jobs[K]>({ kind: 'progress', progress }));
     post<Jobs[K]>({ kind: 'done', done });
   } catch (e) {
-    post({ kind: 'error', message: e instanceof Error ? e.message : String(e) });
+    post({ kind: 'error', message: errorMessage(e) });
   }
 };
