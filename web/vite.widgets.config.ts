@@ -4,7 +4,10 @@
 //   widgets/index.js        defines every element (`import 'ekf-slam/widgets'`)
 //   widgets/<element>.js    defines one (`import 'ekf-slam/widgets/loop-lab'`, …)
 //   widgets/shared-*.js     what they share (uPlot is bundled in: no dependency to install)
-//   widgets/*.d.ts          the elements' types, generated from web/src/attributes.ts
+//   widgets/*.d.ts          the elements' types, generated from web/src/attributes.ts and
+//                           web/src/api-types.ts (scripts/element-docs.mjs), with
+//                           jsx.d.ts and vue.d.ts for React and Vue templates
+//   custom-elements.json    (at the package's root) the Custom Elements Manifest
 //   widgets/data/           the UTIAS export <ekf-real-data> loads by default
 //
 // Every file sits in widgets/ itself, so one relative URL is right from any of them: the
@@ -20,7 +23,10 @@ import { copyFileSync, mkdirSync, writeFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { resolve } from 'node:path';
 import { workerSource } from './vite-plugins';
-import { ELEMENTS, accepted, defaultText, type ElementDef } from './src/attributes';
+import * as defs from './src/attributes';
+import { apiTypes, className, declarations, jsxTypes, manifest, moduleName, vueTypes } from '../scripts/element-docs.mjs';
+
+const { ELEMENTS } = defs;
 
 const here = fileURLToPath(new URL('.', import.meta.url));
 const pkg = resolve(here, '../pkg');
@@ -35,11 +41,6 @@ const binaries = [
   ['../../pkg/ekf_slam_bg.wasm', '../ekf_slam_bg.wasm'],
   ['../../pkg/runs/ekf_slam_runs_bg.wasm', '../runs/ekf_slam_runs_bg.wasm'],
 ];
-
-/** The element's module name: `ekf-loop-lab` → `loop-lab`. */
-const moduleName = (el: ElementDef) => el.tag.replace(/^ekf-/, '');
-/** Its class: `ekf-loop-lab` → `EkfLoopLab`. */
-const className = (el: ElementDef) => el.tag.replace(/(^|-)([a-z])/g, (_, __, c: string) => c.toUpperCase());
 
 /** The package's modules stay the package's: imported from beside widgets/, never bundled. */
 function packageModule(): Plugin {
@@ -71,65 +72,19 @@ function packageModule(): Plugin {
   };
 }
 
-/** The elements' declarations, from their attribute definitions. */
-function declarations(): string {
-  const doc = (el: ElementDef) =>
-    [
-      `/**`,
-      ` * \`<${el.tag}>\`, the chapter's ${el.title}. Attributes (the package's \`${el.api}\` config field in brackets):`,
-      ...el.attributes.map(
-        (a) =>
-          ` * - \`${a.name}\`${a.field ? ` (\`${a.field}\`)` : ''}${a.aliases?.length ? `, alias ${a.aliases.map((x) => `\`${x}\``).join(', ')}` : ''}: ${accepted(a)}, default ${defaultText(a)}. ${a.description}`,
-      ),
-      ` */`,
-    ].join('\n');
-  return `// Generated from web/src/attributes.ts by web/vite.widgets.config.ts; do not edit.
-// Importing this module defines every element.
-
-${ELEMENTS.map((el) => `${doc(el)}\nexport declare class ${className(el)} extends HTMLElement {\n  readonly tagName: '${el.tag.toUpperCase()}';\n}`).join('\n\n')}
-
-/** Instantiates the package's wasm module, once per page; every widget awaits it. */
-export declare function initWasm(): Promise<typeof import('../ekf_slam.js')>;
-
-/** Instantiates the package's runs module (the long runs and the real-data replay), once per page, on the first call. */
-export declare function initRuns(): Promise<typeof import('../runs/ekf_slam_runs.js')>;
-
-/** Every element's tag, title and attribute definitions (what the README's table shows). */
-export declare const ELEMENTS: readonly {
-  tag: string;
-  title: string;
-  api: string;
-  attributes: readonly {
-    name: string;
-    field?: string;
-    aliases?: readonly string[];
-    type:
-      | { kind: 'number'; min: number; max: number; integer?: boolean; unit?: string }
-      | { kind: 'stops'; values: readonly number[]; unit?: string }
-      | { kind: 'choice'; values: readonly string[] }
-      | { kind: 'flag' }
-      | { kind: 'url' };
-    default: number | string | boolean | null;
-    defaultText?: string;
-    description: string;
-  }[];
-}[];
-
-declare global {
-  interface HTMLElementTagNameMap {
-${ELEMENTS.map((el) => `    '${el.tag}': ${className(el)};`).join('\n')}
-  }
-}
-`;
-}
-
-/** Writes the declarations and copies the data and uPlot's licence beside the modules. */
+/** Writes the manifest (custom-elements.json, at the package's root), the declarations
+ * and the React and Vue typings, and copies the data and uPlot's licence beside the modules. */
 function packageFiles(): Plugin {
   return {
     name: 'ekf-package-files',
     apply: 'build',
     closeBundle() {
-      writeFileSync(resolve(out, 'index.d.ts'), declarations());
+      const m = manifest(defs);
+      writeFileSync(resolve(pkg, 'custom-elements.json'), JSON.stringify(m, null, 2) + '\n');
+      writeFileSync(resolve(out, 'index.d.ts'), declarations(defs));
+      writeFileSync(resolve(out, 'api-types.d.ts'), apiTypes());
+      writeFileSync(resolve(out, 'jsx.d.ts'), jsxTypes(m));
+      writeFileSync(resolve(out, 'vue.d.ts'), vueTypes(m));
       for (const el of ELEMENTS) {
         const header = `// Generated by web/vite.widgets.config.ts; do not edit. Importing this module defines <${el.tag}>.\n`;
         writeFileSync(resolve(out, `${moduleName(el)}.d.ts`), `${header}export { ${className(el)} } from './index.js';\n`);

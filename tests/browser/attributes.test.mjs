@@ -6,7 +6,7 @@
 import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { defs } from '../../scripts/attribute-defs.mjs';
-import { clickButton, launch, num, settled, shadowText, startServer, waitState, watchedPage } from './harness.mjs';
+import { clickButton, launch, num, settled, shadowText, startServer, waitRun, waitState, watchedPage } from './harness.mjs';
 import { slam } from '../node/load.mjs';
 
 const { ELEMENTS, accepted, kebab, observedNames } = defs;
@@ -23,7 +23,7 @@ before(async () => {
   warnings = [];
   w.page.on('console', (m) => m.type() === 'warning' && warnings.push(m.text()));
   await w.page.goto(server.url);
-  for (const el of ELEMENTS) await waitState(w.page, el.tag, ['ready', 'idle', 'deferred']);
+  for (const el of ELEMENTS) await waitState(w.page, el.tag, ['ready', 'deferred']);
   await w.page.locator('ekf-real-data').scrollIntoViewIfNeeded();
   await waitState(w.page, 'ekf-real-data', ['ready']);
 });
@@ -132,43 +132,43 @@ const EFFECTS = {
       await set(p, t, 'straight-length-m', '8');
       await until(p, t, 'data-straight-length-m', 8);
       assert.equal(await p.locator(t).locator('input[type=range]').inputValue(), '8');
-      assert.equal(await attr(p, t, 'data-state'), 'idle');
+      assert.equal(await attr(p, t, 'data-state'), 'ready');
       // After one: it is redone at the new length.
       await set(p, t, 'runs', '4');
       await clickButton(p, t, 'Run Monte Carlo');
-      await waitState(p, t, ['done'], 60000);
+      await waitRun(p, t, 'monte-carlo', ['done'], 60000);
       assert.equal(await num(p, t, 'data-loop-length'), 8);
       await set(p, t, 'straight-length-m', '6');
       await until(p, t, 'data-loop-length', 6, 60000);
-      await waitState(p, t, ['done'], 60000);
+      await waitRun(p, t, 'monte-carlo', ['done'], 60000);
       await set(p, t, 'straight-length-m', null);
       await until(p, t, 'data-loop-length', 14, 60000);
-      await waitState(p, t, ['done'], 60000);
+      await waitRun(p, t, 'monte-carlo', ['done'], 60000);
     },
     runs: async (p) => {
       const t = 'ekf-nees-chart';
       // The previous case left a 4-run Monte Carlo drawn.
       await set(p, t, 'runs', '6');
       await until(p, t, 'data-runs', 6, 60000);
-      await waitState(p, t, ['done'], 60000);
+      await waitRun(p, t, 'monte-carlo', ['done'], 60000);
       assert.match(await shadowText(p, t, '.legend'), /6-run 95% band/);
       assert.match(await shadowText(p, t, 'p.note:last-of-type'), /mean over 6 runs/);
       assert.equal(await p.locator(t).getByLabel('Runs M', { exact: true }).inputValue(), '6');
       await set(p, t, 'runs', '4');
       await until(p, t, 'data-runs', 4, 60000);
-      await waitState(p, t, ['done'], 60000);
+      await waitRun(p, t, 'monte-carlo', ['done'], 60000);
     },
     seed: async (p) => {
       const t = 'ekf-nees-chart';
       const one = await num(p, t, 'data-mean-nees');
       await set(p, t, 'seed', '5');
       await until(p, t, 'data-seed', 5, 60000);
-      await waitState(p, t, ['done'], 60000);
+      await waitRun(p, t, 'monte-carlo', ['done'], 60000);
       assert.notEqual(await num(p, t, 'data-mean-nees'), one, 'other seeds, other runs');
       assert.equal(await p.locator(t).getByLabel('Seed', { exact: true }).inputValue(), '5');
       await set(p, t, 'seed', null);
       await until(p, t, 'data-seed', 1, 60000);
-      await waitState(p, t, ['done'], 60000);
+      await waitRun(p, t, 'monte-carlo', ['done'], 60000);
     },
     mode: async (p) => {
       const t = 'ekf-nees-chart';
@@ -187,16 +187,16 @@ const EFFECTS = {
       assert.ok(await p.locator(t).getByLabel('Compare linearizations').isChecked());
       await set(p, t, 'compare', null);
       await until(p, t, 'data-variants', 'standard', 60000);
-      await waitState(p, t, ['done'], 60000);
+      await waitRun(p, t, 'monte-carlo', ['done'], 60000);
     },
     autorun: {
       motion: true,
       run: async (p) => {
         const t = 'ekf-nees-chart';
         await set(p, t, 'runs', '4');
-        assert.equal(await attr(p, t, 'data-state'), 'idle');
+        assert.equal(await attr(p, t, 'data-state'), 'ready');
         await set(p, t, 'autorun', '');
-        await waitState(p, t, ['done'], 60000);
+        await waitRun(p, t, 'monte-carlo', ['done'], 60000);
         assert.equal(await num(p, t, 'data-runs'), 4);
       },
     },
@@ -208,7 +208,7 @@ const EFFECTS = {
       await until(p, t, 'data-max-ms', 1);
       assert.match(await shadowText(p, t, 'p.note'), /one update takes 1 ms/);
       await clickButton(p, t, 'Measure');
-      await waitState(p, t, ['done'], 120000);
+      await waitRun(p, t, 'measurement', ['done'], 120000);
       const series = JSON.parse(await attr(p, t, 'data-series'));
       assert.match(await attr(p, t, 'data-stop-reason'), /^one update took \d+ ms at N = \d+$/);
       assert.ok(series.at(-1)[1] >= 1 && series.slice(0, -1).every(([, ms]) => ms < 1), JSON.stringify(series));
@@ -219,7 +219,7 @@ const EFFECTS = {
       await set(p, t, 'max-mb', '1');
       assert.match(await shadowText(p, t, 'p.note'), /would pass\s+1 MB/);
       await clickButton(p, t, 'Measure');
-      await waitState(p, t, ['done'], 60000);
+      await waitRun(p, t, 'measurement', ['done'], 60000);
       assert.match(await attr(p, t, 'data-stop-reason'), /^a dense Σ at N = \d+ would pass 1 MB$/);
       await set(p, t, 'max-mb', null);
     },
@@ -228,7 +228,7 @@ const EFFECTS = {
       await set(p, t, 'max-n', '30');
       await until(p, t, 'data-max-n', 30);
       await clickButton(p, t, 'Measure');
-      await waitState(p, t, ['done'], 60000);
+      await waitRun(p, t, 'measurement', ['done'], 60000);
       assert.equal(await attr(p, t, 'data-stop-reason'), 'reached the largest N, 30');
       assert.deepEqual(JSON.parse(await attr(p, t, 'data-series')).map(([n]) => n), [10, 14, 20, 30]);
     },
@@ -237,7 +237,7 @@ const EFFECTS = {
       // max-n is still 30 from the case before: a short measurement.
       await set(p, t, 'seed', '9');
       await clickButton(p, t, 'Measure');
-      await waitState(p, t, ['done'], 60000);
+      await waitRun(p, t, 'measurement', ['done'], 60000);
       assert.equal(await num(p, t, 'data-seed'), 9);
       // A change while measuring restarts the measurement with it.
       await set(p, t, 'max-n', '100000');
@@ -246,7 +246,7 @@ const EFFECTS = {
       await set(p, t, 'seed', '3');
       await until(p, t, 'data-seed', 3);
       await set(p, t, 'max-n', '30');
-      await waitState(p, t, ['done'], 60000);
+      await waitRun(p, t, 'measurement', ['done'], 60000);
       assert.equal(await attr(p, t, 'data-stop-reason'), 'reached the largest N, 30');
       for (const a of ['seed', 'max-n', 'max-ms']) await set(p, t, a, null);
     },
@@ -256,7 +256,7 @@ const EFFECTS = {
         const t = 'ekf-scaling-meter';
         await set(p, t, 'max-n', '20');
         await set(p, t, 'autorun', '');
-        await waitState(p, t, ['done'], 60000);
+        await waitRun(p, t, 'measurement', ['done'], 60000);
         assert.equal(await num(p, t, 'data-points'), 3);
       },
     },
@@ -417,19 +417,19 @@ const EFFECTS = {
       assert.equal(await box.isChecked(), false);
       assert.equal(await attr(p, t, 'data-state'), 'running');
       await clickButton(p, t, 'Stop');
-      await until(p, t, 'data-state', 'idle');
+      await until(p, t, 'data-state', 'ready');
     },
     autorun: {
       motion: true,
       run: async (p) => {
         const t = 'ekf-figures';
-        await waitState(p, t, ['idle']);
+        await waitState(p, t, ['ready']);
         await set(p, t, 'quick', '');
         await set(p, t, 'autorun', '');
         await until(p, t, 'data-state', 'running');
         assert.equal(await attr(p, t, 'data-quick'), 'true');
         await clickButton(p, t, 'Stop');
-        await until(p, t, 'data-state', 'idle');
+        await until(p, t, 'data-state', 'ready');
         for (const a of ['autorun', 'quick']) await set(p, t, a, null);
       },
     },

@@ -9,7 +9,7 @@ import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { writeFileSync } from 'node:fs';
 import { slam, runs } from '../node/load.mjs';
-import { breakableWorkers, clickButton, launch, num, outDir, pngStats, settled, shadowText, startServer, waitState, watchedPage } from './harness.mjs';
+import { breakableWorkers, clickButton, launch, num, outDir, pngStats, settled, shadowText, startServer, waitRun, waitState, watchedPage } from './harness.mjs';
 
 let server;
 let browser;
@@ -20,7 +20,7 @@ before(async () => {
   browser = await launch();
   w = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
   await w.page.goto(server.url);
-  for (const tag of ['ekf-loop-lab', 'ekf-nees-chart']) await waitState(w.page, tag, ['ready', 'idle']);
+  for (const tag of ['ekf-loop-lab', 'ekf-nees-chart']) await waitState(w.page, tag, ['ready']);
 });
 
 after(async () => {
@@ -205,7 +205,7 @@ describe('exercise 4 in the loop lab', () => {
 describe('exercise 5 in the NEES chart', () => {
   test('the readouts keep to the stated rule, and the runs for half the width are the package’s', async () => {
     await clickButton(w.page, NEES, 'Run Monte Carlo');
-    await waitState(w.page, NEES, ['done'], 120000);
+    await waitRun(w.page, NEES, 'monte-carlo', ['done'], 120000);
     const rule = await shadowText(w.page, NEES, '.rule');
     assert.match(rule, /^Leaves the band and stays out means here: every step of the last third \(steps \d+–\d+\) lies outside the 40-run band/);
     const steps = await num(w.page, NEES, 'data-steps');
@@ -249,20 +249,20 @@ describe('exercise 5 in the NEES chart', () => {
     for (const length of ['4', '30']) {
       await w.page.locator(NEES).locator('input[type=range]').fill(length);
       await until(w.page, NEES, 'data-loop-length', length, 120000);
-      await waitState(w.page, NEES, ['done'], 120000);
+      await waitRun(w.page, NEES, 'monte-carlo', ['done'], 120000);
       ranges.push(await attr(w.page, NEES, 'data-y-range'));
     }
     assert.equal(ranges[0], ranges[1]);
     await w.page.locator(NEES).getByLabel('Seed', { exact: true }).fill('5');
     await w.page.locator(NEES).getByLabel('Seed', { exact: true }).dispatchEvent('change');
     await until(w.page, NEES, 'data-seed', '5', 120000);
-    await waitState(w.page, NEES, ['done'], 120000);
+    await waitRun(w.page, NEES, 'monte-carlo', ['done'], 120000);
     // "Run 161": the band of half the width, drawn.
     const half = await num(w.page, NEES, 'data-runs-for-half-band');
     const [lo, hi] = (await attr(w.page, NEES, 'data-band')).split(',').map(Number);
     await clickButton(w.page, NEES, `Run ${half}`);
     await until(w.page, NEES, 'data-runs', String(half), 120000);
-    await waitState(w.page, NEES, ['done'], 120000);
+    await waitRun(w.page, NEES, 'monte-carlo', ['done'], 120000);
     const [lo2, hi2] = (await attr(w.page, NEES, 'data-band')).split(',').map(Number);
     assert.ok(hi2 - lo2 <= (hi - lo) / 2, `${half}-run band [${lo2}, ${hi2}] against [${lo}, ${hi}]`);
     assert.equal(await w.page.locator(NEES).getByLabel('Runs M', { exact: true }).inputValue(), String(half));
@@ -274,12 +274,12 @@ describe('exercise 5 in the NEES chart', () => {
     for (const [label, v] of [['Runs M', '40'], ['Seed', '1']]) {
       await w.page.locator(NEES).getByLabel(label).fill(v);
       await w.page.locator(NEES).getByLabel(label).dispatchEvent('change');
-      await waitState(w.page, NEES, ['running'], 5000).catch(() => {});
-      await waitState(w.page, NEES, ['done'], 120000);
+      await waitRun(w.page, NEES, 'monte-carlo', ['running'], 5000).catch(() => {});
+      await waitRun(w.page, NEES, 'monte-carlo', ['done'], 120000);
     }
     await w.page.locator(NEES).locator('input[type=range]').fill('14');
     await until(w.page, NEES, 'data-loop-length', '14', 120000);
-    await waitState(w.page, NEES, ['done'], 120000);
+    await waitRun(w.page, NEES, 'monte-carlo', ['done'], 120000);
     assert.equal(await num(w.page, NEES, 'data-runs'), 40);
   });
 
@@ -324,14 +324,14 @@ const swatches = (page, tag) =>
 describe('exercise 8 in the NEES chart', () => {
   test('comparing linearizations: the verdict and the dotted line name the filter they describe, and the dashed band’s swatch is the colour drawn', async () => {
     // The single-filter chart first: its verdict names no filter.
-    if ((await attr(w.page, NEES, 'data-state')) !== 'done') {
+    if ((await attr(w.page, NEES, 'data-monte-carlo-state')) !== 'done') {
       await clickButton(w.page, NEES, 'Run Monte Carlo');
-      await waitState(w.page, NEES, ['done'], 120000);
+      await waitRun(w.page, NEES, 'monte-carlo', ['done'], 120000);
     }
     assert.match(await shadowText(w.page, NEES, '.rule'), /lies outside the 40-run band[^.]*\. The mean (is last inside|is never inside)/);
     await w.page.locator(NEES).getByLabel('Compare linearizations').check();
-    await waitState(w.page, NEES, ['running'], 5000).catch(() => {});
-    await waitState(w.page, NEES, ['done'], 180000);
+    await waitRun(w.page, NEES, 'monte-carlo', ['running'], 5000).catch(() => {});
+    await waitRun(w.page, NEES, 'monte-carlo', ['done'], 180000);
     assert.equal(await attr(w.page, NEES, 'data-variants'), 'standard,firstEstimates,rightInvariant');
     const rule = await shadowText(w.page, NEES, '.rule');
     const out = await attr(w.page, NEES, 'data-stays-out');
@@ -353,8 +353,8 @@ describe('exercise 8 in the NEES chart', () => {
     const s = pngStats(png, { half: half.rgb }, 10);
     assert.ok(s.counts.half > 300, `pixels of the dashed band's swatch colour ${half.rgb} on the chart: ${s.counts.half}`);
     await w.page.locator(NEES).getByLabel('Compare linearizations').uncheck();
-    await waitState(w.page, NEES, ['running'], 5000).catch(() => {});
-    await waitState(w.page, NEES, ['done'], 120000);
+    await waitRun(w.page, NEES, 'monte-carlo', ['running'], 5000).catch(() => {});
+    await waitRun(w.page, NEES, 'monte-carlo', ['done'], 120000);
     assert.deepEqual(w.problems, []);
   });
 });
@@ -363,7 +363,7 @@ describe('at 390 px', () => {
   test('the pool, the sweep and the scaling meter fit: nothing sticks out of its widget', async () => {
     const m = await watchedPage(browser, { viewport: { width: 390, height: 844 }, deviceScaleFactor: 2, reducedMotion: 'reduce' });
     await m.page.goto(server.url);
-    for (const tag of [LAB, NEES, 'ekf-scaling-meter']) await waitState(m.page, tag, ['ready', 'idle']);
+    for (const tag of [LAB, NEES, 'ekf-scaling-meter']) await waitState(m.page, tag, ['ready']);
     await clickButton(m.page, LAB, `Pool ${new runs.SeedPool().result().seedsTotal} seeds`);
     await clickButton(m.page, NEES, 'Run Monte Carlo');
     await m.page.locator(NEES).getByLabel('Batches', { exact: true }).selectOption('3');
@@ -371,9 +371,9 @@ describe('at 390 px', () => {
     await m.page.evaluate(() => document.querySelector('ekf-scaling-meter').setAttribute('max-n', '2000'));
     await clickButton(m.page, 'ekf-scaling-meter', 'Measure');
     await until(m.page, LAB, 'data-pool-state', 'done');
-    await waitState(m.page, NEES, ['done'], 120000);
+    await waitRun(m.page, NEES, 'monte-carlo', ['done'], 120000);
     await until(m.page, NEES, 'data-sweep-state', 'done', 300000);
-    await waitState(m.page, 'ekf-scaling-meter', ['done'], 120000);
+    await waitRun(m.page, 'ekf-scaling-meter', 'measurement', ['done'], 120000);
     for (const tag of [LAB, NEES, 'ekf-scaling-meter']) assert.deepEqual(await clipped(m.page, tag), [], tag);
     // The check sees a clip when there is one: the readouts kept on one line, as they were.
     await m.page.locator('ekf-scaling-meter').evaluate((host) => {
@@ -399,7 +399,7 @@ describe('a worker dies', () => {
     const b = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
     await b.context.addInitScript(breakableWorkers);
     await b.page.goto(server.url);
-    for (const tag of [LAB, NEES]) await waitState(b.page, tag, ['ready', 'idle']);
+    for (const tag of [LAB, NEES]) await waitState(b.page, tag, ['ready']);
     const pool = `Pool ${new runs.SeedPool().result().seedsTotal} seeds`;
     for (const [tag, button, state, words] of [
       [LAB, pool, 'data-pool-state', new RegExp(`^The seed pool stopped: its background worker failed\\.\\n+Press ${pool} to try again\\.`)],
@@ -427,7 +427,7 @@ describe('keyboard', () => {
   test('the new controls are reachable with Tab', async () => {
     const k = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
     await k.page.goto(server.url);
-    for (const tag of [LAB, NEES]) await waitState(k.page, tag, ['ready', 'idle']);
+    for (const tag of [LAB, NEES]) await waitState(k.page, tag, ['ready']);
     const reached = new Set();
     for (let i = 0; i < 40; i++) {
       await k.page.keyboard.press('Tab');

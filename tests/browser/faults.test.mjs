@@ -7,7 +7,7 @@ import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { chromium } from 'playwright-core';
-import { breakableWorkers, clickButton, launch, num, root, settled, shadowText, startServer, waitState, watchedPage } from './harness.mjs';
+import { breakableWorkers, clickButton, launch, num, root, settled, shadowText, startServer, waitRun, waitState, watchedPage } from './harness.mjs';
 
 const WIDGETS = ['ekf-loop-lab', 'ekf-nees-chart', 'ekf-scaling-meter', 'ekf-poisoned-web', 'ekf-real-data'];
 const EXPORT = readFileSync(`${root}web/dist/data/utias-compact.json`, 'utf8');
@@ -186,7 +186,7 @@ describe('a worker dies', () => {
       ['ekf-nees-chart', 'Run Monte Carlo', /^The Monte Carlo stopped: its background worker failed\.\n+Press Run Monte Carlo to try again\./],
       ['ekf-scaling-meter', 'Measure', /^The measurement stopped: its background worker failed\.\n+Press Measure to try again\./],
     ]) {
-      await waitState(w.page, tag, ['idle']);
+      await waitState(w.page, tag, ['ready']);
       if (tag === 'ekf-nees-chart') await w.page.evaluate((t) => document.querySelector(t).setAttribute('runs', '4'), tag);
       for (let attempt = 0; attempt < 2; attempt++) {
         await clickButton(w.page, tag, button);
@@ -205,7 +205,7 @@ describe('a worker dies', () => {
       await w.page.evaluate(() => (window.__breakWorkers = false));
       if (tag === 'ekf-scaling-meter') await w.page.evaluate((t) => document.querySelector(t).setAttribute('max-n', '20'), tag);
       await clickButton(w.page, tag, button);
-      await waitState(w.page, tag, ['done'], 60000);
+      await waitRun(w.page, tag, tag === 'ekf-nees-chart' ? 'monte-carlo' : 'measurement', ['done'], 60000);
       assert.equal((await faultOf(w.page, tag)).shown, 0);
       await w.page.evaluate(() => (window.__breakWorkers = true));
     }

@@ -8,7 +8,7 @@
 import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync, writeFileSync } from 'node:fs';
-import { breakableWorkers, clickButton, launch, num, outDir, root, shadowText, startServer, waitState, watchedPage } from './harness.mjs';
+import { breakableWorkers, clickButton, launch, num, outDir, root, shadowText, startServer, waitRun, waitState, watchedPage } from './harness.mjs';
 
 const el = 'ekf-figures';
 const full = process.env.EKF_FIGURES_FULL === '1';
@@ -56,7 +56,7 @@ before(async () => {
   w = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
   await w.page.goto(server.url);
   await w.page.locator(el).scrollIntoViewIfNeeded();
-  await waitState(w.page, el, ['idle']);
+  await waitState(w.page, el, ['ready']);
 });
 
 after(async () => {
@@ -90,13 +90,13 @@ describe('the figure table in the browser', () => {
     assert.match(current ?? '', /^F[2-7]$/);
     assert.match(pending ?? '', new RegExp(`^${current}\\s+computing… \\d+% of this figure$`));
     assert.match(await shadowText(w.page, el, '.controls'), /\d+%, [\d.]+ (ms|s) so far/);
-    await waitState(w.page, el, ['done'], full ? 900000 : 600000);
+    await waitRun(w.page, el, 'figures', ['done'], full ? 900000 : 600000);
     const secs = (Date.now() - t0) / 1000;
     const rows = await shownRows(w.page);
     const passed = await num(w.page, el, 'data-rows-passed');
     const total = await num(w.page, el, 'data-rows-total');
     console.log(
-      `figure table (${full ? 'full' : 'quick'}) in ${secs.toFixed(1)} s, ${await w.page.getAttribute(el, 'data-seconds')} s by the widget; ` +
+      `figure table (${full ? 'full' : 'quick'}) in ${secs.toFixed(1)} s, ${await w.page.getAttribute(el, 'data-figures-seconds')} s by the widget; ` +
         `per figure ${await w.page.getAttribute(el, 'data-figure-seconds')}; ${passed} of ${total} rows pass` +
         rows.filter((r) => !r.pass).map((r) => `\n  fails: ${r.figure} ${r.quantity}: ${r.ours} (target ${r.target})`).join(''),
     );
@@ -190,7 +190,7 @@ describe('faults', () => {
     const f = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
     await f.context.addInitScript(breakableWorkers);
     await f.page.goto(server.url);
-    await waitState(f.page, el, ['idle']);
+    await waitState(f.page, el, ['ready']);
     await clickButton(f.page, el, 'Compute the table');
     await waitState(f.page, el, ['error']).catch(() => {});
     assert.equal(await f.page.getAttribute(el, 'data-fault'), 'worker');
@@ -202,7 +202,7 @@ describe('faults', () => {
     assert.equal(await faultText(f.page), '');
     assert.equal(await f.page.getAttribute(el, 'data-fault'), null);
     await clickButton(f.page, el, 'Stop');
-    await waitState(f.page, el, ['idle']);
+    await waitState(f.page, el, ['ready']);
     assert.deepEqual(f.problems.filter((p) => !p.includes('stopped: its background worker failed')), []);
     await f.context.close();
   });

@@ -165,3 +165,20 @@ export function breakableWorkers() {
     }
   };
 }
+
+/** Waits until run `run` of the element (its `data-<run>-state`, the run's attribute in its
+ * definition: `monte-carlo`, `pool`, `sweep`, …) is one of `states`; throws with the
+ * element's error if it shows a fault instead. */
+export async function waitRun(page, selector, run, states, timeout = 30000) {
+  await page.waitForFunction(
+    ([sel, r, st]) => {
+      const e = document.querySelector(sel);
+      return e?.getAttribute('data-state') === 'error' || st.includes(e?.getAttribute(`data-${r}-state`));
+    },
+    [selector, run, states],
+    { timeout, polling: 100 },
+  );
+  const state = await page.getAttribute(selector, `data-${run}-state`);
+  if (!states.includes(state)) throw new Error(`${selector} failed: ${await page.getAttribute(selector, 'data-error')}`);
+  return state;
+}

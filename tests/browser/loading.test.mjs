@@ -4,7 +4,7 @@
 // workers use it.
 import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { clickButton, launch, startServer, waitState, watchedPage } from './harness.mjs';
+import { clickButton, launch, startServer, waitRun, waitState, watchedPage } from './harness.mjs';
 
 const EXPORT = /\/data\/utias-compact\.json$/;
 const OTHERS = ['ekf-loop-lab', 'ekf-nees-chart', 'ekf-scaling-meter', 'ekf-poisoned-web'];
@@ -34,7 +34,7 @@ describe('the UTIAS export', () => {
   test('a load of the page top does not request it; scrolling to the widget does', async () => {
     const w = await recordingPage();
     await w.page.goto(server.url);
-    for (const tag of OTHERS) await waitState(w.page, tag, ['ready', 'idle']);
+    for (const tag of OTHERS) await waitState(w.page, tag, ['ready']);
     assert.equal(await w.page.getAttribute('ekf-real-data', 'data-state'), 'deferred');
     // Settle a while: nothing on the top of the page asks for the export.
     await w.page.waitForTimeout(1000);
@@ -71,7 +71,7 @@ describe('the UTIAS export', () => {
     });
     await w.page.goto(`${server.url}#real-data`);
     await w.page.waitForFunction(() => document.querySelector('ekf-real-data').getAttribute('data-state') === 'loading');
-    for (const tag of OTHERS) await waitState(w.page, tag, ['ready', 'idle']);
+    for (const tag of OTHERS) await waitState(w.page, tag, ['ready']);
     await w.page.locator('ekf-loop-lab').scrollIntoViewIfNeeded();
     await clickButton(w.page, 'ekf-loop-lab', '+100 steps');
     assert.equal(await w.page.getAttribute('ekf-loop-lab', 'data-step'), '100');
@@ -89,7 +89,7 @@ describe('the wasm binaries', () => {
     const binaries = () =>
       w.requests.filter((u) => new URL(u).pathname.endsWith('.wasm')).map((u) => new URL(u).pathname.replace(/-[\w-]{8}\.wasm$/, '.wasm'));
     await w.page.goto(server.url);
-    for (const tag of ['ekf-loop-lab', 'ekf-poisoned-web']) await waitState(w.page, tag, ['ready', 'paused', 'playing', 'done']);
+    for (const tag of ['ekf-loop-lab', 'ekf-poisoned-web']) await waitState(w.page, tag, ['ready']);
     // At the top of the page: the main module only (the real-data widget waits off screen).
     assert.deepEqual(binaries(), ['/assets/ekf_slam_bg.wasm']);
     await w.page.evaluate(() => document.querySelector('ekf-real-data').scrollIntoView());
@@ -99,9 +99,9 @@ describe('the wasm binaries', () => {
       document.querySelector('ekf-scaling-meter').setAttribute('max-n', '20');
     });
     await clickButton(w.page, 'ekf-nees-chart', 'Run Monte Carlo');
-    await waitState(w.page, 'ekf-nees-chart', ['done'], 60000);
+    await waitRun(w.page, 'ekf-nees-chart', 'monte-carlo', ['done'], 60000);
     await clickButton(w.page, 'ekf-scaling-meter', 'Measure');
-    await waitState(w.page, 'ekf-scaling-meter', ['done'], 60000);
+    await waitRun(w.page, 'ekf-scaling-meter', 'measurement', ['done'], 60000);
     // The real-data widget and the runs module's jobs share one fetch of it.
     await clickButton(w.page, 'ekf-poisoned-web', 'Sweep gates');
     await w.page.waitForFunction(() => document.querySelector('ekf-poisoned-web').getAttribute('data-gate-sweep-state') === 'running', null, { timeout: 30000 });

@@ -11,7 +11,7 @@ import { cpSync, existsSync, mkdirSync, mkdtempSync, readFileSync, readdirSync, 
 import { join } from 'node:path';
 import { build, createServer } from 'vite';
 import { defs } from '../../scripts/attribute-defs.mjs';
-import { clickButton, launch, num, outDir, root, settled, staticServer, waitState, watchedPage } from './harness.mjs';
+import { clickButton, launch, num, outDir, root, settled, staticServer, waitRun, waitState, watchedPage } from './harness.mjs';
 
 const { ELEMENTS } = defs;
 const pkgDir = `${root}pkg`;
@@ -66,14 +66,14 @@ async function driveAll(page) {
     await settled(page, tag);
     assert.equal(await num(page, tag, 'data-step'), 100, tag);
   }
-  await waitState(page, 'ekf-nees-chart', ['idle']);
+  await waitState(page, 'ekf-nees-chart', ['ready']);
   await clickButton(page, 'ekf-nees-chart', 'Run Monte Carlo');
-  await waitState(page, 'ekf-nees-chart', ['done'], 60000);
+  await waitRun(page, 'ekf-nees-chart', 'monte-carlo', ['done'], 60000);
   const [lo, hi] = (await page.getAttribute('ekf-nees-chart', 'data-band')).split(',').map(Number);
   assert.ok(lo < 3 && hi > 3, `band [${lo}, ${hi}]`);
-  await waitState(page, 'ekf-scaling-meter', ['idle']);
+  await waitState(page, 'ekf-scaling-meter', ['ready']);
   await clickButton(page, 'ekf-scaling-meter', 'Measure');
-  await waitState(page, 'ekf-scaling-meter', ['done'], 60000);
+  await waitRun(page, 'ekf-scaling-meter', 'measurement', ['done'], 60000);
   assert.equal(await num(page, 'ekf-scaling-meter', 'data-points'), 4);
   await page.locator('ekf-real-data').scrollIntoViewIfNeeded();
   await waitState(page, 'ekf-real-data', ['ready']);
@@ -82,7 +82,7 @@ async function driveAll(page) {
   assert.ok((await num(page, 'ekf-real-data', 'data-t')) >= 60);
   // The figure table starts in its worker and fills its first rows (then is stopped: the
   // whole table is figures.test.mjs's).
-  await waitState(page, 'ekf-figures', ['idle']);
+  await waitState(page, 'ekf-figures', ['ready']);
   await clickButton(page, 'ekf-figures', 'Compute the table');
   await page.waitForFunction(() => Number(document.querySelector('ekf-figures').getAttribute('data-rows-done')) > 0, null, { timeout: 60000 });
   await clickButton(page, 'ekf-figures', 'Stop');
@@ -263,14 +263,14 @@ describe('the example course page', () => {
 
   /** The example's own checks: two widgets that work, and its plot drawn from the filter. */
   async function checkCoursePage(page) {
-    for (const tag of ['ekf-loop-lab', 'ekf-nees-chart']) await waitState(page, tag, ['ready', 'idle']);
+    for (const tag of ['ekf-loop-lab', 'ekf-nees-chart']) await waitState(page, tag, ['ready']);
     const defined = await page.evaluate((tags) => tags.filter((t) => customElements.get(t)), ELEMENTS.map((e) => e.tag));
     assert.deepEqual(defined, ['ekf-loop-lab', 'ekf-nees-chart']);
     await clickButton(page, 'ekf-loop-lab', '+100 steps');
     await settled(page, 'ekf-loop-lab');
     assert.equal(await num(page, 'ekf-loop-lab', 'data-seed'), 3);
     await clickButton(page, 'ekf-nees-chart', 'Run Monte Carlo');
-    await waitState(page, 'ekf-nees-chart', ['done'], 60000);
+    await waitRun(page, 'ekf-nees-chart', 'monte-carlo', ['done'], 60000);
     // σ_k √k = σ₁: the filter averages k independent sightings.
     const sigma = JSON.parse(await page.locator('#averaging svg').getAttribute('data-sigmas'));
     assert.equal(sigma.length, 30);

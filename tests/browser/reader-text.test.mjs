@@ -4,7 +4,7 @@
 // run included) or any title or aria-label.
 import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { clickButton, launch, startServer, waitState, watchedPage } from './harness.mjs';
+import { clickButton, launch, startServer, waitRun, waitState, watchedPage } from './harness.mjs';
 
 const DEVELOPER = /README|\bcargo\b/i;
 const TAGS = ['ekf-loop-lab', 'ekf-nees-chart', 'ekf-scaling-meter', 'ekf-poisoned-web', 'ekf-real-data', 'ekf-figures'];
@@ -20,7 +20,7 @@ before(async () => {
   await w.page.goto(server.url);
   // The real data loads once it nears the view.
   await w.page.locator('ekf-real-data').scrollIntoViewIfNeeded();
-  for (const tag of TAGS) await waitState(w.page, tag, ['ready', 'idle'], 60000);
+  for (const tag of TAGS) await waitState(w.page, tag, ['ready'], 60000);
 });
 
 after(async () => {
@@ -56,7 +56,7 @@ describe('the page speaks to readers', () => {
     // The check sees what it looks for: the NEES chart's batch choices are there to be read.
     assert.ok(before.some(([where, t]) => where === 'ekf-nees-chart' && /the figure table’s/.test(t)), 'the sweep offers the figure table’s batches');
     await clickButton(w.page, 'ekf-nees-chart', 'Run Monte Carlo');
-    await waitState(w.page, 'ekf-nees-chart', ['done'], 120000);
+    await waitRun(w.page, 'ekf-nees-chart', 'monte-carlo', ['done'], 120000);
     const after = await readerTexts(w.page);
     assert.ok(after.some(([, t]) => /every step of the last third/.test(t)), 'the rule the chart states after a run is read');
     const found = [...before, ...after].filter(([, t]) => DEVELOPER.test(t)).map(([where, t]) => `${where}: ${t.slice(0, 120)}`);

@@ -4,7 +4,7 @@
 // web, ten minutes of the real run). Not a test; run it after `npm run web:build`:
 //   node tests/browser/readme-screenshot.mjs
 import { writeFileSync, mkdirSync } from 'node:fs';
-import { clickButton, launch, pngStats, root, settled, startServer, waitState, watchedPage } from './harness.mjs';
+import { clickButton, launch, pngStats, root, settled, startServer, waitRun, waitState, watchedPage } from './harness.mjs';
 
 const server = await startServer();
 const browser = await launch();
@@ -12,7 +12,7 @@ try {
   const w = await watchedPage(browser, { viewport: { width: 1100, height: 900 }, reducedMotion: 'reduce' });
   await w.page.goto(server.url);
   for (const tag of ['ekf-loop-lab', 'ekf-nees-chart', 'ekf-scaling-meter', 'ekf-poisoned-web', 'ekf-real-data'])
-    await waitState(w.page, tag, ['ready', 'idle', 'deferred']);
+    await waitState(w.page, tag, ['ready', 'deferred']);
   for (let i = 0; i < 4; i++) await clickButton(w.page, 'ekf-loop-lab', '+100 steps');
   await settled(w.page, 'ekf-loop-lab');
   // The NEES chart with the chapter's first exit: the three linearizations on F7's 20 m loop.
@@ -30,8 +30,8 @@ try {
   await waitState(w.page, 'ekf-real-data', ['ready']);
   for (let i = 0; i < 10; i++) await clickButton(w.page, 'ekf-real-data', '+60 s');
   await settled(w.page, 'ekf-real-data');
-  await waitState(w.page, 'ekf-nees-chart', ['done'], 180000);
-  await waitState(w.page, 'ekf-scaling-meter', ['done'], 300000);
+  await waitRun(w.page, 'ekf-nees-chart', 'monte-carlo', ['done'], 180000);
+  await waitRun(w.page, 'ekf-scaling-meter', 'measurement', ['done'], 300000);
   const png = await w.page.screenshot({ fullPage: true });
   if (w.problems.length) throw new Error(w.problems.join('\n'));
   if (pngStats(png).distinct < 64) throw new Error('blank screenshot');

@@ -5,7 +5,7 @@
 // (about two minutes):
 //   node tests/browser/readme-sweeps-screenshot.mjs
 import { writeFileSync, mkdirSync } from 'node:fs';
-import { clickButton, launch, pngStats, root, startServer, waitState, watchedPage } from './harness.mjs';
+import { clickButton, launch, pngStats, root, startServer, waitRun, waitState, watchedPage } from './harness.mjs';
 
 const el = 'ekf-poisoned-web';
 const server = await startServer();
@@ -36,9 +36,9 @@ try {
   await w.page.setViewportSize({ width: 1100, height: 900 });
   const f = 'ekf-figures';
   await w.page.locator(f).scrollIntoViewIfNeeded();
-  await waitState(w.page, f, ['idle']);
+  await waitState(w.page, f, ['ready']);
   await clickButton(w.page, f, 'Compute the table');
-  await waitState(w.page, f, ['done'], 900000);
+  await waitRun(w.page, f, 'figures', ['done'], 900000);
   save('figures.png', await w.page.locator(f).screenshot());
   if (w.problems.length) throw new Error(w.problems.join('\n'));
 } finally {

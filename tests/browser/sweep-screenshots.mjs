@@ -19,7 +19,7 @@ try {
   ]) {
     const w = await watchedPage(browser, { viewport, deviceScaleFactor: suffix ? 2 : 1, reducedMotion: 'reduce' });
     await w.page.goto(server.url);
-    for (const tag of ['ekf-loop-lab', 'ekf-nees-chart']) await waitState(w.page, tag, ['ready', 'idle']);
+    for (const tag of ['ekf-loop-lab', 'ekf-nees-chart']) await waitState(w.page, tag, ['ready']);
     await w.page.locator('ekf-loop-lab').getByRole('button', { name: /^Pool \d+ seeds$/ }).click();
     // The sweep runs the package's default batches (the Batches field starts on them).
     await clickButton(w.page, 'ekf-nees-chart', 'Sweep loop lengths');

@@ -15,6 +15,7 @@ import {
   startGapProbe,
   startServer,
   stopGapProbe,
+  waitRun,
   waitState,
   watchedPage,
 } from './harness.mjs';
@@ -46,9 +47,9 @@ async function shot(page, selector, name) {
 describe('the chapter page', () => {
   test('every widget renders, with no console error and no failed request', async () => {
     for (const tag of WIDGETS) {
-      const state = await waitState(w.page, tag, ['ready', 'idle', 'deferred']);
+      const state = await waitState(w.page, tag, ['ready', 'deferred']);
       // The real-data widget is far below the fold: it waits to be scrolled near.
-      assert.equal(state, tag === 'ekf-real-data' ? 'deferred' : tag.match(/nees|scaling/) ? 'idle' : 'ready', tag);
+      assert.equal(state, tag === 'ekf-real-data' ? 'deferred' : 'ready', tag);
     }
     assert.deepEqual(w.problems, []);
   });
@@ -126,8 +127,8 @@ describe('the chapter page', () => {
     // Main-thread responsiveness while the worker runs: the longest gap between frames.
     await startGapProbe(w.page);
     await clickButton(w.page, el, 'Run Monte Carlo');
-    await waitState(w.page, el, ['running'], 5000).catch(() => {});
-    await waitState(w.page, el, ['done'], 180000);
+    await waitRun(w.page, el, 'monte-carlo', ['running'], 5000).catch(() => {});
+    await waitRun(w.page, el, 'monte-carlo', ['done'], 180000);
     const maxGap = await stopGapProbe(w.page);
     const steps = await num(w.page, el, 'data-steps');
     const [lo, hi] = (await w.page.getAttribute(el, 'data-band')).split(',').map(Number);
@@ -165,7 +166,7 @@ describe('the chapter page', () => {
     await startGapProbe(w.page);
     await w.page.locator(el).getByLabel('Compare linearizations').check();
     assert.equal(await w.page.getAttribute(el, 'data-state'), 'running');
-    await waitState(w.page, el, ['done'], 120000);
+    await waitRun(w.page, el, 'monte-carlo', ['done'], 120000);
     const maxGap = await stopGapProbe(w.page);
     const attr = (a) => w.page.getAttribute(el, a);
     const variants = await attr('data-variants');
@@ -181,7 +182,7 @@ describe('the chapter page', () => {
     };
     console.log(
       `NEES compare at ${await attr('data-loop-length')} m, ${await attr('data-steps')} steps, band ${await attr('data-band')}, ` +
-        `${await attr('data-seconds')} s, longest frame gap ${maxGap.toFixed(0)} ms; inside ${JSON.stringify(inside)}; last third ${JSON.stringify(lastThird)}`,
+        `${await attr('data-monte-carlo-seconds')} s, longest frame gap ${maxGap.toFixed(0)} ms; inside ${JSON.stringify(inside)}; last third ${JSON.stringify(lastThird)}`,
     );
     assert.equal(await num(w.page, el, 'data-loop-length'), 20);
     assert.equal(variants, 'standard,firstEstimates,rightInvariant');
@@ -206,7 +207,7 @@ describe('the chapter page', () => {
     // widget's own max-ms parameter.
     await w.page.evaluate((s) => document.querySelector(s).setAttribute('max-ms', '8'), el);
     await clickButton(w.page, el, 'Measure');
-    await waitState(w.page, el, ['done'], 240000);
+    await waitRun(w.page, el, 'measurement', ['done'], 240000);
     const points = await num(w.page, el, 'data-points');
     const p = await num(w.page, el, 'data-exponent');
     const [c0, c1, c2] = (await w.page.getAttribute(el, 'data-fit')).split(',').map(Number);
@@ -455,7 +456,7 @@ describe('keyboard', () => {
   test('every control is reachable with Tab', async () => {
     const k = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
     await k.page.goto(server.url);
-    for (const tag of WIDGETS) await waitState(k.page, tag, ['ready', 'idle', 'deferred']);
+    for (const tag of WIDGETS) await waitState(k.page, tag, ['ready', 'deferred']);
     const reached = new Set();
     for (let i = 0; i < 80; i++) {
       await k.page.keyboard.press('Tab');
@@ -496,7 +497,7 @@ describe('layout', () => {
   test('at 360 px wide nothing overflows sideways, and the loop lab autoplays when motion is allowed', async () => {
     const m = await watchedPage(browser, { viewport: { width: 360, height: 780 }, deviceScaleFactor: 2 });
     await m.page.goto(server.url);
-    for (const tag of WIDGETS) await waitState(m.page, tag, ['ready', 'idle', 'deferred']);
+    for (const tag of WIDGETS) await waitState(m.page, tag, ['ready', 'deferred']);
     const overflow = await m.page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
     assert.ok(overflow <= 0, `page is ${overflow}px wider than the viewport`);
     for (const tag of WIDGETS) {
@@ -508,7 +509,7 @@ describe('layout', () => {
     assert.ok((await num(m.page, 'ekf-loop-lab', 'data-step')) > s0, 'autoplay did not advance the loop lab');
     // The comparison's chart, legend and per-filter table must fit the phone too.
     await m.page.locator('ekf-nees-chart').getByLabel('Compare linearizations').check();
-    await waitState(m.page, 'ekf-nees-chart', ['done'], 120000);
+    await waitRun(m.page, 'ekf-nees-chart', 'monte-carlo', ['done'], 120000);
     assert.equal(await num(m.page, 'ekf-nees-chart', 'data-curves'), 3);
     const after = await m.page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
     assert.ok(after <= 0, `with the comparison drawn the page is ${after}px wider than the viewport`);

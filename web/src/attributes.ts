@@ -1,15 +1,18 @@
-// The widgets' attributes, defined once: their names, the package config field each one
-// sets, what values it accepts, its default and what it does. The elements read and
-// validate their attributes from these definitions, the README's attribute table and the
-// package's `widgets/*.d.ts` are generated from them (scripts/readme-attributes.mjs), and
-// the browser tests walk them. Plain data and pure functions only (no DOM): Node imports
-// this file to generate the docs.
+// The widgets' definitions, written once: each element's attributes (their names, the
+// package config field each one sets, what values it accepts, its default and what it
+// does), the properties that mirror them, its runs, its events, its other properties, its
+// CSS custom properties and its parts. The elements read and validate their attributes
+// and install their properties from these definitions; the README's attribute tables, the
+// package's `widgets/*.d.ts`, its `custom-elements.json` and the React and Vue typings
+// are generated from them (scripts/element-docs.mjs), and the browser tests walk them.
+// Plain data and pure functions only (no DOM): Node imports this file to generate the docs.
 //
 // Naming: an attribute that sets a field of the package's config is that field's name in
 // kebab-case (`clutterRate` ↔ `clutter-rate`, `straightLengthM` ↔ `straight-length-m`);
 // an attribute with no `field` is the widget's own (how it plays, what it shows). Older
 // names stay as documented aliases (`loop-length`, `clutter`); the canonical name wins
-// when both are given.
+// when both are given. Every attribute, alias included, is also a property of the same
+// name in camelCase (`straight-length-m` ↔ `straightLengthM`).
 
 /** What an attribute's text may be. */
 export type AttributeType =
@@ -45,6 +48,40 @@ export interface AttributeDef {
   description: string;
 }
 
+/** A long computation of an element (a background worker's job, or the real-data
+ * replay): announced by the `ekf-run-*` events with `detail.run` its name, its last
+ * result kept in the property `<name>Result`, its state and progress in the attributes
+ * `data-<attribute>-state` and `data-<attribute>-progress`. */
+export interface RunDef {
+  name: string;
+  /** The middle of its `data-*-state` and `data-*-progress` attributes. */
+  attribute: string;
+  /** What it computes, and how a reader starts it. */
+  description: string;
+}
+
+/** A read-only property beyond the attributes' (results, the config, the current frame). */
+export interface PropertyDef {
+  name: string;
+  /** Its TypeScript type, in the package's `widgets/api-types.d.ts` names. */
+  type: string;
+  description: string;
+}
+
+/** A CSS custom property the element reads: set it on the element (or an ancestor). */
+export interface CssPropertyDef {
+  name: string;
+  /** Its value when the page sets none (the light theme's). */
+  default: string;
+  description: string;
+}
+
+/** A shadow part a page can style with `ekf-…::part(name)`. */
+export interface PartDef {
+  name: string;
+  description: string;
+}
+
 export interface ElementDef {
   tag: string;
   /** The widget's name in the chapter. */
@@ -52,6 +89,18 @@ export interface ElementDef {
   /** The package class whose config the attributes' `field`s belong to. */
   api: string;
   attributes: readonly AttributeDef[];
+  /** Its runs, in the order of the widget. */
+  runs: readonly RunDef[];
+  /** The type of its runs' results, by run name (in `widgets/api-types.d.ts`). */
+  runsType: string;
+  /** The type of its lap readouts when it plays laps (it then dispatches `ekf-lap`). */
+  lapType?: string;
+  /** The type of its `config` property: the settings it runs with now. */
+  configType: string;
+  /** Read-only properties besides `state`, `config` and the runs' results. */
+  properties: readonly PropertyDef[];
+  cssProperties: readonly CssPropertyDef[];
+  parts: readonly PartDef[];
 }
 
 const SEED_MAX = 4294967295;
@@ -128,6 +177,19 @@ export const LOOP_LAB: ElementDef = {
     },
     autoplay,
   ],
+  runs: [
+    {
+      name: 'seedPool',
+      attribute: 'pool',
+      description: 'Exercise 4 over seeds: the lap honest and diagonal-only for the package’s seed pool (the Pool seeds button).',
+    },
+  ],
+  runsType: 'LoopLabRuns',
+  lapType: 'LoopLapReadouts',
+  configType: 'LoopLabSettings',
+  properties: [{ name: 'step', type: 'number', description: 'The step of the frame on screen (0 before the first).' }],
+  cssProperties: [],
+  parts: [],
 };
 
 export const NEES_CHART: ElementDef = {
@@ -158,6 +220,15 @@ export const NEES_CHART: ElementDef = {
     },
     autorun('Run a Monte Carlo'),
   ],
+  runs: [
+    { name: 'monteCarlo', attribute: 'monte-carlo', description: 'The Monte Carlo of M runs at the loop length (Run Monte Carlo, or a changed setting once one is drawn).' },
+    { name: 'loopSweep', attribute: 'sweep', description: 'Exercise 5’s sweep: batches of M runs at every loop length (Sweep loop lengths).' },
+  ],
+  runsType: 'NeesChartRuns',
+  configType: 'NeesChartSettings',
+  properties: [],
+  cssProperties: [],
+  parts: [],
 };
 
 export const SCALING_METER: ElementDef = {
@@ -186,6 +257,12 @@ export const SCALING_METER: ElementDef = {
     seed('Seed of the filters built for timing; a measurement running restarts.'),
     autorun('Measure'),
   ],
+  runs: [{ name: 'scaling', attribute: 'measurement', description: 'Times observation updates for growing N until a limit (Measure).' }],
+  runsType: 'ScalingMeterRuns',
+  configType: 'ScalingMeterSettings',
+  properties: [],
+  cssProperties: [],
+  parts: [],
 };
 
 export const POISONED_WEB: ElementDef = {
@@ -228,6 +305,16 @@ export const POISONED_WEB: ElementDef = {
     speed(LAP_SPEEDS, 10),
     autoplay,
   ],
+  runs: [
+    { name: 'gateSweep', attribute: 'gate-sweep', description: 'Exercise 6’s sweep: duplicates and wrong associations against the gate, both associations (Sweep gates).' },
+    { name: 'clutterSweep', attribute: 'clutter-sweep', description: 'Exercise 7’s sweep: false landmarks against the clutter rate, with and without the provisional list (Sweep clutter).' },
+  ],
+  runsType: 'PoisonedWebRuns',
+  lapType: 'PoisonedCounters',
+  configType: 'PoisonedWebSettings',
+  properties: [{ name: 'step', type: 'number', description: 'The step of the frame on screen (0 before the first).' }],
+  cssProperties: [],
+  parts: [],
 };
 
 export const REAL_DATA: ElementDef = {
@@ -252,6 +339,18 @@ export const REAL_DATA: ElementDef = {
     },
     autoplay,
   ],
+  runs: [
+    {
+      name: 'replay',
+      attribute: 'replay',
+      description: 'The recorded run replayed to its end (by playing, jumping or Run to the end); its result is the scores over the whole run.',
+    },
+  ],
+  runsType: 'RealDataRuns',
+  configType: 'RealDataSettings',
+  properties: [{ name: 'time', type: 'number', description: 'Seconds of the recorded run replayed so far.' }],
+  cssProperties: [],
+  parts: [],
 };
 
 export const FIGURES: ElementDef = {
@@ -268,6 +367,12 @@ export const FIGURES: ElementDef = {
     },
     autorun('Compute the table'),
   ],
+  runs: [{ name: 'figures', attribute: 'figures', description: 'Every figure’s Monte Carlo and the table’s rows (Compute the table).' }],
+  runsType: 'FiguresRuns',
+  configType: 'FiguresSettings',
+  properties: [],
+  cssProperties: [],
+  parts: [],
 };
 
 /** Every element, in the order of the page. */
@@ -358,3 +463,92 @@ export function parse(def: AttributeDef, raw: string | null, given = def.name): 
       return text === '' ? refuse() : { value: text };
   }
 }
+
+// ------------------------------------------------------------------ properties and events
+
+/** kebab-case → camelCase: `straight-length-m` → `straightLengthM`; an attribute's property. */
+export const camel = (name: string): string => name.replace(/-([a-z])/g, (_, c: string) => c.toUpperCase());
+
+/** Every attribute name with its property name, canonical names and aliases alike. */
+export const attributeProperties = (el: ElementDef): { attribute: string; property: string; def: AttributeDef }[] =>
+  el.attributes.flatMap((def) => [def.name, ...(def.aliases ?? [])].map((attribute) => ({ attribute, property: camel(attribute), def })));
+
+/** The TypeScript type of an attribute's property (what its getter returns). */
+export function propertyType(def: AttributeDef): string {
+  const t = def.type;
+  const base =
+    t.kind === 'number' || t.kind === 'stops'
+      ? 'number'
+      : t.kind === 'choice'
+        ? t.values.map((v) => `'${v}'`).join(' | ')
+        : t.kind === 'flag'
+          ? 'boolean'
+          : 'string';
+  // A default the package gives is known once the package is loaded: null before.
+  return def.default === null ? `${base} | null` : base;
+}
+
+/** The property holding the last result of run `run`. */
+export const resultProperty = (run: RunDef): string => `${run.name}Result`;
+
+/** One kind of event the elements dispatch: bubbling and composed, so a listener on the
+ * element or any ancestor (the document too) hears it. */
+export interface EventDef {
+  name: string;
+  /** Its `detail` type for element `el` (in `widgets/api-types.d.ts` names). */
+  detail(el: ElementDef): string;
+  description: string;
+  /** Whether element `el` dispatches it. */
+  appliesTo(el: ElementDef): boolean;
+}
+
+const always = () => true;
+const hasRuns = (el: ElementDef) => el.runs.length > 0;
+
+export const EVENTS: readonly EventDef[] = [
+  {
+    name: 'ekf-state-change',
+    detail: () => 'StateChangeDetail',
+    description: 'The element’s `state` changed (`detail.state`, `detail.previous`).',
+    appliesTo: always,
+  },
+  {
+    name: 'ekf-run-start',
+    detail: (el) => `RunStartDetail<keyof ${el.runsType}>`,
+    description: 'A run began (`detail.run` names it).',
+    appliesTo: hasRuns,
+  },
+  {
+    name: 'ekf-run-progress',
+    detail: (el) => `RunProgressDetail<keyof ${el.runsType}>`,
+    description: 'How far the run is (`detail.fraction`, in [0, 1)), a few times a second at most.',
+    appliesTo: hasRuns,
+  },
+  {
+    name: 'ekf-run-done',
+    detail: (el) => `RunDoneDetail<${el.runsType}>`,
+    description: 'The run finished: `detail.result` (also in the run’s `…Result` property) and `detail.seconds`, its wall time.',
+    appliesTo: hasRuns,
+  },
+  {
+    name: 'ekf-run-stop',
+    detail: (el) => `RunStopDetail<keyof ${el.runsType}>`,
+    description: 'The run ended before it finished: stopped, replaced by a new run, or the element left the page (`detail.reason`).',
+    appliesTo: hasRuns,
+  },
+  {
+    name: 'ekf-lap',
+    detail: (el) => `LapDetail<${el.lapType}>`,
+    description: 'Play crossed the end of a lap (`detail.lap`, `detail.step`, `detail.readouts`); a replay to a step says nothing.',
+    appliesTo: (el) => el.lapType !== undefined,
+  },
+  {
+    name: 'ekf-fault',
+    detail: () => 'FaultDetail',
+    description: 'The widget shows a fault, in the words shown (`detail.what`, `detail.todo`, `detail.detail`; `detail.run` when only that run’s section shows it).',
+    appliesTo: always,
+  },
+];
+
+/** The events element `el` dispatches. */
+export const eventsOf = (el: ElementDef): EventDef[] => EVENTS.filter((e) => e.appliesTo(el));

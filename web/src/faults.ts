@@ -2,10 +2,9 @@
 // says what went wrong and what the reader can do, and for developers the detail (on the
 // console, and in the host's `data-error`).
 
-/** What failed: `file` the page was opened from disk; `wasm` the WebAssembly module did
- * not load; `worker` a background computation died; `data` a data file is missing or
- * malformed; `lab` the filter refused a step while running. */
-export type FaultKind = 'file' | 'wasm' | 'worker' | 'data' | 'lab';
+import type { FaultKind } from './api-types';
+
+export type { FaultKind };
 
 export interface Fault {
   kind: FaultKind;

@@ -9,7 +9,8 @@ import type { FigureRow } from '../../pkg/runs/ekf_slam_runs.js';
 import { FIGURES } from './attributes';
 import { h, checkbox, reducedMotion, seconds } from './ui';
 import { initWasm } from './wasm';
-import { Widget } from './widget';
+import { Widget, defineElement } from './widget';
+import type { FiguresRuns, FiguresSettings } from './api-types';
 import { WorkerJob } from './worker-job';
 import type { FigureProgress } from './workers/figures';
 
@@ -26,7 +27,7 @@ const COLUMNS: [key: keyof FigureRow | 'result' | 'time', title: string][] = [
   ['time', 'time'],
 ];
 
-export class EkfFigures extends Widget {
+export class EkfFigures extends Widget<FiguresRuns> {
   static spec = FIGURES;
 
   private readonly job = new WorkerJob('figures', { name: 'The figure table', retry: 'Press Compute the table to try again.' });
@@ -103,15 +104,14 @@ export class EkfFigures extends Widget {
       if (this.job.running) this.run();
     });
     this.onResize(() => this.classList.toggle('narrow', this.clientWidth < NARROW_PX));
-    this.setAttribute('data-state', 'idle');
-    this.autorun();
+    this.startAutorun();
   }
 
   private head(): HTMLElement {
     return h('thead', {}, h('tr', {}, ...COLUMNS.map(([, t]) => h('th', {}, t))));
   }
 
-  private autorun(): void {
+  private startAutorun(): void {
     if (this.flag('autorun') && !reducedMotion()) this.run();
   }
 
@@ -119,7 +119,11 @@ export class EkfFigures extends Widget {
     if (name === 'quick') {
       this.ui.quick.input.checked = this.flag('quick');
       if (this.job.running) this.run();
-    } else if (name === 'autorun') this.autorun();
+    } else if (name === 'autorun') this.startAutorun();
+  }
+
+  protected settings(): FiguresSettings {
+    return { quick: this.ui.quick.input.checked };
   }
 
   protected halt(): void {
@@ -134,7 +138,7 @@ export class EkfFigures extends Widget {
     this.job.stop();
     this.ui.stop.disabled = true;
     this.ui.status.textContent = why;
-    this.setAttribute('data-state', 'idle');
+    this.runStop('figures', why);
   }
 
   private run(): void {
@@ -150,20 +154,25 @@ export class EkfFigures extends Widget {
     u.stop.disabled = false;
     u.status.textContent = 'starting…';
     for (const a of ['data-rows-passed', 'data-rows-total', 'data-seconds', 'data-figure-seconds']) this.removeAttribute(a);
-    this.setData({ state: 'running', progress: 0, quick });
+    this.runStop('figures', 'a new table started');
+    this.runStart('figures');
+    this.setData({ progress: 0, quick });
     const t0 = performance.now();
     this.job.start(
       { quick },
       {
-        progress: (p) => this.show(p, t0),
-        done: (p) => {
-          const secs = (performance.now() - t0) / 1000;
+        progress: (p) => {
           this.show(p, t0);
+          this.runProgress('figures', p.fraction);
+        },
+        done: (p) => {
+          this.show(p, t0);
+          const { rows, rowsPassed, rowsTotal, quick, figureSeconds } = p;
+          const secs = this.runDone('figures', { rows, rowsPassed, rowsTotal, quick, figureSeconds });
           u.progress.value = 1;
           u.stop.disabled = true;
           u.status.textContent = `done in ${seconds(secs)}${p.quick ? ' (quick)' : ''}`;
           this.setData({
-            state: 'done',
             progress: 1,
             seconds: secs.toFixed(1),
             'figure-seconds': JSON.stringify(Object.fromEntries(Object.entries(p.figureSeconds).map(([f, s]) => [f, Number(s.toFixed(2))]))),
@@ -173,7 +182,7 @@ export class EkfFigures extends Widget {
         error: (e) => {
           u.progress.value = 0;
           u.stop.disabled = true;
-          this.fail(e, { keep: [u.run, u.quick.input] });
+          this.fail(e, { keep: [u.run, u.quick.input], run: 'figures' });
         },
       },
     );
@@ -242,4 +251,4 @@ export class EkfFigures extends Widget {
   }
 }
 
-customElements.get(FIGURES.tag) ?? customElements.define(FIGURES.tag, EkfFigures);
+defineElement(EkfFigures);

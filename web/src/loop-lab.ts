@@ -10,6 +10,7 @@
 import uPlot from 'uplot';
 import type { Bounds } from '../../pkg/ekf_slam.js';
 import type { ClaimAndError, SeedPoolResult } from '../../pkg/runs/ekf_slam_runs.js';
+import type { LoopLabRuns, LoopLabSettings, LoopLapReadouts } from './api-types';
 import { initWasm, type Ekf } from './wasm';
 import { LOOP_LAB } from './attributes';
 import { LoopLabView, type LoopFrame } from './labs';
@@ -18,6 +19,7 @@ import { SteppedLabWidget } from './stepped';
 import { ellipsePath, strokeTrail, poseMarks, heatmap, colourBar, HEATMAP_GUTTER, type Viewport } from './draw';
 import { axis, chartCss, chartTitle, linearTicks, logTicks, snap125 } from './chart';
 import { WorkerJob } from './worker-job';
+import { defineElement } from './widget';
 
 const HONEST = '#7b3fb3';
 const ABLATED = '#e66101';
@@ -26,7 +28,7 @@ const STOP_LAPS = [1, 2] as const;
 
 type Trail = { x: number[]; y: number[] };
 
-export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
+export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLabRuns> {
   static spec = LOOP_LAB;
   private trueTrail: Trail = { x: [], y: [] };
   /** The estimate's trail, cut where one step moved it further than driving can: a
@@ -164,17 +166,25 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
     this.poolWords.retry = `Press ${u.poolRun.textContent} to try again.`;
     u.poolLap.replaceChildren(...Array.from({ length: this.poolPlan.laps }, (_, i) => h('option', { value: i + 1 }, `lap ${i + 1}`)));
     u.poolRun.disabled = false;
-    this.setData({ 'pool-state': 'idle', 'default-seed': ekf.defaultLoopSeed() });
+    this.setData({ 'default-seed': ekf.defaultLoopSeed() });
   }
 
   protected createLab(ekf: Ekf): LoopLabView {
-    return new LoopLabView(ekf, { seed: this.seed, loopLength: this.loopLength, diagonalOnly: this.ui.ablate.input.checked });
+    return new LoopLabView(ekf, { seed: this.worldSeed, loopLength: this.straightLength, diagonalOnly: this.ui.ablate.input.checked });
+  }
+
+  protected settings(): LoopLabSettings {
+    return { seed: this.worldSeed, straightLengthM: this.straightLength, diagonalOnly: this.ui.ablate.input.checked };
+  }
+
+  protected lapReadouts(f: LoopFrame): LoopLapReadouts {
+    return { claimedSigmaM: f.claimedSigma, mapRmseM: f.mapRmse, ratio: f.mapRmse / f.claimedSigma, poseSigmaM: f.poseSigma, landmarkCount: f.landmarkCount };
   }
 
   protected settled(): void {
     this.setData({ 'diagonal-only': this.ui.ablate.input.checked, 'steps-per-lap': this.stepsPerLap, 'pause-steps': this.pauseSteps().join(',') });
     // The pool drawn belongs to the world of the lab's loop length, and rings its seed.
-    if (this.pool && this.pool.perSeed.length && this.poolWorld !== this.loopLength && !this.poolJob.running) this.runPool();
+    if (this.pool && this.pool.perSeed.length && this.poolWorld !== this.straightLength && !this.poolJob.running) this.runPool();
     else this.plotPool();
   }
 
@@ -355,30 +365,30 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
 
   private runPool(): void {
     const u = this.ui;
-    const straightLengthM = this.loopLength;
+    const straightLengthM = this.straightLength;
     this.clearFault();
+    this.runStop('seedPool', 'a new pool started');
     u.poolRun.disabled = true;
     u.poolProgress.value = 0;
     u.poolStatus.textContent = `running ${this.poolPlan.seeds} seeds, honest and diagonal-only…`;
-    this.setData({ 'pool-state': 'running', 'pool-progress': 0 });
-    const t0 = performance.now();
+    this.runStart('seedPool');
     this.poolJob.start(
       { straightLengthM },
       {
         progress: ({ fraction, seedsDone }) => {
           u.poolProgress.value = fraction;
           u.poolStatus.textContent = `running: ${seedsDone} of ${this.poolPlan.seeds} seeds done…`;
-          this.setData({ 'pool-progress': fraction });
+          this.runProgress('seedPool', fraction);
         },
         done: (result) => {
           this.pool = result;
           this.poolWorld = straightLengthM;
           u.poolRun.disabled = false;
           u.poolProgress.value = 1;
-          const secs = (performance.now() - t0) / 1000;
+          const secs = this.runDone('seedPool', result);
           u.poolStatus.textContent = `${result.perSeed.length} seeds of a ${straightLengthM} m loop in ${secs.toFixed(1)} s`;
           this.plotPool();
-          this.setData({ 'pool-state': 'done', 'pool-progress': 1, 'pool-straight-length-m': straightLengthM });
+          this.setData({ 'pool-straight-length-m': straightLengthM });
           const p = result.pooled[Number(u.poolLap.value) - 1];
           if (p)
             this.announce(
@@ -388,8 +398,7 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
         error: (e) => {
           u.poolRun.disabled = false;
           u.poolProgress.value = 0;
-          this.setData({ 'pool-state': 'error' });
-          this.fail(e, { keep: [u.poolRun], todo: this.poolWords.retry });
+          this.fail(e, { keep: [u.poolRun], todo: this.poolWords.retry, run: 'seedPool' });
         },
       },
     );
@@ -406,7 +415,7 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
       this.poolJob.stop();
       this.ui.poolRun.disabled = false;
       this.ui.poolStatus.textContent = 'stopped: the lab left the page';
-      this.setData({ 'pool-state': this.pool ? 'done' : 'idle' });
+      this.runStop('seedPool', 'the element left the page');
     }
   }
 
@@ -431,7 +440,7 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
     const ablated = column();
     const mine = column();
     const who: (string | null)[] = xs.map(() => null);
-    const seed = this.seed;
+    const seed = this.worldSeed;
     for (const { seed: s, e } of rows) {
       for (const [filter, c, col] of [
         ['honest', e.honest, honest],
@@ -525,4 +534,4 @@ function mapLegend(): HTMLElement {
   );
 }
 
-customElements.get(LOOP_LAB.tag) ?? customElements.define(LOOP_LAB.tag, EkfLoopLab);
+defineElement(EkfLoopLab);

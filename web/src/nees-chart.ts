@@ -18,7 +18,8 @@ import { LINEARIZATIONS, type Linearization, type NeesResult } from './labs';
 import { h, slider, checkbox, choice, swatch, chartWidth, fitChart, reducedMotion, named } from './ui';
 import { axis, chartCss, chartTitle, edgeLabels, linearTicks, logTicks, withLogMarks } from './chart';
 import { initWasm, type Ekf } from './wasm';
-import { Widget } from './widget';
+import { Widget, defineElement } from './widget';
+import type { NeesChartRuns, NeesChartSettings } from './api-types';
 import { WorkerJob } from './worker-job';
 
 const MEAN = '#7b3fb3';
@@ -47,7 +48,7 @@ const pct = (f: number) => `${(100 * f).toFixed(0)}%`;
 const DEFAULT_RUNS = definitionOf(NEES_CHART, 'runs')!.default as number;
 const REFERENCE = '#8a8a99';
 
-export class EkfNeesChart extends Widget {
+export class EkfNeesChart extends Widget<NeesChartRuns> {
   static spec = NEES_CHART;
 
   private ekf: Ekf | null = null;
@@ -167,14 +168,13 @@ export class EkfNeesChart extends Widget {
       fitChart(this.sweepCharts[0], u.sweepChart, 240);
       fitChart(this.sweepCharts[1], u.outChart, 170);
     });
-    this.setAttribute('data-state', 'idle');
-    this.setData({ 'straight-length-m': this.loopLength, 'sweep-state': 'idle' });
+    this.setData({ 'straight-length-m': this.lengthValue });
     // A Monte Carlo is not an animation, but it is work the reader did not ask for:
     // it starts by itself only when the page asks (autorun) and motion is welcome.
-    this.autorun();
+    this.startAutorun();
   }
 
-  private autorun(): void {
+  private startAutorun(): void {
     if (this.flag('autorun') && !reducedMotion()) this.run();
   }
 
@@ -205,44 +205,53 @@ export class EkfNeesChart extends Widget {
 
   private describe(): void {
     this.ui.note.textContent = `Each run draws its own true start pose from the filter's prior and its own motion and sensor noise; the filter
-         assumes exactly that noise. A consistent filter's NEES is χ²(3): its mean over ${this.runs} runs should stay
+         assumes exactly that noise. A consistent filter's NEES is χ²(3): its mean over ${this.runCount} runs should stay
          inside the narrow band. “Compare linearizations” drives the same runs (same seeds, so the same
          trajectories and noise) with first-estimates Jacobians and with the right-invariant EKF as well.`;
   }
 
   protected settingChanged(name: string): void {
     this.readSettings();
-    if (name === 'straight-length-m') this.setData({ 'straight-length-m': this.loopLength });
+    if (name === 'straight-length-m') this.setData({ 'straight-length-m': this.lengthValue });
     if (name === 'runs') this.describe();
     if (name === 'mode') this.plot();
-    else if (name === 'autorun') this.autorun();
+    else if (name === 'autorun') this.startAutorun();
     // A Monte Carlo already drawn (or running) is redone with the new setting.
     else if (this.results.length || this.job.running) this.run();
   }
 
-  private get runs(): number {
+  private get runCount(): number {
     return Number(this.ui.runs.value);
   }
 
-  private get seed(): number {
+  private get seedValue(): number {
     return Number(this.ui.seed.value);
   }
 
-  private get loopLength(): number {
+  private get lengthValue(): number {
     return Number(this.ui.length.input.value);
+  }
+
+  protected settings(): NeesChartSettings {
+    return { seed: this.seedValue, straightLengthM: this.lengthValue, runs: this.runCount, linearizations: this.linearizations() };
+  }
+
+  /** The filters a Monte Carlo drives: the standard one, or all three to compare. */
+  private linearizations(): Linearization[] {
+    return this.ui.compare.input.checked ? [...LINEARIZATIONS] : ['standard'];
   }
 
   protected suspend(): void {
     if (this.job.running) {
       this.job.stop();
       this.ui.status.textContent = 'stopped: the chart left the page';
-      this.setAttribute('data-state', this.results.length ? 'done' : 'idle');
+      this.runStop('monteCarlo', 'the element left the page');
     }
     if (this.sweepJob.running) {
       this.sweepJob.stop();
       this.ui.sweepRun.disabled = false;
       this.ui.sweepStatus.textContent = 'stopped: the chart left the page';
-      this.setData({ 'sweep-state': this.sweep ? 'stopped' : 'idle' });
+      this.runStop('loopSweep', 'the element left the page');
     }
   }
 
@@ -252,24 +261,23 @@ export class EkfNeesChart extends Widget {
   }
 
   private run(): void {
-    const loopLength = this.loopLength;
-    const runs = this.runs;
-    const seed = this.seed;
+    const loopLength = this.lengthValue;
+    const runs = this.runCount;
+    const seed = this.seedValue;
     this.clearFault();
-    const linearizations: Linearization[] = this.ui.compare.input.checked ? [...LINEARIZATIONS] : ['standard'];
+    const linearizations = this.linearizations();
     const k = linearizations.length;
     const what = k > 1 ? `${runs} runs × ${k} filters` : `${runs} runs`;
-    this.setAttribute('data-state', 'running');
-    this.setAttribute('data-progress', '0');
+    this.runStop('monteCarlo', 'a new Monte Carlo started');
+    this.runStart('monteCarlo');
     this.ui.progress.value = 0;
     this.ui.status.textContent = `running ${what}…`;
-    const t0 = performance.now();
     this.job.start(
       { seed, loopLength, runs, linearizations },
       {
         progress: ({ fraction }) => {
           this.ui.progress.value = fraction;
-          this.setAttribute('data-progress', String(fraction));
+          this.runProgress('monteCarlo', fraction);
           if (k > 1) {
             const i = Math.min(k - 1, Math.floor(fraction * k));
             this.ui.status.textContent = `running ${what}: ${VARIANT[linearizations[i]].name}…`;
@@ -279,11 +287,10 @@ export class EkfNeesChart extends Widget {
           this.results = results;
           this.shown = { runs, loopLength, seed };
           this.ui.progress.value = 1;
-          const secs = (performance.now() - t0) / 1000;
-          this.setData({ 'loop-length': loopLength, runs, seed, seconds: secs.toFixed(2) });
+          this.setData({ 'loop-length': loopLength, runs, seed });
+          const secs = this.runDone('monteCarlo', results);
           this.ui.status.textContent = `${what} of a ${loopLength} m loop in ${secs.toFixed(1)} s`;
           this.plot();
-          this.setAttribute('data-state', 'done');
           const r = results[0];
           const whose = k > 1 ? `The ${VARIANT[r.linearization].name}’s mean NEES` : 'The mean NEES';
           this.announce(
@@ -294,9 +301,8 @@ export class EkfNeesChart extends Widget {
         // The controls stay: another run is the way out.
         error: (e) => {
           this.ui.progress.value = 0;
-          this.removeAttribute('data-progress');
           const u = this.ui;
-          this.fail(e, { keep: [u.run, u.length.input, u.runs, u.seed, u.compare.input, u.mode, u.sweepRun, u.sweepBatches] });
+          this.fail(e, { keep: [u.run, u.length.input, u.runs, u.seed, u.compare.input, u.mode, u.sweepRun, u.sweepBatches], run: 'monteCarlo' });
         },
       },
     );
@@ -562,14 +568,14 @@ export class EkfNeesChart extends Widget {
 
   private runSweep(): void {
     const u = this.ui;
-    const runs = this.runs;
-    const seed = this.seed;
+    const runs = this.runCount;
+    const seed = this.seedValue;
     const batches = Number(u.sweepBatches.value);
     this.clearFault();
     u.sweepRun.disabled = true;
     u.sweepProgress.value = 0;
     this.sweep = null;
-    this.setData({ 'sweep-state': 'running', 'sweep-progress': 0 });
+    this.runStart('loopSweep');
     const t0 = performance.now();
     const elapsed = () => `${((performance.now() - t0) / 1000).toFixed(1)} s`;
     u.sweepStatus.textContent = `running ${batches} batches of ${runs} runs at every loop length…`;
@@ -578,7 +584,7 @@ export class EkfNeesChart extends Widget {
       {
         progress: ({ fraction, partial }) => {
           u.sweepProgress.value = fraction;
-          this.setData({ 'sweep-progress': fraction });
+          this.runProgress('loopSweep', fraction);
           if (partial) {
             this.sweep = partial;
             this.plotSweep();
@@ -592,7 +598,7 @@ export class EkfNeesChart extends Widget {
           u.sweepProgress.value = 1;
           u.sweepStatus.textContent = `${result.points.length} loop lengths × ${result.batches} batches of ${result.runs} runs in ${elapsed()}`;
           this.plotSweep();
-          this.setData({ 'sweep-state': 'done', 'sweep-progress': 1 });
+          this.runDone('loopSweep', result);
           this.announce(
             `Sweep done. ${result.shortestLeavingLoopM === undefined ? 'The median batch never leaves the band and stays out.' : `The median batch leaves the band and stays out from ${result.shortestLeavingLoopM} m.`}`,
           );
@@ -600,8 +606,7 @@ export class EkfNeesChart extends Widget {
         error: (e) => {
           u.sweepRun.disabled = false;
           u.sweepProgress.value = 0;
-          this.setData({ 'sweep-state': 'error' });
-          this.fail(e, { keep: [u.run, u.length.input, u.runs, u.seed, u.compare.input, u.mode, u.sweepRun, u.sweepBatches] });
+          this.fail(e, { keep: [u.run, u.length.input, u.runs, u.seed, u.compare.input, u.mode, u.sweepRun, u.sweepBatches], run: 'loopSweep' });
         },
       },
     );
@@ -736,4 +741,4 @@ export class EkfNeesChart extends Widget {
   }
 }
 
-customElements.get(NEES_CHART.tag) ?? customElements.define(NEES_CHART.tag, EkfNeesChart);
+defineElement(EkfNeesChart);

@@ -14,6 +14,8 @@ import { ellipsePath, strokeTrail, poseMarks } from './draw';
 import { SweepChart, type Curve } from './sweep-chart';
 import { WorkerJob } from './worker-job';
 import type { FaultError } from './faults';
+import type { PoisonedCounters as LapCounters, PoisonedWebRuns, PoisonedWebSettings } from './api-types';
+import { defineElement } from './widget';
 
 /** P(χ²(2) ≤ γ) = 1 − e^(−γ/2), exact for two degrees of freedom. */
 const chi2Cdf2 = (g: number) => 1 - Math.exp(-g / 2);
@@ -91,7 +93,7 @@ class PairedView {
   }
 }
 
-export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
+export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, PoisonedWebRuns> {
   static spec = POISONED_WEB;
   private trail: { x: number[]; y: number[] } = { x: [], y: [] };
   /** The box, in half metres, of the estimated trail so far: the map keeps it in view (a
@@ -134,7 +136,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
   private readonly gateJob = new WorkerJob('gateSweep', { name: 'The gate sweep', retry: 'Press Sweep gates to try again.' });
   private readonly clutterJob = new WorkerJob('clutterSweep', { name: 'The clutter sweep', retry: 'Press Sweep clutter to try again.' });
   /** The gate the lab was built with (the field may hold a value being typed). */
-  private gate = 9.21;
+  private labGate = 9.21;
 
   protected css(): string {
     return `.wrong { color: var(--warn); font-weight: 600; } .ev-born { color: #7b3fb3; } .ev-candidate { color: #2a9d8f; }
@@ -236,7 +238,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
   /** Puts γ in the field, its probability beside it, and marks the preset it equals. */
   private showGate(g: number): void {
     const u = this.ui;
-    this.gate = g;
+    this.labGate = g;
     u.gate.value = String(g);
     u.gate.removeAttribute('aria-invalid');
     u.gateP.textContent = `P = ${percent(g)}`;
@@ -267,7 +269,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
     u.gate.addEventListener('input', () => this.typedGate());
     u.gate.addEventListener('change', () => {
       const g = this.typedGate();
-      if (g !== null && g !== this.gate) this.pickGate(g);
+      if (g !== null && g !== this.labGate) this.pickGate(g);
     });
     u.presets.forEach((b, i) => b.addEventListener('click', () => this.pickGate(GATE_PRESETS[i])));
     u.association.addEventListener('change', () => this.reset(this.at));
@@ -289,14 +291,14 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
   /** Off the page the sweeps stop where they are (the button starts them again). */
   protected suspend(): void {
     super.suspend();
-    for (const [job, s, name] of [
-      [this.gateJob, this.ui.gateSweep, 'gate'],
-      [this.clutterJob, this.ui.clutterSweep, 'clutter'],
+    for (const [job, s, run] of [
+      [this.gateJob, this.ui.gateSweep, 'gateSweep'],
+      [this.clutterJob, this.ui.clutterSweep, 'clutterSweep'],
     ] as const) {
       if (!job.running) continue;
       job.stop();
       s.status.textContent = 'stopped: the widget left the page';
-      this.removeAttribute(`data-${name}-sweep-state`);
+      this.runStop(run, 'the element left the page');
     }
   }
 
@@ -304,20 +306,19 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
 
   private sweepGates(): void {
     const s = this.ui.gateSweep;
-    const base = { straightLengthM: this.loopLength, clutterRate: 0, provisional: true };
-    const t0 = performance.now();
-    this.sweepStarted('gate', s);
+    const base = { straightLengthM: this.straightLength, clutterRate: 0, provisional: true };
+    this.sweepStarted('gateSweep', s);
     // Both associations on the same seeds and gates: individual ML first (the chapter's).
     this.gateJob.start(
       { configs: ASSOCIATIONS.map((association) => ({ base: { ...base, association }, seeds: GATE_SWEEP_SEEDS })) },
       {
         progress: ({ fraction, results }) => {
-          this.sweepProgress('gate', s, fraction, t0);
+          this.sweepProgress('gateSweep', s, fraction);
           if (results[0].points.length) this.drawGateSweep(results, false);
         },
         done: (results) => {
           this.drawGateSweep(results, true);
-          this.sweepDone('gate', s, t0);
+          this.sweepDone('gateSweep', s, results);
           const json = (r: GateSweepResult) =>
             JSON.stringify(Object.fromEntries(r.points.map((p) => [p.gate, { duplicates: p.duplicates.mean, wrong: p.wrong.mean }])));
           this.setData({
@@ -328,7 +329,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
           });
           this.announce(`Gate sweep done. ${s.summary.textContent}`);
         },
-        error: (e) => this.sweepFailed('gate', s, e),
+        error: (e) => this.sweepFailed('gateSweep', s, e),
       },
     );
   }
@@ -390,21 +391,20 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
 
   private sweepClutter(): void {
     const s = this.ui.clutterSweep;
-    const association = this.association;
-    const base = { straightLengthM: this.loopLength, gate: CHAPTER_GATE, association };
+    const association = this.shownAssociation;
+    const base = { straightLengthM: this.straightLength, gate: CHAPTER_GATE, association };
     const promotion = this.promotion(base);
-    const t0 = performance.now();
-    this.sweepStarted('clutter', s);
+    this.sweepStarted('clutterSweep', s);
     this.clutterJob.start(
       { config: { base } },
       {
         progress: ({ fraction, result }) => {
-          this.sweepProgress('clutter', s, fraction, t0);
+          this.sweepProgress('clutterSweep', s, fraction);
           if (result.points.length) this.drawClutterSweep(result, association, promotion, false);
         },
         done: (r) => {
           this.drawClutterSweep(r, association, promotion, true);
-          this.sweepDone('clutter', s, t0);
+          this.sweepDone('clutterSweep', s, r);
           this.setData({
             'clutter-sweep': JSON.stringify(
               Object.fromEntries(r.points.map((p) => [p.clutterRate, { with: p.with.mean, without: p.without.mean }])),
@@ -418,7 +418,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
           });
           this.announce(`Clutter sweep done. ${s.summary.textContent}`);
         },
-        error: (e) => this.sweepFailed('clutter', s, e),
+        error: (e) => this.sweepFailed('clutterSweep', s, e),
       },
     );
   }
@@ -480,44 +480,49 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
 
   // ---------------------------------------------------------------- a sweep's life
 
-  private sweepStarted(name: string, s: (typeof this.ui)['gateSweep']): void {
+  private sweepStarted(run: keyof PoisonedWebRuns, s: (typeof this.ui)['gateSweep']): void {
+    const attr = run === 'gateSweep' ? 'gate-sweep' : 'clutter-sweep';
     s.error.hidden = true;
     s.error.replaceChildren();
-    this.removeAttribute(`data-${name}-sweep-error`);
+    this.removeAttribute(`data-${attr}-error`);
     s.progress.value = 0;
     s.status.textContent = 'starting…';
     s.summary.textContent = '';
     s.chart.clear();
     s.numbers.replaceChildren();
-    for (const a of [`data-${name}-sweep`]) this.removeAttribute(a);
-    this.setData({ [`${name}-sweep-state`]: 'running', [`${name}-sweep-progress`]: 0 });
+    this.removeAttribute(`data-${attr}`);
+    this.runStop(run, 'a new sweep started');
+    this.runStart(run);
+    this.sweepT0[run] = performance.now();
   }
 
-  private sweepProgress(name: string, s: (typeof this.ui)['gateSweep'], fraction: number, t0: number): void {
+  /** When each sweep started (performance.now()), for its status line. */
+  private readonly sweepT0: Record<keyof PoisonedWebRuns, number> = { gateSweep: 0, clutterSweep: 0 };
+
+  private sweepProgress(run: keyof PoisonedWebRuns, s: (typeof this.ui)['gateSweep'], fraction: number): void {
     s.progress.value = fraction;
-    const secs = (performance.now() - t0) / 1000;
+    const secs = (performance.now() - this.sweepT0[run]) / 1000;
     const left = fraction > 0.05 ? `, about ${Math.max(1, Math.round((secs * (1 - fraction)) / fraction))} s left` : '';
     s.status.textContent = `${(100 * fraction).toFixed(0)}% in ${secs.toFixed(0)} s${left}`;
-    this.setData({ [`${name}-sweep-progress`]: fraction });
+    this.runProgress(run, fraction);
   }
 
-  private sweepDone(name: string, s: (typeof this.ui)['gateSweep'], t0: number): void {
-    const secs = (performance.now() - t0) / 1000;
+  private sweepDone<R extends keyof PoisonedWebRuns>(run: R, s: (typeof this.ui)['gateSweep'], result: PoisonedWebRuns[R]): void {
+    const secs = this.runDone(run, result);
     s.progress.value = 1;
     s.status.textContent = `done in ${secs.toFixed(1)} s`;
-    this.setData({ [`${name}-sweep-state`]: 'done', [`${name}-sweep-progress`]: 1, [`${name}-sweep-seconds`]: secs.toFixed(2) });
   }
 
   /** A sweep that failed says so in its own section: the lab above it still works, so
    * nothing covers the map and no control is disabled; the sweep's button retries. */
-  private sweepFailed(name: string, s: (typeof this.ui)['gateSweep'], e: FaultError): void {
+  private sweepFailed(run: keyof PoisonedWebRuns, s: (typeof this.ui)['gateSweep'], e: FaultError): void {
     const f = e.fault;
     s.progress.value = 0;
     s.status.textContent = '';
     s.error.replaceChildren(h('strong', {}, f.what), ' ', f.todo, h('span', { class: 'detail' }, f.detail));
     s.error.hidden = false;
-    this.setData({ [`${name}-sweep-state`]: 'error', [`${name}-sweep-error`]: f.detail });
-    console.error(`<${this.localName}> ${f.what} ${f.detail}`);
+    this.setData({ [`${run === 'gateSweep' ? 'gate-sweep' : 'clutter-sweep'}-error`]: f.detail });
+    this.runFault(run, f);
   }
 
   /** Every setting, the seed too, replays to the current step. */
@@ -528,22 +533,38 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
   protected createLab(ekf: Ekf): PairedView {
     const u = this.ui;
     const settings = {
-      seed: this.seed,
-      loopLength: this.loopLength,
+      seed: this.worldSeed,
+      loopLength: this.straightLength,
       clutterRate: Number(u.clutter.input.value),
-      gate: this.gate,
+      gate: this.labGate,
       provisional: u.provisional.input.checked,
     };
-    return new PairedView(ekf, settings, this.association);
+    return new PairedView(ekf, settings, this.shownAssociation);
   }
 
-  private get association(): Association {
+  private get shownAssociation(): Association {
     return this.ui.association.value as Association;
+  }
+
+  protected settings(): PoisonedWebSettings {
+    const u = this.ui;
+    return {
+      seed: this.worldSeed,
+      straightLengthM: this.straightLength,
+      clutterRate: Number(u.clutter.input.value),
+      gate: this.labGate,
+      provisional: u.provisional.input.checked,
+      association: this.shownAssociation,
+    };
+  }
+
+  protected lapReadouts(f: PairedFrame): LapCounters {
+    return f.counters;
   }
 
   protected settled(): void {
     const u = this.ui;
-    this.setData({ clutter: u.clutter.input.value, gate: this.gate, provisional: u.provisional.input.checked, association: this.association });
+    this.setData({ clutter: u.clutter.input.value, gate: this.labGate, provisional: u.provisional.input.checked, association: this.shownAssociation });
   }
 
   protected lapSummary(f: PairedFrame, lap: number): string {
@@ -553,7 +574,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
   protected replaySummary(f: PairedFrame): string {
     const u = this.ui;
     const list = u.provisional.input.checked ? 'provisional list on' : 'provisional list off';
-    return `γ = ${this.gate}, clutter ${u.clutter.input.value} per step, ${list}. ${countsSummary(f)}`;
+    return `γ = ${this.labGate}, clutter ${u.clutter.input.value} per step, ${list}. ${countsSummary(f)}`;
   }
 
   protected clear(): void {
@@ -878,4 +899,4 @@ function mapLegend(): HTMLElement {
   );
 }
 
-customElements.get(POISONED_WEB.tag) ?? customElements.define(POISONED_WEB.tag, EkfPoisonedWeb);
+defineElement(EkfPoisonedWeb);

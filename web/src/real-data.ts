@@ -10,7 +10,8 @@ import type { UtiasReplay, UtiasSnapshot, UtiasSummary } from '../../pkg/runs/ek
 import { REAL_DATA, stopsOf } from './attributes';
 import { FaultError, errorMessage, fetchFile } from './faults';
 import { h, choice, legend, metres, reducedMotion } from './ui';
-import { Widget } from './widget';
+import { Widget, defineElement } from './widget';
+import type { RealDataRuns, RealDataSettings } from './api-types';
 import { Chunked } from './chunked';
 import { Transport } from './transport';
 import { mapView, ellipsePath, robot, strokeTrail } from './draw';
@@ -40,8 +41,9 @@ const missing = (src: string, detail: string, cause?: unknown) =>
     cause,
   );
 
-export class EkfRealData extends Widget {
+export class EkfRealData extends Widget<RealDataRuns> {
   static spec = REAL_DATA;
+  protected managesLoading = true;
 
   /** The package's runs module (the replay is there), loaded with the export. */
   private runs!: Runs;
@@ -106,11 +108,12 @@ export class EkfRealData extends Widget {
     // Nothing works before the run is loaded.
     for (const c of this.controls) c.disabled = true;
     u.status.textContent = 'The recorded run loads when this widget comes into view.';
-    this.setAttribute('data-state', 'deferred');
+    this.loaded('deferred');
     this.transport.wire({
       frame: (seconds) => this.tick(seconds),
       jump: () => this.advanceTo(this.clock + 60),
       reset: () => this.reset(),
+      playing: (p) => this.playing(p),
     });
     u.end.addEventListener('click', () => this.advanceTo(Infinity));
     u.mode.addEventListener('change', () => this.reset());
@@ -151,6 +154,7 @@ export class EkfRealData extends Widget {
   protected suspend(): void {
     this.near?.disconnect();
     this.work.cancel();
+    this.runStop('replay', 'the element left the page');
   }
 
   protected halt(): void {
@@ -158,12 +162,21 @@ export class EkfRealData extends Widget {
     this.work.cancel();
   }
 
+  protected settings(): RealDataSettings {
+    return { mode: this.ui.mode.value as RealDataSettings['mode'], src: this.text('src') || defaultSrc() };
+  }
+
+  /** Seconds of the recorded run replayed so far. */
+  get time(): number {
+    return this.clock;
+  }
+
   /** Fetches the export named by `src` (or the default) and starts the replay. */
   private async load(): Promise<void> {
     const src = this.text('src') || defaultSrc();
     this.loading = src;
     const stale = () => this.loading !== src;
-    this.setAttribute('data-state', 'loading');
+    this.loaded('loading');
     this.setData({ src });
     this.ui.status.textContent = 'loading the recorded run…';
     // The replay's module (the package's runs module) is fetched beside the export, so
@@ -188,7 +201,7 @@ export class EkfRealData extends Widget {
     this.ui.status.textContent = '';
     for (const c of this.controls) c.disabled = false;
     this.reset();
-    this.setAttribute('data-state', 'ready');
+    this.loaded('ready');
     if (this.flag('autoplay') && !reducedMotion()) this.transport.setPlaying(true);
   }
 
@@ -243,6 +256,7 @@ export class EkfRealData extends Widget {
     if (!this.replay) return;
     this.transport.stop();
     this.work.cancel();
+    this.runStop('replay', 'the replay was reset');
     const mode = this.ui.mode.value;
     this.replay.reset(mode);
     this.setData({ mode });
@@ -282,6 +296,8 @@ export class EkfRealData extends Widget {
     const replay = this.replay;
     if (!replay) return;
     const end = Math.min(t, replay.duration);
+    // The first advance after a reset starts the run: a replay to the end of the recording.
+    if (!this.snap?.done && !this.isRunning('replay')) this.runStart('replay');
     const slice = (deadline: number) => {
       let s = this.snap!;
       while (!s.done && this.clock < end && performance.now() < deadline) {
@@ -301,15 +317,17 @@ export class EkfRealData extends Widget {
     const wasDone = this.snap?.done ?? false;
     const finish = () => {
       this.draw(full);
+      this.runProgress('replay', Math.min(0.99, this.clock / replay.duration));
       if (this.snap?.done && !wasDone) {
         this.transport.stop();
         const m = replay.summary();
+        this.runDone('replay', m);
         this.announce(
           `Replay complete: ${this.clock.toFixed(0)} s of the run; pose RMSE ${metres(m.poseRmseM)}, dead reckoning ${metres(m.deadReckoningRmseM)}.`,
         );
       }
     };
-    const failed = (e: unknown) => this.fail(e);
+    const failed = (e: unknown) => this.fail(e, { run: 'replay' });
     try {
       this.work.run(slice, finish, failed);
     } catch (e) {
@@ -409,4 +427,4 @@ function mapLegend(): HTMLElement {
   );
 }
 
-customElements.get(REAL_DATA.tag) ?? customElements.define(REAL_DATA.tag, EkfRealData);
+defineElement(EkfRealData);

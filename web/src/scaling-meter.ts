@@ -12,12 +12,14 @@ import { initWasm, type Ekf } from './wasm';
 import { h, bytes, seconds, sci, chartWidth, fitChart, reducedMotion, swatch } from './ui';
 import { axis, chartCss, logTicks } from './chart';
 
+import { Widget, defineElement } from './widget';
+import { WorkerJob } from './worker-job';
+import type { ScalingMeterRuns, ScalingMeterSettings } from './api-types';
+
 const MEASURED = '#7b3fb3';
 const FIT = '#e66101';
-import { Widget } from './widget';
-import { WorkerJob } from './worker-job';
 
-export class EkfScalingMeter extends Widget {
+export class EkfScalingMeter extends Widget<ScalingMeterRuns> {
   static spec = SCALING_METER;
 
   private readonly job = new WorkerJob('scaling', { name: 'The measurement', retry: 'Press Measure to try again.' });
@@ -74,35 +76,38 @@ export class EkfScalingMeter extends Widget {
     u.run.addEventListener('click', () => this.run());
     u.stop.addEventListener('click', () => this.stop('stopped'));
     this.onResize(() => fitChart(this.chart, this.ui.chart, 260));
-    this.setAttribute('data-state', 'idle');
     this.table();
-    this.autorun();
+    this.startAutorun();
   }
 
-  private autorun(): void {
+  private startAutorun(): void {
     if (this.flag('autorun') && !reducedMotion() && !this.job.running) this.run();
   }
 
   /** The note above the controls, with the limits the next measurement stops at. */
   private describe(): void {
     this.ui.note.textContent = `Each point builds a filter with N landmarks by running it (so Σ is genuinely dense) and times single
-         observation updates in this browser. It stops when one update takes ${this.maxMs} ms or Σ would pass
-         ${this.maxMb} MB.`;
-    this.setData({ 'max-ms': this.maxMs, 'max-mb': this.maxMb, 'max-n': this.num('max-n') });
+         observation updates in this browser. It stops when one update takes ${this.limitMs} ms or Σ would pass
+         ${this.limitMb} MB.`;
+    this.setData({ 'max-ms': this.limitMs, 'max-mb': this.limitMb, 'max-n': this.num('max-n') });
   }
 
   protected settingChanged(name: string): void {
-    if (name === 'autorun') return this.autorun();
+    if (name === 'autorun') return this.startAutorun();
     this.describe();
     // A measurement under way restarts with the new limits.
     if (this.job.running) this.run();
   }
 
-  private get maxMs(): number {
+  private get limitMs(): number {
     return this.num('max-ms');
   }
-  private get maxMb(): number {
+  private get limitMb(): number {
     return this.num('max-mb');
+  }
+
+  protected settings(): ScalingMeterSettings {
+    return { seed: this.num('seed'), maxMs: this.limitMs, maxMb: this.limitMb, maxN: this.num('max-n') };
   }
 
   protected suspend(): void {
@@ -112,17 +117,18 @@ export class EkfScalingMeter extends Widget {
   protected halt(): void {
     this.job.stop();
     this.ui.stop.disabled = true;
-    if (this.getAttribute('data-state') === 'running') this.setAttribute('data-state', 'idle');
   }
 
+  /** Ends the measurement with the points so far: the schedule's end, the Stop button or
+   * the element leaving the page (`reason`). What was measured is its result. */
   private stop(reason: string): void {
     this.job.stop();
     this.ui.run.disabled = false;
     this.ui.stop.disabled = true;
     this.ui.status.textContent = `${this.points.length} points; ${reason}`;
     this.setData({ 'stop-reason': reason });
-    if (this.getAttribute('data-state') === 'running') {
-      this.setAttribute('data-state', 'done');
+    if (this.isRunning('scaling')) {
+      this.runDone('scaling', { points: [...this.points], fit: this.fit, reason });
       const fit = this.fit;
       const last = this.points[this.points.length - 1];
       this.announce(
@@ -133,16 +139,17 @@ export class EkfScalingMeter extends Widget {
 
   private run(): void {
     this.clearFault();
+    this.runStop('scaling', 'a new measurement started');
     this.points = [];
     this.fit = null;
-    this.setAttribute('data-state', 'running');
+    this.runStart('scaling');
     this.removeAttribute('data-stop-reason');
     this.ui.run.disabled = true;
     this.ui.stop.disabled = false;
     const seed = this.num('seed');
     this.setData({ seed });
     this.job.start(
-      { seed, maxMs: this.maxMs, maxMb: this.maxMb, maxN: this.num('max-n') },
+      { seed, maxMs: this.limitMs, maxMb: this.limitMb, maxN: this.num('max-n') },
       {
         progress: (m) => {
           if (m.type === 'measuring') this.ui.status.textContent = `measuring N = ${m.n}…`;
@@ -150,13 +157,17 @@ export class EkfScalingMeter extends Widget {
             this.points.push(m.point);
             this.fit = m.fit;
             this.update();
+            // The schedule ends at the first limit it reaches: the nearest one is how far it is.
+            const p = m.point;
+            const near = Math.max(p.msPerUpdate / this.limitMs, p.covarianceBytes / (this.limitMb * 1e6), p.landmarks / this.num('max-n'));
+            this.runProgress('scaling', Math.min(0.99, near));
           }
         },
         done: ({ reason }) => this.stop(reason),
         // Measure stays: another run is the way out.
         error: (e) => {
           this.ui.run.disabled = false;
-          this.fail(e, { keep: [this.ui.run] });
+          this.fail(e, { keep: [this.ui.run], run: 'scaling' });
         },
       },
     );
@@ -308,4 +319,4 @@ function ms(v: number): string {
 /** "+ 1.23" or "− 1.23", for the terms of the fitted polynomial after the first. */
 const signed = (v: number): string => `${v < 0 ? '−' : '+'} ${ms(Math.abs(v))}`;
 
-customElements.get(SCALING_METER.tag) ?? customElements.define(SCALING_METER.tag, EkfScalingMeter);
+defineElement(EkfScalingMeter);

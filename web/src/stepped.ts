@@ -20,7 +20,7 @@ export interface SteppedLab<F> {
   readonly world: World;
 }
 
-export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step: number; laps: number }> extends Widget {
+export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step: number; laps: number }, Runs extends object> extends Widget<Runs> {
   protected lab: L | null = null;
   protected frame: F | null = null;
   protected ekf!: Ekf;
@@ -75,6 +75,8 @@ export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step
   protected abstract draw(full: boolean): void;
   /** What to say when lap `lap` ends at frame `f`. */
   protected abstract lapSummary(f: F, lap: number): string;
+  /** The readouts an `ekf-lap` event carries for frame `f`. */
+  protected abstract lapReadouts(f: F): unknown;
   /** The settings the lab runs with and what it shows at frame `f`, said after a replay:
    * a replay changes every readout at once, and the live region must not keep the old ones. */
   protected abstract replaySummary(f: F): string;
@@ -101,6 +103,7 @@ export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step
       reset: () => this.reset(0),
       playing: (p) => {
         if (p) this.resumedFrom = this.at;
+        this.playing(p);
       },
     });
     this.seedField.addEventListener('change', () => this.reset(0));
@@ -109,10 +112,10 @@ export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step
     for (const input of this.settingControls()) input.addEventListener('change', () => this.reset(this.at));
     this.onResize(() => this.draw(true));
     this.reset(0, false);
-    this.autoplay();
+    this.startAutoplay();
   }
 
-  private autoplay(): void {
+  private startAutoplay(): void {
     if (this.flag('autoplay') && !reducedMotion() && this.at < this.playEnd) this.transport.setPlaying(true);
   }
 
@@ -120,7 +123,7 @@ export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step
     if (!this.lab) return;
     if (name === 'speed') this.transport.setRate(this.num('speed'));
     else if (name === 'autoplay') {
-      if (this.flag('autoplay')) this.autoplay();
+      if (this.flag('autoplay')) this.startAutoplay();
       else this.transport.setPlaying(false);
     } else if (name === 'laps') {
       this.setData({ 'max-steps': this.maxSteps });
@@ -133,18 +136,27 @@ export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step
   }
 
   /** The lab's seed as the seed field holds it. */
-  protected get seed(): number {
+  protected get worldSeed(): number {
     return Math.trunc(Number(this.seedField.value)) >>> 0;
   }
 
   /** Metres of straight of the lap (the `straight-length-m` setting). */
-  protected get loopLength(): number {
+  protected get straightLength(): number {
     return this.num('straight-length-m');
   }
 
   /** The step of the frame on screen (0 before the first). */
   protected get at(): number {
     return this.frame?.step ?? 0;
+  }
+
+  /** The step of the frame on screen (0 before the first). */
+  get step(): number {
+    return this.at;
+  }
+
+  protected packageDefault(name: string): number | null {
+    return name === 'seed' && this.ekf ? this.packageSeed(this.ekf) : null;
   }
 
   /** A cleared map canvas fitted to the lab's world (the simulator's box around every
@@ -231,7 +243,7 @@ export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step
     this.clear();
     this.take(this.lab.step(0, toStep === 0));
     const world = this.lab.world;
-    this.setData({ 'straight-length-m': world.straightLengthM, seed: this.seed, 'max-steps': this.maxSteps, dt: world.dt });
+    this.setData({ 'straight-length-m': world.straightLengthM, seed: this.worldSeed, 'max-steps': this.maxSteps, dt: world.dt });
     this.replaying = true;
     this.seek(toStep, true, () => {
       this.replaying = false;
@@ -249,6 +261,7 @@ export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step
     if (!this.replaying && before && lap > Math.floor(before.step / this.stepsPerLap)) {
       const end = f.step >= this.maxSteps ? ' The run is complete.' : '';
       this.announce(this.lapSummary(f, lap) + end);
+      this.emit('ekf-lap', { lap, step: f.step, readouts: this.lapReadouts(f) });
     }
   }
 

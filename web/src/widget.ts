@@ -1,11 +1,36 @@
 // The custom-element base class of every widget: a shadow root with the shared styles;
 // the element's attributes read, validated and observed from its definitions
-// (attributes.ts), with a visible warning and a console warning for a refused value;
-// one live region that announces state changes; one fault overlay over the drawing; and
-// the element's life cycle on the page.
-import { parse, definitionOf, observedNames, type AttributeValue, type ElementDef } from './attributes';
+// (attributes.ts), with a visible warning and a console warning for a refused value, and
+// mirrored by properties of the same names; its state (`state`, `data-state`) in one
+// vocabulary; its runs, with their events, states and results; one live region that
+// announces state changes; one fault overlay over the drawing; and the element's life
+// cycle on the page.
+//
+// The module loads anywhere: on a server (a site generator rendering pages in Node) there
+// is no `HTMLElement`, and the classes extend a stand-in that is never instantiated;
+// `defineElement` defines an element only where there is a `customElements` registry.
+import {
+  attributeProperties,
+  definitionOf,
+  observedNames,
+  parse,
+  resultProperty,
+  type AttributeDef,
+  type AttributeValue,
+  type ElementDef,
+  type RunDef,
+} from './attributes';
+import type { FaultDetail, RunState, WidgetState } from './api-types';
 import { explain, type Fault } from './faults';
 import { baseCss, h, type PageBound } from './ui';
+
+/** `HTMLElement` where there is a DOM; on a server a stand-in, so that the element classes
+ * can be declared there (they are only ever constructed in a browser). */
+const ElementBase: typeof HTMLElement =
+  typeof HTMLElement === 'undefined' ? (class {} as unknown as typeof HTMLElement) : HTMLElement;
+
+/** The shortest time between two `ekf-run-progress` events of one run, ms. */
+const PROGRESS_EVENT_MS = 100;
 
 /** Styles of the parts every widget has: warnings, the live region, the stage and its
  * fault overlay. */
@@ -35,7 +60,8 @@ function withCode(text: string): (Node | string)[] {
   return text.split('`').map((part, i) => (i % 2 ? h('code', {}, part) : part));
 }
 
-export abstract class Widget extends HTMLElement {
+/** The base of every widget. `Runs` maps each of its runs' names to its result type. */
+export abstract class Widget<Runs extends object = Record<string, unknown>> extends ElementBase {
   /** The element's definition: its tag and attributes. */
   static spec: ElementDef;
 
@@ -58,6 +84,17 @@ export abstract class Widget extends HTMLElement {
   private faultDisabled: (HTMLButtonElement | HTMLInputElement | HTMLSelectElement)[] = [];
   private shownFault: Fault | null = null;
 
+  /** Where loading stands: the element is `ready` once its `start` has finished (an element
+   * that loads on demand says when, `managesLoading`). */
+  private phase: 'deferred' | 'loading' | 'ready' = 'loading';
+  private stateNow: WidgetState = 'loading';
+  private playingNow = false;
+  /** Each run under way, with the time it started and its last progress event. */
+  private readonly underWay = new Map<string, { t0: number; lastEvent: number }>();
+  private readonly runResults = new Map<string, unknown>();
+  /** Set by an element that fetches what it needs later than `start` (it calls `loaded`). */
+  protected managesLoading = false;
+
   constructor() {
     super();
     this.root = this.attachShadow({ mode: 'open' });
@@ -68,6 +105,26 @@ export abstract class Widget extends HTMLElement {
 
   protected get spec(): ElementDef {
     return (this.constructor as typeof Widget).spec;
+  }
+
+  /** The element's state: `deferred`, `loading`, `ready`, `running` or `error` (also its
+   * `data-state` attribute). */
+  get state(): WidgetState {
+    return this.stateNow;
+  }
+
+  /** The settings the element runs with now, as the package's config takes them. */
+  get config(): object {
+    return this.settings();
+  }
+
+  /** The settings the element runs with now (its `config`). */
+  protected abstract settings(): object;
+
+  /** The value of attribute `name` (canonical) the package gives when its definition's
+   * default is null: known once the package is loaded, null before. */
+  protected packageDefault(_name: string): AttributeValue | null {
+    return null;
   }
 
   protected css(): string {
@@ -134,6 +191,45 @@ export abstract class Widget extends HTMLElement {
    * reader would expect (also while a fault is shown, when it can be a way out). */
   protected abstract settingChanged(name: string): void;
 
+  /** Installs on the class the properties its definition names, once: one per attribute
+   * and alias (getter: the value in use; setter: reflected to the attribute; an alias
+   * writes the canonical attribute) and a read-only `<run>Result` per run. */
+  static install(): void {
+    if (Object.prototype.hasOwnProperty.call(this, 'installed')) return;
+    const names: string[] = [];
+    for (const { attribute, property, def } of attributeProperties(this.spec)) {
+      Object.defineProperty(this.prototype, property, {
+        configurable: true,
+        enumerable: true,
+        get(this: Widget) {
+          return this.attributeValue(def.name);
+        },
+        set(this: Widget, v: unknown) {
+          if (attribute !== def.name) this.removeAttribute(attribute);
+          reflect(this, def.name, def, v);
+        },
+      });
+      names.push(property);
+    }
+    for (const run of this.spec.runs) {
+      Object.defineProperty(this.prototype, resultProperty(run), {
+        configurable: true,
+        enumerable: true,
+        get(this: Widget) {
+          return this.runResults.get(run.name) ?? null;
+        },
+      });
+      names.push(resultProperty(run));
+    }
+    this.installed = names;
+  }
+
+  /** Attribute `name`'s value in use: its own when valid, else its default (the package's
+   * once loaded, for a default the package gives). */
+  private attributeValue(name: string): AttributeValue | null {
+    return this.setting(name) ?? this.packageDefault(name);
+  }
+
   // ---------------------------------------------------------------- life cycle
 
   connectedCallback(): void {
@@ -142,17 +238,40 @@ export abstract class Widget extends HTMLElement {
       return;
     }
     this.started = true;
+    this.upgradeProperties();
     for (const def of this.spec.attributes) this.readAttribute(def.name);
-    this.setAttribute('data-state', 'loading');
+    for (const run of this.spec.runs) this.setAttribute(`data-${run.attribute}-state`, 'idle');
+    this.showState();
     this.start().then(
       () => {
         this.ready = true;
-        if (this.getAttribute('data-state') === 'loading') this.setAttribute('data-state', 'ready');
+        if (!this.managesLoading) this.loaded('ready');
         // Removed while it was still loading: what `start` set up rests until it is back.
         if (!this.isConnected) this.disconnectedCallback();
       },
       (err: unknown) => this.fail(err),
     );
+  }
+
+  /** A property set on the element before its class was defined (a framework that rendered
+   * first) is an own property hiding the accessor: take it away and set it again, through
+   * the accessor. */
+  private upgradeProperties(): void {
+    for (const name of (this.constructor as typeof Widget).installed) {
+      if (!Object.prototype.hasOwnProperty.call(this, name)) continue;
+      const value = (this as unknown as Record<string, unknown>)[name];
+      delete (this as unknown as Record<string, unknown>)[name];
+      (this as unknown as Record<string, unknown>)[name] = value;
+    }
+  }
+
+  /** The names of the properties `defineElement` installed on the class. */
+  static installed: readonly string[] = [];
+
+  /** Where loading stands, for an element that loads on demand (`managesLoading`). */
+  protected loaded(phase: 'deferred' | 'loading' | 'ready'): void {
+    this.phase = phase;
+    this.showState();
   }
 
   disconnectedCallback(): void {
@@ -190,6 +309,114 @@ export abstract class Widget extends HTMLElement {
     for (const [k, v] of Object.entries(values)) this.setAttribute(`data-${k}`, String(v));
   }
 
+  // ---------------------------------------------------------------- state, runs, events
+
+  /** Dispatches `name` from the element: bubbling, composed (it leaves the shadow roots
+   * the element sits in), with `detail`. */
+  protected emit(name: string, detail: unknown): void {
+    this.dispatchEvent(new CustomEvent(name, { detail, bubbles: true, composed: true }));
+  }
+
+  /** Works out the element's state and, when it changed, says so (`data-state`,
+   * `ekf-state-change`). */
+  private showState(): void {
+    const state: WidgetState = this.shownFault
+      ? 'error'
+      : this.phase !== 'ready'
+        ? this.phase
+        : this.underWay.size || this.playingNow
+          ? 'running'
+          : 'ready';
+    this.setAttribute('data-state', state);
+    if (state === this.stateNow) return;
+    const previous = this.stateNow;
+    this.stateNow = state;
+    this.emit('ekf-state-change', { state, previous });
+  }
+
+  /** Play started or stopped: a playing element is `running`. */
+  protected playing(p: boolean): void {
+    this.playingNow = p;
+    this.showState();
+  }
+
+  private runDef(run: string): RunDef {
+    const def = this.spec.runs.find((r) => r.name === run);
+    if (!def) throw new Error(`<${this.localName}> has no run ${run}`);
+    return def;
+  }
+
+  private setRunState(run: RunDef, state: RunState): void {
+    this.setAttribute(`data-${run.attribute}-state`, state);
+  }
+
+  /** Run `run` started (one still under way was stopped first: `runStop`). */
+  protected runStart(run: keyof Runs & string): void {
+    const def = this.runDef(run);
+    this.underWay.set(run, { t0: performance.now(), lastEvent: -Infinity });
+    this.setRunState(def, 'running');
+    this.setAttribute(`data-${def.attribute}-progress`, '0');
+    this.emit('ekf-run-start', { run });
+    this.showState();
+  }
+
+  /** How far run `run` is, in [0, 1). */
+  protected runProgress(run: keyof Runs & string, fraction: number): void {
+    const w = this.underWay.get(run);
+    if (!w) return;
+    this.setAttribute(`data-${this.runDef(run).attribute}-progress`, String(fraction));
+    const now = performance.now();
+    if (now - w.lastEvent < PROGRESS_EVENT_MS) return;
+    w.lastEvent = now;
+    this.emit('ekf-run-progress', { run, fraction });
+  }
+
+  /** Run `run` finished with `result`; returns its wall time in seconds. */
+  protected runDone<R extends keyof Runs & string>(run: R, result: Runs[R]): number {
+    const def = this.runDef(run);
+    const seconds = (performance.now() - (this.underWay.get(run)?.t0 ?? performance.now())) / 1000;
+    this.underWay.delete(run);
+    this.runResults.set(run, result);
+    this.setRunState(def, 'done');
+    this.setData({ [`${def.attribute}-progress`]: 1, [`${def.attribute}-seconds`]: seconds.toFixed(2) });
+    this.emit('ekf-run-done', { run, result, seconds });
+    this.showState();
+    return seconds;
+  }
+
+  /** Run `run` ended before it finished (a no-op when it is not under way). */
+  protected runStop(run: keyof Runs & string, reason: string): void {
+    if (!this.underWay.delete(run)) return;
+    this.setRunState(this.runDef(run), 'stopped');
+    this.emit('ekf-run-stop', { run, reason });
+    this.showState();
+  }
+
+  /** Run `run` failed (its fault is shown by `fail` or `runFault`). */
+  private runFailed(run: string): void {
+    this.underWay.delete(run);
+    this.setRunState(this.runDef(run), 'error');
+  }
+
+  /** Whether run `run` is under way. */
+  protected isRunning(run: keyof Runs & string): boolean {
+    return this.underWay.has(run);
+  }
+
+  /** The last result of run `run`, if one finished. */
+  protected resultOf<R extends keyof Runs & string>(run: R): Runs[R] | null {
+    return (this.runResults.get(run) as Runs[R] | undefined) ?? null;
+  }
+
+  /** Run `run` failed with `f`, which its own section shows (the rest of the widget works
+   * on): says so to the page (`ekf-fault` with `run`, the console). */
+  protected runFault(run: keyof Runs & string, f: Fault): void {
+    this.runFailed(run);
+    this.emit('ekf-fault', { ...f, run } satisfies FaultDetail);
+    console.error(`<${this.localName}> ${f.what} ${f.detail}`);
+    this.showState();
+  }
+
   // ---------------------------------------------------------------- announcements
 
   /** Says `text` to a screen reader (polite): for state changes — a lap ends, a run
@@ -212,16 +439,20 @@ export abstract class Widget extends HTMLElement {
     return el;
   }
 
-  /** Shows the fault for `err` (see `explain`); `todo` is the way out of a lab error. */
-  protected fail(err: unknown, opts: { todo?: string; keep?: Element[] } = {}): void {
-    this.showFault(explain(err, opts.todo), opts.keep, err);
+  /** Shows the fault for `err` (see `explain`); `todo` is the way out of a lab error;
+   * `run` the run that failed, when it was one. */
+  protected fail(err: unknown, opts: { todo?: string; keep?: Element[]; run?: keyof Runs & string } = {}): void {
+    if (opts.run) this.runFailed(opts.run);
+    this.showFault(explain(err, opts.todo), opts.keep, err, opts.run);
   }
 
   /** Shows `f` over the drawing, replacing any fault shown before; disables every control
    * but `keep` (the ones that can still work, like a retry); clears the status lines;
    * stops the widget's work (`halt`). */
-  protected showFault(f: Fault, keep: Element[] = [], cause?: unknown): void {
+  protected showFault(f: Fault, keep: Element[] = [], cause?: unknown, run?: string): void {
     this.halt();
+    // What the fault stopped.
+    for (const r of [...this.underWay.keys()]) this.runStop(r as keyof Runs & string, 'a fault stopped it');
     // Failed before the widget laid itself out: the message gets a box of its own.
     const stage = this.stageEl ?? this.stage();
     if (stage.childElementCount <= 1) stage.classList.add('placeholder');
@@ -248,9 +479,10 @@ export abstract class Widget extends HTMLElement {
         this.faultDisabled.push(c);
       }
     }
-    this.setAttribute('data-state', 'error');
     this.setAttribute('data-fault', f.kind);
     this.setAttribute('data-error', f.detail);
+    this.showState();
+    this.emit('ekf-fault', { ...f, ...(run ? { run } : {}) } satisfies FaultDetail);
     console.error(`<${this.localName}> ${f.what} ${f.detail}`, ...(cause === undefined ? [] : [cause]));
   }
 
@@ -265,6 +497,7 @@ export abstract class Widget extends HTMLElement {
     this.faultDisabled = [];
     this.removeAttribute('data-fault');
     this.removeAttribute('data-error');
+    this.showState();
   }
 
   /** The fault on show, if any. */
@@ -274,4 +507,30 @@ export abstract class Widget extends HTMLElement {
 
   /** Stops whatever the widget is doing (playing, replaying): a fault is being shown. */
   protected halt(): void {}
+}
+
+// ---------------------------------------------------------------- defining an element
+
+/** Sets an attribute's property to `v` as the platform's reflecting properties do: null
+ * or undefined removes the attribute; a boolean sets a flag present or absent (or
+ * "false", for a flag whose default is on); anything else becomes the attribute's text,
+ * which the element then validates like any attribute (a refused value warns and uses
+ * the default). */
+function reflect(el: Element, attribute: string, def: AttributeDef, v: unknown): void {
+  if (v === null || v === undefined) return el.removeAttribute(attribute);
+  if (def.type.kind === 'flag' && typeof v === 'boolean') {
+    if (v) el.setAttribute(attribute, '');
+    else if (def.default === true) el.setAttribute(attribute, 'false');
+    else el.removeAttribute(attribute);
+    return;
+  }
+  el.setAttribute(attribute, String(v));
+}
+
+/** Installs the properties of `cls`'s definition (`Widget.install`), then defines the
+ * element when there is a registry and it is not defined yet (a second copy of the
+ * package on a page leaves the first one's element in place). */
+export function defineElement(cls: { spec: ElementDef; install(): void } & CustomElementConstructor): void {
+  cls.install();
+  if (typeof customElements !== 'undefined' && !customElements.get(cls.spec.tag)) customElements.define(cls.spec.tag, cls);
 }
