@@ -10,7 +10,7 @@ const root = new URL('../', import.meta.url);
 const BEGIN = '<!-- BEGIN attributes -->';
 const END = '<!-- END attributes -->';
 
-const { ELEMENTS, accepted, defaultText } = defs;
+const { ELEMENTS, EVENTS, STATES, RUN_STATES, accepted, defaultText, camel, eventsOf, resultProperty } = defs;
 
 const cell = (s) => s.replaceAll('|', '\\|');
 
@@ -23,21 +23,54 @@ function section() {
     'one without a field is the widget’s own. The older names `loop-length` and `clutter` stay as aliases (the',
     'canonical name wins when both are given). Every attribute is observed: changing it after load does what the',
     'last column says. A value outside what it accepts is refused, not clamped: the widget shows a warning naming',
-    'the attribute and what it accepts, says the same with `console.warn`, and uses the default.',
+    'the attribute and what it accepts, says the same with `console.warn`, and uses the default. Each attribute',
+    'is also a property (the column “property”): it reads the value in use and writes the attribute, so a',
+    'framework that sets properties (React 19, Vue, Svelte, Lit) and one that sets attributes get the same.',
     '',
   ];
   for (const el of ELEMENTS) {
     lines.push(`**\`<${el.tag}>\`** — the ${el.title}; config fields of \`${el.api}\``, '');
-    lines.push('| attribute | field | accepts | default | what it does |', '| --- | --- | --- | --- | --- |');
+    lines.push('| attribute | property | field | accepts | default | what it does |', '| --- | --- | --- | --- | --- | --- |');
     for (const a of el.attributes) {
-      const name = [`\`${a.name}\``, ...(a.aliases ?? []).map((x) => `alias \`${x}\``)].join(', ');
+      const names = [a.name, ...(a.aliases ?? [])];
+      const name = names.map((x, i) => (i ? `alias \`${x}\`` : `\`${x}\``)).join(', ');
+      const prop = names.map((x) => `\`${camel(x)}\``).join(', ');
       lines.push(
-        `| ${name} | ${a.field ? `\`${a.field}\`` : '—'} | ${cell(accepted(a))} | ${cell(defaultText(a))} | ${cell(a.description)} |`,
+        `| ${name} | ${prop} | ${a.field ? `\`${a.field}\`` : '—'} | ${cell(accepted(a))} | ${cell(defaultText(a))} | ${cell(a.description)} |`,
       );
     }
-    lines.push('');
+    const runs = el.runs.map((r) => `\`${r.name}\` (\`data-${r.attribute}-state\`, result in \`${resultProperty(r)}\`)`).join(', ');
+    const more = el.properties.map((p) => `\`${p.name}\``).join(', ');
+    lines.push(
+      '',
+      `Runs: ${runs}. Read-only properties: \`state\`, \`config\`${more ? `, ${more}` : ''}. Events: ${eventsOf(el).map((e) => `\`${e.name}\``).join(', ')}.`,
+      '',
+    );
   }
-  lines.push(END);
+  lines.push(
+    '**States.** Every element’s `state` property (and `data-state` attribute) is one of:',
+    '',
+    ...STATES.map((st) => `- \`${st.name}\`: ${st.description};`),
+    '',
+    'and each of its runs’ `data-<run>-state` one of:',
+    '',
+    ...RUN_STATES.map((st) => `- \`${st.name}\`: ${st.description};`),
+    '',
+    '**Events.** `CustomEvent`s that bubble and are composed (they leave the shadow roots the element sits in), so a',
+    'listener on the element or on any ancestor hears them; React 19 listens with `on` + the name',
+    '(`onekf-run-done={…}`), Vue with `@ekf-run-done="…"`. An element removed from the page still tells',
+    'itself (a listener on the element hears its `ekf-run-stop`), but nothing outside it.',
+    '',
+    '| event | elements | what it says |',
+    '| --- | --- | --- |',
+    ...EVENTS.map((e) => {
+      const on = ELEMENTS.filter((el) => e.appliesTo(el));
+      const which = on.length === ELEMENTS.length ? 'every element' : on.map((el) => `\`<${el.tag}>\``).join(', ');
+      return `| \`${e.name}\` | ${which} | ${cell(e.description)} |`;
+    }),
+    '',
+    END,
+  );
   return lines.join('\n');
 }
 

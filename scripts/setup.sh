@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Installs what the project needs on a fresh machine. Idempotent: each step checks first.
-#   bash scripts/setup.sh            everything (Rust target, wasm-pack, npm packages, Chromium)
-#   bash scripts/setup.sh web        all but Chromium (what scripts/start.sh needs)
+#   bash scripts/setup.sh            everything (Rust target, wasm-pack, npm packages, mdBook, Chromium)
+#   bash scripts/setup.sh web        all but mdBook and Chromium (what scripts/start.sh needs)
 #   bash scripts/setup.sh rust       only the Rust side
-# Outside the checkout it adds the rustup target wasm32-unknown-unknown, wasm-pack (cargo
-# install, ~/.cargo/bin) and, when /usr/bin/chromium is missing, Debian's chromium (apt);
+# Outside the checkout it adds the rustup target wasm32-unknown-unknown, wasm-pack and
+# mdBook (cargo install, ~/.cargo/bin) and, when /usr/bin/chromium is missing, Debian's chromium (apt);
 # `npm ci` fills node_modules/ here and npm's cache (~/.npm). README.md, "Two commands",
 # lists the rest (the tools' download caches).
 set -euo pipefail
@@ -27,6 +27,12 @@ fi
 if [ ! -d node_modules ] || [ package.json -nt node_modules/.package-lock.json ] || [ package-lock.json -nt node_modules/.package-lock.json ]; then
   log "installing npm packages"
   if [ -f package-lock.json ]; then npm ci --no-audit --no-fund; else npm install --no-audit --no-fund; fi
+fi
+
+# mdBook builds the example book the browser tests drive (tests/browser/hosts.test.mjs).
+if [ "$what" != web ] && ! command -v mdbook >/dev/null 2>&1 && ! [ -x "$HOME/.cargo/bin/mdbook" ]; then
+  log "installing mdBook (cargo install, about 4 minutes)"
+  cargo install mdbook --locked --version 0.5.4
 fi
 
 if [ "$what" != web ] && ! [ -x /usr/bin/chromium ]; then

@@ -77,6 +77,13 @@ describe('the figure table in the browser', () => {
     const quickBox = w.page.locator(el).getByLabel('Quick (fewer batches)');
     if (!full) await quickBox.check();
     const t0 = Date.now();
+    // The table's ekf-run-done event, heard on the document: it carries the rows shown.
+    const heard = w.page.evaluate(
+      () =>
+        new Promise((resolve) =>
+          document.addEventListener('ekf-run-done', (e) => e.detail.run === 'figures' && resolve({ result: e.detail.result, sameAsProperty: e.target.figuresResult === e.detail.result })),
+        ),
+    );
     await clickButton(w.page, el, 'Compute the table');
     await waitState(w.page, el, ['running']);
     assert.equal(await w.page.getAttribute(el, 'data-quick'), String(!full));
@@ -95,6 +102,10 @@ describe('the figure table in the browser', () => {
     const rows = await shownRows(w.page);
     const passed = await num(w.page, el, 'data-rows-passed');
     const total = await num(w.page, el, 'data-rows-total');
+    const event = await heard;
+    assert.equal(event.sameAsProperty, true);
+    assert.deepEqual([event.result.rowsPassed, event.result.rowsTotal, event.result.quick], [passed, total, !full]);
+    assert.deepEqual(event.result.rows.map((r) => [r.figure, r.ours, r.pass]), rows.map((r) => [r.figure, r.ours, r.pass]));
     console.log(
       `figure table (${full ? 'full' : 'quick'}) in ${secs.toFixed(1)} s, ${await w.page.getAttribute(el, 'data-figures-seconds')} s by the widget; ` +
         `per figure ${await w.page.getAttribute(el, 'data-figure-seconds')}; ${passed} of ${total} rows pass` +

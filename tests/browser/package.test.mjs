@@ -7,22 +7,14 @@
 import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
-import { cpSync, existsSync, mkdirSync, mkdtempSync, readFileSync, readdirSync, rmSync, writeFileSync } from 'node:fs';
+import { cpSync, mkdirSync, readFileSync, readdirSync, rmSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { build, createServer } from 'vite';
 import { defs } from '../../scripts/attribute-defs.mjs';
 import { clickButton, launch, num, outDir, root, settled, staticServer, waitRun, waitState, watchedPage } from './harness.mjs';
+import { exampleProject, npm, packPackage, pkgDir } from './scratch.mjs';
 
 const { ELEMENTS } = defs;
-const pkgDir = `${root}pkg`;
-const npmEnv = {
-  ...process.env,
-  npm_config_cache: `${outDir}/npm-cache`,
-  npm_config_update_notifier: 'false',
-  npm_config_fund: 'false',
-  npm_config_audit: 'false',
-};
-const npm = (args, cwd) => execFileSync('npm', args, { cwd, env: npmEnv, encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] });
 
 let browser;
 let scratch;
@@ -31,12 +23,7 @@ let packed;
 const servers = [];
 
 before(async () => {
-  assert.ok(existsSync(`${pkgDir}/widgets/index.js`), 'pkg/widgets is missing: run bash scripts/build-pkg.sh');
-  // Scratch projects under test-output/, never elsewhere.
-  mkdirSync(`${outDir}/tmp`, { recursive: true });
-  scratch = mkdtempSync(join(`${outDir}/tmp`, 'ekf-widgets-'));
-  packed = JSON.parse(npm(['pack', pkgDir, '--json', '--pack-destination', scratch], scratch))[0];
-  tgz = join(scratch, packed.filename);
+  ({ scratch, tgz, packed } = packPackage('ekf-widgets-'));
   browser = await launch();
 });
 
@@ -162,26 +149,86 @@ describe('bundled by Vite from the installed package', () => {
     await w.context.close();
   });
 
-  test('its types: a strict TypeScript page type-checks against widgets/*.d.ts', () => {
+  test('its types: a strict TypeScript page, a React 19 TSX page and a Vue props object type-check against widgets/*.d.ts', () => {
     writeFileSync(
       join(dir, 'page.ts'),
       `import { EkfLoopLab } from 'ekf-slam/widgets/loop-lab';
-import { ELEMENTS, initWasm } from 'ekf-slam/widgets';
+import { ELEMENTS, initWasm, type WidgetState, type SeedPoolResult, type NeesResult } from 'ekf-slam/widgets';
 const lab: EkfLoopLab = document.createElement('ekf-loop-lab');
 // @ts-expect-error: another element's type
 const wrong: EkfLoopLab = document.createElement('ekf-nees-chart');
-const nees: HTMLElement = document.querySelector('ekf-nees-chart')!;
+const nees = document.querySelector('ekf-nees-chart')!;
 const names: string[] = ELEMENTS.flatMap((e) => e.attributes.map((a) => a.name));
 const ekf = await initWasm();
 const f = new ekf.EkfSlam({});
-export const n: number = f.dim + names.length + lab.childElementCount + nees.childElementCount + wrong.childElementCount;
+// Properties: the attributes' (typed as they accept), the read-only ones.
+lab.seed = 3;
+lab.straightLengthM = 20;
+lab.diagonalOnly = true;
+nees.runs = 12;
+const state: WidgetState = lab.state;
+const pool: SeedPoolResult | null = lab.seedPoolResult;
+// @ts-expect-error: a flag is a boolean
+lab.diagonalOnly = 'yes';
+// @ts-expect-error: the state is read-only
+lab.state = 'ready';
+// Events, with their details typed per element.
+nees.addEventListener('ekf-run-done', (e) => {
+  if (e.detail.run === 'monteCarlo') {
+    const runs: NeesResult[] = e.detail.result;
+    const band: [number, number] = runs[0].band;
+    void band;
+  } else {
+    const lengths: number = e.detail.result.points.length;
+    void lengths;
+  }
+});
+lab.addEventListener('ekf-lap', (e) => void (e.detail.readouts.claimedSigmaM + e.detail.step));
+// @ts-expect-error: the loop lab has no such run
+lab.addEventListener('ekf-run-done', (e) => e.detail.run === 'monteCarlo');
+document.addEventListener('ekf-fault', (e) => void e);
+export const n: number = f.dim + names.length + lab.childElementCount + nees.childElementCount + wrong.childElementCount + (pool ? 1 : 0) + state.length;
+`,
+    );
+    // React 19's JSX (the repository's @types/react) and Vue's templates (its vue), typed
+    // by the package's generated jsx.d.ts and vue.d.ts.
+    writeFileSync(
+      join(dir, 'react.tsx'),
+      `import type {} from 'ekf-slam/widgets/jsx';
+export const page = (
+  <main>
+    <ekf-loop-lab seed={3} straightLengthM={20} diagonalOnly onekf-lap={(e) => void e.detail.readouts.mapRmseM} />
+    <ekf-nees-chart runs={12} onekf-run-done={(e) => void (e.detail.run === 'monteCarlo' && e.detail.result[0].band[0])} />
+    {/* @ts-expect-error: runs is a number */}
+    <ekf-nees-chart runs="many" />
+  </main>
+);
+`,
+    );
+    writeFileSync(
+      join(dir, 'vue.ts'),
+      `import type {} from 'ekf-slam/widgets/vue';
+import type { GlobalComponents } from 'vue';
+type Props = InstanceType<GlobalComponents['ekf-nees-chart']>['$props'];
+export const p: Props = { runs: 12, seed: 5, onEkfRunDone: (e) => void e.detail.seconds };
+// @ts-expect-error: runs is a number
+export const q: Props = { runs: 'many' };
 `,
     );
     writeFileSync(
       join(dir, 'tsconfig.json'),
       JSON.stringify({
-        compilerOptions: { target: 'ES2022', module: 'ESNext', moduleResolution: 'Bundler', strict: true, noEmit: true, lib: ['ES2022', 'DOM', 'esnext.disposable'], skipLibCheck: false },
-        files: ['page.ts'],
+        compilerOptions: {
+          target: 'ES2022',
+          module: 'ESNext',
+          moduleResolution: 'Bundler',
+          strict: true,
+          noEmit: true,
+          jsx: 'react-jsx',
+          lib: ['ES2022', 'DOM', 'esnext.disposable'],
+          skipLibCheck: false,
+        },
+        files: ['page.ts', 'react.tsx', 'vue.ts'],
       }),
     );
     try {
@@ -252,13 +299,7 @@ describe('the example course page', () => {
 
   before(() => {
     // A clean copy with the packed package installed (Vite is the repository's).
-    dir = join(scratch, 'course-page');
-    cpSync(`${root}examples/course-page`, dir, { recursive: true, filter: (f) => !/node_modules|dist/.test(f) });
-    const pkg = JSON.parse(readFileSync(join(dir, 'package.json'), 'utf8'));
-    assert.ok(pkg.dependencies['ekf-slam'], 'the example depends on ekf-slam');
-    delete pkg.devDependencies;
-    writeFileSync(join(dir, 'package.json'), JSON.stringify(pkg, null, 2));
-    npm(['install', '--offline', tgz], dir);
+    dir = exampleProject('course-page', scratch, tgz);
   });
 
   /** The example's own checks: two widgets that work, and its plot drawn from the filter. */

@@ -11,6 +11,23 @@ import { slam, runs } from '../node/load.mjs';
 import { breakableWorkers, clickButton, launch, num, outDir, settled, shadowText, startServer, waitState, watchedPage } from './harness.mjs';
 
 const el = 'ekf-poisoned-web';
+/** The detail of the poisoned web's next `ekf-run-done` for `run` (listened for on the
+ * element), and whether the element's result property holds that same result. */
+const doneEvent = (page, run) =>
+  page.evaluate(
+    (r) =>
+      new Promise((resolve) => {
+        const e = document.querySelector('ekf-poisoned-web');
+        const on = (ev) => {
+          if (ev.detail.run !== r) return;
+          e.removeEventListener('ekf-run-done', on);
+          resolve({ result: ev.detail.result, sameAsProperty: e[`${r}Result`] === ev.detail.result });
+        };
+        e.addEventListener('ekf-run-done', on);
+      }),
+    run,
+  );
+
 let server;
 let browser;
 let w;
@@ -161,9 +178,16 @@ describe('the poisoned web, exercises 6 and 7', () => {
   });
 
   test('gate sweep: duplicates highest at the smallest gate, wrong associations highest at the largest (≥ 10 seeds)', async () => {
+    const heard = doneEvent(w.page, 'gateSweep');
     await clickButton(w.page, el, 'Sweep gates');
     await untilData('data-gate-sweep-state', 'running');
     await untilData('data-gate-sweep-state', 'done', 180000);
+    // Its ekf-run-done event carried the result the widget draws, and its property holds it.
+    const event = await heard;
+    assert.equal(event.sameAsProperty, true);
+    const means = (r) => JSON.stringify(Object.fromEntries(r.points.map((p) => [p.gate, { duplicates: p.duplicates.mean, wrong: p.wrong.mean }])));
+    assert.equal(means(event.result[0]), await w.page.getAttribute(el, 'data-gate-sweep'));
+    assert.equal(means(event.result[1]), await w.page.getAttribute(el, 'data-gate-sweep-jcbb'));
     const seeds = await num(w.page, el, 'data-gate-sweep-seeds');
     assert.ok(seeds >= 10, `${seeds} seeds`);
     const pts = sorted(await w.page.getAttribute(el, 'data-gate-sweep'));
@@ -196,9 +220,17 @@ describe('the poisoned web, exercises 6 and 7', () => {
   });
 
   test('clutter sweep: with the list below without at every clutter > 0; where the list stops helping is marked and reported', async () => {
+    const heard = doneEvent(w.page, 'clutterSweep');
     await clickButton(w.page, el, 'Sweep clutter');
     await untilData('data-clutter-sweep-state', 'running');
     await untilData('data-clutter-sweep-state', 'done', 600000);
+    const event = await heard;
+    assert.equal(event.sameAsProperty, true);
+    assert.equal(
+      JSON.stringify(Object.fromEntries(event.result.points.map((p) => [p.clutterRate, { with: p.with.mean, without: p.without.mean }]))),
+      await w.page.getAttribute(el, 'data-clutter-sweep'),
+    );
+    assert.equal(String(event.result.listStopsHelpingAt ?? 'none'), await w.page.getAttribute(el, 'data-list-stops-helping-at'));
     const seeds = await num(w.page, el, 'data-clutter-sweep-seeds');
     assert.ok(seeds >= 10, `${seeds} seeds`);
     const pts = sorted(await w.page.getAttribute(el, 'data-clutter-sweep'));

@@ -33,7 +33,7 @@ test('npm pack installs offline into a scratch project and the README samples ru
   // (tests/browser/package.test.mjs drives them).
   assert.deepEqual(
     files.filter((f) => !f.startsWith('widgets/')),
-    ['README.md', 'ekf_slam.d.ts', 'ekf_slam.js', 'ekf_slam_bg.wasm', 'package.json', 'runs/ekf_slam_runs.d.ts', 'runs/ekf_slam_runs.js', 'runs/ekf_slam_runs_bg.wasm'],
+    ['README.md', 'custom-elements.json', 'ekf_slam.d.ts', 'ekf_slam.js', 'ekf_slam_bg.wasm', 'package.json', 'runs/ekf_slam_runs.d.ts', 'runs/ekf_slam_runs.js', 'runs/ekf_slam_runs_bg.wasm'],
   );
   assert.ok(files.includes('widgets/index.js'), files.join(', '));
   const tgz = join(dir, packed[0].filename);
@@ -46,6 +46,22 @@ test('npm pack installs offline into a scratch project and the README samples ru
   assert.equal(installed.name, 'ekf-slam');
   assert.equal(installed.license, 'MIT');
   assert.ok(existsSync(join(project, 'node_modules/ekf-slam/ekf_slam_bg.wasm')));
+
+  // Every entry of the package imports in Node, as a server-rendering site generator
+  // (VitePress, Astro, Next.js) imports it: the widgets' modules too, which define
+  // nothing there and touch no browser global at load.
+  const entries = Object.entries(installed.exports)
+    .filter(([, v]) => typeof v === 'object' && v.default?.endsWith('.js'))
+    .map(([k]) => `ekf-slam${k.slice(1)}`);
+  assert.ok(entries.includes('ekf-slam/widgets') && entries.includes('ekf-slam/widgets/loop-lab') && entries.length >= 9, entries.join(', '));
+  for (const entry of entries) {
+    const probe = `await import(${JSON.stringify(entry)});
+for (const g of ['window', 'document', 'HTMLElement', 'customElements']) if (g in globalThis) throw new Error(\`importing ${entry} defined \${g}\`);`;
+    execFileSync('node', ['--input-type=module', '-e', probe], { cwd: project, encoding: 'utf8' });
+  }
+  assert.equal(installed.customElements, 'custom-elements.json');
+  const cem = JSON.parse(readFileSync(join(project, 'node_modules/ekf-slam/custom-elements.json'), 'utf8'));
+  assert.equal(cem.schemaVersion, '2.1.0');
 
   // "In Node": verbatim.
   writeFileSync(join(project, 'node.mjs'), sample('In Node', 'js'));

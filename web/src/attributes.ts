@@ -550,5 +550,23 @@ export const EVENTS: readonly EventDef[] = [
   },
 ];
 
+/** The words of an element's `state` (its `data-state` attribute), the same for every element. */
+export const STATES = [
+  { name: 'deferred', description: 'waiting to come near the viewport before it loads anything (`<ekf-real-data>`)' },
+  { name: 'loading', description: 'fetching what it needs (the wasm module, the recorded run)' },
+  { name: 'ready', description: 'loaded, nothing under way' },
+  { name: 'running', description: 'a run under way, or playing' },
+  { name: 'error', description: 'a fault is shown over the widget (its `ekf-fault` event said which)' },
+] as const;
+
+/** The words of a run's `data-<run>-state`. */
+export const RUN_STATES = [
+  { name: 'idle', description: 'not run yet' },
+  { name: 'running', description: 'under way (`data-<run>-progress` says how far)' },
+  { name: 'done', description: 'finished (`data-<run>-seconds` says how long it took)' },
+  { name: 'stopped', description: 'ended before it finished' },
+  { name: 'error', description: 'failed (the fault is shown)' },
+] as const;
+
 /** The events element `el` dispatches. */
 export const eventsOf = (el: ElementDef): EventDef[] => EVENTS.filter((e) => e.appliesTo(el));

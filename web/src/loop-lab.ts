@@ -182,7 +182,7 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
   }
 
   protected settled(): void {
-    this.setData({ 'diagonal-only': this.ui.ablate.input.checked, 'steps-per-lap': this.stepsPerLap, 'pause-steps': this.pauseSteps().join(',') });
+    this.setData({ 'diagonal-only': this.ui.ablate.input.checked, 'pause-steps': this.pauseSteps().join(',') });
     // The pool drawn belongs to the world of the lab's loop length, and rings its seed.
     if (this.pool && this.pool.perSeed.length && this.poolWorld !== this.straightLength && !this.poolJob.running) this.runPool();
     else this.plotPool();

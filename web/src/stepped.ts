@@ -243,7 +243,7 @@ export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step
     this.clear();
     this.take(this.lab.step(0, toStep === 0));
     const world = this.lab.world;
-    this.setData({ 'straight-length-m': world.straightLengthM, seed: this.worldSeed, 'max-steps': this.maxSteps, dt: world.dt });
+    this.setData({ 'straight-length-m': world.straightLengthM, seed: this.worldSeed, 'max-steps': this.maxSteps, 'steps-per-lap': this.stepsPerLap, dt: world.dt });
     this.replaying = true;
     this.seek(toStep, true, () => {
       this.replaying = false;

@@ -15,6 +15,8 @@ import {
   observedNames,
   parse,
   resultProperty,
+  RUN_STATES,
+  STATES,
   type AttributeDef,
   type AttributeValue,
   type ElementDef,
@@ -28,6 +30,12 @@ import { baseCss, h, type PageBound } from './ui';
  * can be declared there (they are only ever constructed in a browser). */
 const ElementBase: typeof HTMLElement =
   typeof HTMLElement === 'undefined' ? (class {} as unknown as typeof HTMLElement) : HTMLElement;
+
+// The states the definitions document are the states the types name, and back.
+type StateName = (typeof STATES)[number]['name'];
+type RunStateName = (typeof RUN_STATES)[number]['name'];
+const sameStates: [StateName, WidgetState, RunStateName, RunState] = [null! as WidgetState, null! as StateName, null! as RunState, null! as RunStateName];
+void sameStates;
 
 /** The shortest time between two `ekf-run-progress` events of one run, ms. */
 const PROGRESS_EVENT_MS = 100;
@@ -366,7 +374,8 @@ export abstract class Widget<Runs extends object = Record<string, unknown>> exte
     if (!w) return;
     this.setAttribute(`data-${this.runDef(run).attribute}-progress`, String(fraction));
     const now = performance.now();
-    if (now - w.lastEvent < PROGRESS_EVENT_MS) return;
+    // A run's last progress is its done event.
+    if (fraction >= 1 || now - w.lastEvent < PROGRESS_EVENT_MS) return;
     w.lastEvent = now;
     this.emit('ekf-run-progress', { run, fraction });
   }
