@@ -471,7 +471,8 @@ describe('every documented attribute', () => {
     const m = await watchedPage(browser, { viewport: { width: 1280, height: 900 } });
     // The page's loop lab autoplays: it is paused first, so adding autoplay is a change.
     await m.page.goto(server.url);
-    await waitState(m.page, 'ekf-loop-lab', ['ready']);
+    // Loaded: playing already (running), or not yet.
+    await waitState(m.page, 'ekf-loop-lab', ['ready', 'running']);
     await m.page.locator('ekf-loop-lab').evaluate((e) => e.removeAttribute('autoplay'));
     await until(m.page, 'ekf-loop-lab', 'data-playing', false);
     for (const el of ELEMENTS) {

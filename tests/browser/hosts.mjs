@@ -7,7 +7,7 @@ import { cpSync, existsSync, readFileSync } from 'node:fs';
 import { homedir } from 'node:os';
 import { join } from 'node:path';
 import { build as viteBuild } from 'vite';
-import { staticServer } from './harness.mjs';
+import { clickButton, num, settled, staticServer, waitRun, waitState } from './harness.mjs';
 import { exampleProject } from './scratch.mjs';
 
 /** The mdbook binary: on PATH, or where `cargo install` put it (scripts/setup.sh). */
@@ -48,3 +48,25 @@ export const HOSTS = {
     return { ...s, dir };
   },
 };
+
+/** Steps the stepped lab `tag` past its first lap's end with its +100 button. */
+export async function driveLap(page, tag) {
+  await waitState(page, tag, ['ready']);
+  const lap = await num(page, tag, 'data-steps-per-lap');
+  while ((await num(page, tag, 'data-step')) < lap) {
+    await clickButton(page, tag, '+100 steps');
+    await settled(page, tag);
+  }
+}
+
+/** The 12-run Monte Carlo of the NEES chart: runs, and its band as the element holds it. */
+export async function monteCarlo(page) {
+  const tag = 'ekf-nees-chart';
+  await waitState(page, tag, ['ready']);
+  assert.equal(await page.$eval(tag, (e) => e.runs), 12, 'runs set by the host');
+  await clickButton(page, tag, 'Run Monte Carlo');
+  await waitRun(page, tag, 'monte-carlo', ['done'], 120000);
+  assert.equal(await num(page, tag, 'data-runs'), 12);
+  return page.$eval(tag, (e) => e.monteCarloResult[0].band.map((v) => v.toFixed(2)));
+}
+

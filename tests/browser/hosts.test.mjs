@@ -14,8 +14,8 @@
 import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { rmSync } from 'node:fs';
-import { HOSTS } from './hosts.mjs';
-import { clickButton, launch, num, outDir, settled, waitRun, waitState, watchedPage } from './harness.mjs';
+import { HOSTS, driveLap, monteCarlo } from './hosts.mjs';
+import { launch, num, outDir, waitState, watchedPage } from './harness.mjs';
 import { packPackage } from './scratch.mjs';
 
 let browser;
@@ -51,27 +51,6 @@ async function hostPage() {
 
 /** The events heard so far from `tag`, as `name` or `name:run`. */
 const heard = (page, tag) => page.evaluate((t) => window.__events.filter((e) => e.tag === t).map((e) => (e.run ? `${e.name}:${e.run}` : e.name)), tag);
-
-/** Steps the stepped lab `tag` past its first lap's end with its +100 button. */
-async function driveLap(page, tag) {
-  await waitState(page, tag, ['ready']);
-  const lap = await num(page, tag, 'data-steps-per-lap');
-  while ((await num(page, tag, 'data-step')) < lap) {
-    await clickButton(page, tag, '+100 steps');
-    await settled(page, tag);
-  }
-}
-
-/** The 12-run Monte Carlo of the NEES chart: runs, and its band as the element holds it. */
-async function monteCarlo(page) {
-  const tag = 'ekf-nees-chart';
-  await waitState(page, tag, ['ready']);
-  assert.equal(await page.$eval(tag, (e) => e.runs), 12, 'runs set by the host');
-  await clickButton(page, tag, 'Run Monte Carlo');
-  await waitRun(page, tag, 'monte-carlo', ['done'], 120000);
-  assert.equal(await num(page, tag, 'data-runs'), 12);
-  return page.$eval(tag, (e) => e.monteCarloResult[0].band.map((v) => v.toFixed(2)));
-}
 
 /** The loop lab's lap: the host's paragraph says what `ekf-lap` reported, and it is the lab's own readout. */
 async function lapReported(page) {

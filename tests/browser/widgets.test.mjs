@@ -497,7 +497,8 @@ describe('layout', () => {
   test('at 360 px wide nothing overflows sideways, and the loop lab autoplays when motion is allowed', async () => {
     const m = await watchedPage(browser, { viewport: { width: 360, height: 780 }, deviceScaleFactor: 2 });
     await m.page.goto(server.url);
-    for (const tag of WIDGETS) await waitState(m.page, tag, ['ready', 'deferred']);
+    // Loaded (the loop lab autoplays: it is running).
+    for (const tag of WIDGETS) await waitState(m.page, tag, ['ready', 'running', 'deferred']);
     const overflow = await m.page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
     assert.ok(overflow <= 0, `page is ${overflow}px wider than the viewport`);
     for (const tag of WIDGETS) {

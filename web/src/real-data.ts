@@ -176,6 +176,10 @@ export class EkfRealData extends Widget<RealDataRuns> {
     const src = this.text('src') || defaultSrc();
     this.loading = src;
     const stale = () => this.loading !== src;
+    // Another run is being loaded: a fault shown for the last one is no longer what is
+    // happening, and nothing works until this one is in.
+    this.clearFault();
+    for (const c of this.controls) c.disabled = true;
     this.loaded('loading');
     this.setData({ src });
     this.ui.status.textContent = 'loading the recorded run…';
