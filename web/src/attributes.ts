@@ -103,6 +103,81 @@ export interface ElementDef {
   parts: readonly PartDef[];
 }
 
+// ------------------------------------------------------------------ theme
+
+/** A colour of the widgets: set `--ekf-<name>` on the element or an ancestor (the site's
+ * own theme rules, say) to change it; unset, the widget uses its light or its dark value
+ * (the dark ones where the page's `color-scheme` is dark, or, on a page that declares
+ * none, where the reader's system prefers dark). */
+export interface ColourDef {
+  name: string;
+  light: string;
+  dark: string;
+  /** What it paints: a background, text (≥ 4.5:1 against `on`), or a graphic — a line,
+   * an ellipse, a mark, a heatmap end (≥ 3:1 against `on`). */
+  kind: 'surface' | 'text' | 'graphic';
+  /** The colour it is drawn on. */
+  on?: string;
+  description: string;
+}
+
+export const COLOURS: readonly ColourDef[] = [
+  { name: 'bg', light: '#ffffff', dark: '#1c1c24', kind: 'surface', description: 'the widget’s background' },
+  { name: 'surface', light: '#fbfbfd', dark: '#15151c', kind: 'surface', description: 'the background of maps, charts and the event log' },
+  { name: 'border', light: '#d8d8e0', dark: '#44445a', kind: 'surface', description: 'the widget’s frame' },
+  { name: 'rule', light: '#e3e3ea', dark: '#33333f', kind: 'surface', description: 'separators, table rules and chart grids' },
+  { name: 'control-bg', light: '#f4f4f8', dark: '#2c2c38', kind: 'surface', description: 'buttons' },
+  { name: 'control-hover', light: '#e9e9f2', dark: '#383848', kind: 'surface', description: 'a button under the pointer' },
+  { name: 'tint', light: '#f3eefa', dark: '#2d2440', kind: 'surface', description: 'a highlighted row or box (a rule, the map shown, a pressed preset)' },
+  { name: 'heat-mid', light: '#f7f7f7', dark: '#26262f', kind: 'surface', description: 'the correlation heatmap at 0' },
+  { name: 'fg', light: '#1d1d28', dark: '#e9e9f1', kind: 'text', description: 'text' },
+  { name: 'muted', light: '#5f5f70', dark: '#a8a8ba', kind: 'text', description: 'notes, legends and axis labels' },
+  { name: 'control-fg', light: '#1d1d28', dark: '#e9e9f1', kind: 'text', on: 'control-bg', description: 'a button’s text' },
+  { name: 'control-border', light: '#7d7d90', dark: '#7a7a92', kind: 'graphic', on: 'bg', description: 'the outline of buttons and fields' },
+  { name: 'focus', light: '#7b3fb3', dark: '#c49bf0', kind: 'graphic', on: 'bg', description: 'the keyboard focus ring' },
+  { name: 'warn', light: '#b8321f', dark: '#ff8a7a', kind: 'text', description: 'faults and refused values; duplicates and robot-born landmarks' },
+  { name: 'warn-bg', light: '#fff7e6', dark: '#3a2a12', kind: 'surface', description: 'the box of a refused attribute' },
+  { name: 'warn-fg', light: '#5c3900', dark: '#ffd8a3', kind: 'text', on: 'warn-bg', description: 'the text in that box' },
+  { name: 'alert-bg', light: '#fdf0ee', dark: '#3a1c1a', kind: 'surface', description: 'the box of a sweep that failed' },
+  { name: 'ok', light: '#1a7f37', dark: '#56d364', kind: 'text', description: 'a row of the figure table that passes' },
+  { name: 'tag-bg', light: '#fff1d6', dark: '#3d2c0a', kind: 'surface', description: 'a small label (quick)' },
+  { name: 'tag-fg', light: '#7a4a00', dark: '#ffd28a', kind: 'text', on: 'tag-bg', description: 'its text' },
+  { name: 'truth', light: '#222222', dark: '#e6e6ee', kind: 'graphic', on: 'surface', description: 'the true robot, beacons and path' },
+  { name: 'est', light: '#7b3fb3', dark: '#b48be8', kind: 'graphic', on: 'surface', description: 'the estimate: the filter’s pose, landmarks, ellipses and its curves' },
+  { name: 'corr', light: '#e66101', dark: '#ff9a52', kind: 'graphic', on: 'surface', description: 'what was measured this step, the diagonal-only filter, positive correlation, dead reckoning' },
+  { name: 'anti', light: '#2166ac', dark: '#6cb0ff', kind: 'graphic', on: 'surface', description: 'negative correlation, wrong associations, the right-invariant EKF' },
+  { name: 'cand', light: '#1a7a6e', dark: '#4fd6c4', kind: 'graphic', on: 'surface', description: 'candidates on the provisional list, the first-estimates filter' },
+  { name: 'false-mark', light: '#c2007f', dark: '#ff6ad5', kind: 'graphic', on: 'surface', description: 'false landmarks (no beacon near them)' },
+  { name: 'half', light: '#8c510a', dark: '#dba45c', kind: 'graphic', on: 'surface', description: 'the NEES band of half the width' },
+  { name: 'line', light: '#555566', dark: '#aeb0c4', kind: 'graphic', on: 'surface', description: 'reference lines (y = x, a band’s edges) and labels drawn on a chart' },
+  { name: 'line-soft', light: '#80809a', dark: '#80829a', kind: 'graphic', on: 'surface', description: 'secondary reference lines (a lap’s end, y = 10x)' },
+];
+
+/** Sizes a page can set, as CSS lengths in px, on the element or an ancestor. */
+export const SIZES = {
+  map: { name: 'map-height', description: 'the height of the map (px); unset, it follows the world’s shape, 160–420 px' },
+  chart: { name: 'chart-height', description: 'the height of each chart (px); unset, each chart’s own (170–280 px)' },
+} as const;
+
+const colours: CssPropertyDef[] = COLOURS.map((c) => ({
+  name: `--ekf-${c.name}`,
+  default: c.light,
+  description: `${c.description[0].toUpperCase()}${c.description.slice(1)} (dark: ${c.dark}).`,
+}));
+const size = (s: (typeof SIZES)[keyof typeof SIZES]): CssPropertyDef => ({ name: `--ekf-${s.name}`, default: 'unset', description: `${s.description[0].toUpperCase()}${s.description.slice(1)}.` });
+
+/** The parts every widget has: ekf-…::part(name). */
+const frameParts: PartDef[] = [
+  { name: 'frame', description: 'the widget’s box (border, padding, background)' },
+  { name: 'title', description: 'its heading' },
+  { name: 'controls', description: 'each row of controls (hidden when printed)' },
+];
+const part = (name: string, description: string): PartDef => ({ name, description });
+const READOUTS = part('readouts', 'a row of readouts (the numbers the widget reports)');
+const LEGEND = part('legend', 'a legend under a drawing');
+const CHART = part('chart', 'a chart (uPlot), in its box');
+const MAP = part('map', 'a drawing on canvas: the map, the heatmap');
+
 const SEED_MAX = 4294967295;
 
 const seed = (what: string): AttributeDef => ({
@@ -188,8 +263,8 @@ export const LOOP_LAB: ElementDef = {
   lapType: 'LoopLapReadouts',
   configType: 'LoopLabSettings',
   properties: [{ name: 'step', type: 'number', description: 'The step of the frame on screen (0 before the first).' }],
-  cssProperties: [],
-  parts: [],
+  cssProperties: [...colours, size(SIZES.map), size(SIZES.chart)],
+  parts: [...frameParts, MAP, LEGEND, READOUTS, CHART],
 };
 
 export const NEES_CHART: ElementDef = {
@@ -227,8 +302,8 @@ export const NEES_CHART: ElementDef = {
   runsType: 'NeesChartRuns',
   configType: 'NeesChartSettings',
   properties: [],
-  cssProperties: [],
-  parts: [],
+  cssProperties: [...colours, size(SIZES.chart)],
+  parts: [...frameParts, CHART, LEGEND, READOUTS],
 };
 
 export const SCALING_METER: ElementDef = {
@@ -261,8 +336,8 @@ export const SCALING_METER: ElementDef = {
   runsType: 'ScalingMeterRuns',
   configType: 'ScalingMeterSettings',
   properties: [],
-  cssProperties: [],
-  parts: [],
+  cssProperties: [...colours, size(SIZES.chart)],
+  parts: [...frameParts, CHART, LEGEND, READOUTS],
 };
 
 export const POISONED_WEB: ElementDef = {
@@ -313,8 +388,8 @@ export const POISONED_WEB: ElementDef = {
   lapType: 'PoisonedCounters',
   configType: 'PoisonedWebSettings',
   properties: [{ name: 'step', type: 'number', description: 'The step of the frame on screen (0 before the first).' }],
-  cssProperties: [],
-  parts: [],
+  cssProperties: [...colours, size(SIZES.map), size(SIZES.chart)],
+  parts: [...frameParts, MAP, LEGEND, READOUTS, CHART],
 };
 
 export const REAL_DATA: ElementDef = {
@@ -349,8 +424,8 @@ export const REAL_DATA: ElementDef = {
   runsType: 'RealDataRuns',
   configType: 'RealDataSettings',
   properties: [{ name: 'time', type: 'number', description: 'Seconds of the recorded run replayed so far.' }],
-  cssProperties: [],
-  parts: [],
+  cssProperties: [...colours, size(SIZES.map)],
+  parts: [...frameParts, MAP, LEGEND, READOUTS],
 };
 
 export const FIGURES: ElementDef = {
@@ -371,8 +446,8 @@ export const FIGURES: ElementDef = {
   runsType: 'FiguresRuns',
   configType: 'FiguresSettings',
   properties: [],
-  cssProperties: [],
-  parts: [],
+  cssProperties: colours,
+  parts: frameParts,
 };
 
 /** Every element, in the order of the page. */

@@ -5,6 +5,7 @@
 // from the Rust code.
 import type uPlot from 'uplot';
 import { h } from './ui';
+import type { Theme } from './theme';
 
 /** The axis font of every chart, and its titles' (no larger than the widget's 14 px text). */
 export const AXIS_FONT = '11px system-ui, -apple-system, "Segoe UI", Roboto, sans-serif';
@@ -59,7 +60,7 @@ export function withLogMarks(ticks: number[], keep: number[], minRatio = 1.25): 
  * uPlot's own labels end (its default tick size and gap). `label` for the axis's values
  * hides the marks' own.
  */
-export function edgeLabels(marks: readonly number[], fmt: (v: number) => string = tickLabel): { label: (v: number) => string; draw: (u: uPlot) => void } {
+export function edgeLabels(theme: Theme, marks: readonly number[], fmt: (v: number) => string = tickLabel): { label: (v: number) => string; draw: (u: uPlot) => void } {
   return {
     label: (v) => (marks.includes(v) ? '' : fmt(v)),
     draw: (u) => {
@@ -77,7 +78,7 @@ export function edgeLabels(marks: readonly number[], fmt: (v: number) => string 
       }
       ctx.save();
       ctx.font = AXIS_FONT.replace(/^(\d+)px/, (_, n: string) => `${Number(n) * pr}px`);
-      ctx.fillStyle = '#000';
+      ctx.fillStyle = theme.c('fg');
       ctx.textAlign = 'right';
       ctx.textBaseline = 'middle';
       const x = u.bbox.left - 15 * pr;
@@ -96,13 +97,24 @@ export function tickLabel(v: number): string {
   return String(Number(v.toPrecision(3)));
 }
 
-/** An axis with a title (with its unit), the shared fonts, and — when given — its own
- * tick positions and labels. */
+/** An axis with a title (with its unit), the shared fonts, the theme's colours for its
+ * labels, ticks and grid, and — when given — its own tick positions and labels. */
 export function axis(
+  theme: Theme,
   label: string,
   opts: { splits?: (min: number, max: number) => number[]; values?: (v: number) => string; size?: number; side?: 1 | 3 } = {},
 ): uPlot.Axis {
-  const a: uPlot.Axis = { label, font: AXIS_FONT, labelFont: AXIS_TITLE_FONT, labelSize: 18, labelGap: 0, size: 30 };
+  const a: uPlot.Axis = {
+    label,
+    font: AXIS_FONT,
+    labelFont: AXIS_TITLE_FONT,
+    labelSize: 18,
+    labelGap: 0,
+    size: 30,
+    stroke: theme.c('fg'),
+    grid: { stroke: theme.c('rule'), width: 1 },
+    ticks: { stroke: theme.c('rule'), width: 1 },
+  };
   if (opts.size) a.size = opts.size;
   if (opts.side) a.side = opts.side;
   if (opts.splits) {
@@ -119,5 +131,5 @@ export function axis(
 /** CSS for the charts' headings and the chart hover line. */
 export const chartCss = `
 .chart-title { margin: 10px 0 2px; font-size: 13px; font-weight: 600; }
-.hover { min-height: 1.4em; font-size: 12px; color: #334; font-variant-numeric: tabular-nums; }
+.hover { min-height: 1.4em; font-size: 12px; color: var(--_fg); font-variant-numeric: tabular-nums; }
 `;

@@ -1,6 +1,7 @@
 // Canvas drawing for the map views and the correlation heatmap. Geometry only: every
 // number drawn (means, covariances, correlations) comes from the Rust filter.
 import type { Pose } from './labs';
+import type { Theme } from './theme';
 
 /** Chi-square(2) 95% quantile, −2 ln(0.05): a 2-D Gaussian's 95% ellipse is
  * {d : dᵀ Σ⁻¹ d ≤ CHI2_2_95}. Exact closed form for two degrees of freedom. */
@@ -73,9 +74,9 @@ export function mapView(
 
 /** The lap the robot drives, a closed polyline [[x, y], …], as a wide faint band under
  * everything else. */
-export function strokeLap(ctx: CanvasRenderingContext2D, v: Viewport, lap: readonly [number, number][]): void {
+export function strokeLap(ctx: CanvasRenderingContext2D, v: Viewport, lap: readonly [number, number][], t: Theme): void {
   ctx.lineWidth = 6;
-  ctx.strokeStyle = 'rgba(0,0,0,0.04)';
+  ctx.strokeStyle = t.c('truth', 0.06);
   ctx.beginPath();
   lap.forEach(([x, y], i) => (i === 0 ? ctx.moveTo(v.x(x), v.y(y)) : ctx.lineTo(v.x(x), v.y(y))));
   ctx.stroke();
@@ -104,6 +105,7 @@ export function poseMarks(
   ctx: CanvasRenderingContext2D,
   v: Viewport,
   f: { truth: Pose; pose: Pose; poseCov: ArrayLike<number> },
+  t: Theme,
   fill?: string,
 ): void {
   const P = f.poseCov;
@@ -112,11 +114,11 @@ export function poseMarks(
     ctx.fillStyle = fill;
     ctx.fill();
   }
-  ctx.strokeStyle = '#7b3fb3';
+  ctx.strokeStyle = t.c('est');
   ctx.lineWidth = 1.5;
   ctx.stroke();
-  robot(ctx, v, f.truth.x, f.truth.y, f.truth.theta, '#222', true);
-  robot(ctx, v, f.pose.x, f.pose.y, f.pose.theta, '#7b3fb3', false);
+  robot(ctx, v, f.truth.x, f.truth.y, f.truth.theta, t.c('truth'), true);
+  robot(ctx, v, f.pose.x, f.pose.y, f.pose.theta, t.c('est'), false);
 }
 
 /** The ellipse {d : dᵀ Σ⁻¹ d ≤ k} of a 2×2 covariance [[a, b], [b, c]]. */
@@ -190,13 +192,12 @@ export function polyline(ctx: CanvasRenderingContext2D, v: Viewport, xs: number[
   }
 }
 
-/** Diverging colour scale for a correlation in [−1, 1]: blue – white – orange. */
-export function diverging(r: number): [number, number, number] {
+/** Diverging colour scale for a correlation in [−1, 1], in the theme's colours: anti
+ * (−1) – heat-mid (0) – corr (+1). */
+export function diverging(r: number, theme: Theme): [number, number, number] {
   const t = Math.max(-1, Math.min(1, Number.isFinite(r) ? r : 0));
-  const lo: [number, number, number] = [33, 102, 172]; // −1
-  const mid: [number, number, number] = [247, 247, 247]; // 0
-  const hi: [number, number, number] = [230, 97, 1]; // +1
-  const end = t < 0 ? lo : hi;
+  const mid = theme.rgbOf('heat-mid');
+  const end = theme.rgbOf(t < 0 ? 'anti' : 'corr');
   const u = Math.abs(t);
   return [0, 1, 2].map((i) => Math.round(mid[i] + (end[i] - mid[i]) * u)) as [number, number, number];
 }
@@ -208,7 +209,7 @@ export function diverging(r: number): [number, number, number] {
  * along the top and the left, "pose" first, in a gutter of `HEATMAP_GUTTER` px (a name
  * is left out where its block is too narrow for it); returns the matrix's left offset.
  */
-export function heatmap(canvas: HTMLCanvasElement, corr: ArrayLike<number>, dim: number, blocks?: readonly string[]): number {
+export function heatmap(canvas: HTMLCanvasElement, corr: ArrayLike<number>, dim: number, theme: Theme, blocks?: readonly string[]): number {
   const width = Math.max(1, canvas.clientWidth || 240);
   const gutter = blocks ? HEATMAP_GUTTER : 0;
   const size = Math.max(1, width - gutter);
@@ -217,7 +218,7 @@ export function heatmap(canvas: HTMLCanvasElement, corr: ArrayLike<number>, dim:
   if (dim === 0) return gutter;
   const img = new ImageData(dim, dim);
   for (let i = 0; i < dim * dim; i++) {
-    const [r, g, b] = diverging(corr[i]);
+    const [r, g, b] = diverging(corr[i], theme);
     img.data[4 * i] = r;
     img.data[4 * i + 1] = g;
     img.data[4 * i + 2] = b;
@@ -228,7 +229,7 @@ export function heatmap(canvas: HTMLCanvasElement, corr: ArrayLike<number>, dim:
   ctx.imageSmoothingEnabled = false;
   ctx.drawImage(off, gutter, gutter, size, size);
   const cell = size / dim;
-  ctx.strokeStyle = 'rgba(20,20,30,0.55)';
+  ctx.strokeStyle = theme.c('fg', 0.55);
   for (let b = 3; b < dim; b += 2) {
     ctx.lineWidth = b === 3 ? 2 : 0.5;
     if (b !== 3 && cell < 3) continue;
@@ -240,7 +241,7 @@ export function heatmap(canvas: HTMLCanvasElement, corr: ArrayLike<number>, dim:
     ctx.stroke();
   }
   if (blocks) {
-    ctx.fillStyle = '#556';
+    ctx.fillStyle = theme.c('line');
     ctx.font = '10px system-ui, sans-serif';
     ctx.textBaseline = 'middle';
     const names = ['pose', ...blocks];
@@ -270,11 +271,11 @@ export function heatmap(canvas: HTMLCanvasElement, corr: ArrayLike<number>, dim:
 export const HEATMAP_GUTTER = 16;
 
 /** A horizontal colour bar for the heatmap's scale. */
-export function colourBar(canvas: HTMLCanvasElement): void {
+export function colourBar(canvas: HTMLCanvasElement, theme: Theme): void {
   const w = Math.max(1, canvas.clientWidth || 200);
   const ctx = fitCanvas(canvas, 10);
   for (let x = 0; x < w; x++) {
-    const [r, g, b] = diverging((x / (w - 1)) * 2 - 1);
+    const [r, g, b] = diverging((x / (w - 1)) * 2 - 1, theme);
     ctx.fillStyle = `rgb(${r},${g},${b})`;
     ctx.fillRect(x, 0, 1, 10);
   }

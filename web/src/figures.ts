@@ -60,20 +60,20 @@ export class EkfFigures extends Widget<FiguresRuns> {
     return `.verdict { font-weight: 600; margin: 6px 0 2px; min-height: 1.4em; }
       .pass-rule { margin: 0 0 6px; }
       .idle[hidden], .pass-rule[hidden] { display: none; }
-      .verdict.fail { color: var(--warn); }
+      .verdict.fail { color: var(--_warn); }
       table.figures { margin-top: 4px; }
       .figures th, .figures td { vertical-align: top; }
       .figures td:nth-child(-n+2), .figures th:nth-child(-n+2) { text-align: left; }
       .figures td.time { white-space: nowrap; }
-      .figures td.pass { color: #1a7f37; font-weight: 600; }
-      .figures td.fail { color: var(--warn); font-weight: 600; }
-      .figures tr.pending td { color: var(--muted); font-style: italic; }
-      .quicktag { display: inline-block; margin-left: 4px; padding: 0 4px; border-radius: 3px; background: #fff1d6;
-        color: #7a4a00; font-size: 11px; font-style: normal; }
+      .figures td.pass { color: var(--_ok); font-weight: 600; }
+      .figures td.fail { color: var(--_warn); font-weight: 600; }
+      .figures tr.pending td { color: var(--_muted); font-style: italic; }
+      .quicktag { display: inline-block; margin-left: 4px; padding: 0 4px; border-radius: 3px; background: var(--_tag-bg);
+        color: var(--_tag-fg); font-size: 11px; font-style: normal; }
       :host(.narrow) .figures thead { display: none; }
-      :host(.narrow) .figures tr { display: block; padding: 6px 0; border-bottom: 1px solid #e3e3ea; }
+      :host(.narrow) .figures tr { display: block; padding: 6px 0; border-bottom: 1px solid var(--_rule); }
       :host(.narrow) .figures td { display: block; border: 0; padding: 1px 0; text-align: left; }
-      :host(.narrow) .figures td[data-label]::before { content: attr(data-label) ": "; color: var(--muted); }
+      :host(.narrow) .figures td[data-label]::before { content: attr(data-label) ": "; color: var(--_muted); }
       :host(.narrow) .figures td:first-child { font-weight: 600; }
       :host(.narrow) .figures td:empty { display: none; }`;
   }
@@ -81,7 +81,7 @@ export class EkfFigures extends Widget<FiguresRuns> {
   protected async start(): Promise<void> {
     const u = this.ui;
     u.quick.input.checked = this.flag('quick');
-    this.root.append(
+    this.box.append(
       h('h3', {}, 'The chapter’s figures, computed in your browser'),
       h(
         'p',

@@ -19,10 +19,12 @@ import { SteppedLabWidget } from './stepped';
 import { ellipsePath, strokeTrail, poseMarks, heatmap, colourBar, HEATMAP_GUTTER, type Viewport } from './draw';
 import { axis, chartCss, chartTitle, linearTicks, logTicks, snap125 } from './chart';
 import { WorkerJob } from './worker-job';
+import { css, sizeCss, type ColourName } from './theme';
 import { defineElement } from './widget';
 
-const HONEST = '#7b3fb3';
-const ABLATED = '#e66101';
+/** The honest filter's colour and the diagonal-only one's (theme.ts). */
+const HONEST: ColourName = 'est';
+const ABLATED: ColourName = 'corr';
 /** The laps play can stop at the end of. */
 const STOP_LAPS = [1, 2] as const;
 
@@ -76,14 +78,15 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
 
   protected css(): string {
     return `${chartCss}
+      ${sizeCss('map', 'chart')}
       .heatwrap { flex: 0 1 260px; min-width: 180px; }
       .heatwrap .bar, .heatwrap .scale { margin-left: ${HEATMAP_GUTTER}px; width: calc(100% - ${HEATMAP_GUTTER}px); }
-      .scale { display: flex; justify-content: space-between; font-size: 11px; color: var(--muted); }
+      .scale { display: flex; justify-content: space-between; font-size: 11px; color: var(--_muted); }
       .chart { margin-top: 2px; }
       .stops { display: inline-flex; flex-wrap: wrap; gap: 4px 10px; align-items: center; }
-      .pool { margin-top: 14px; border-top: 1px solid #e3e3ea; padding-top: 4px; }
+      .pool { margin-top: 14px; border-top: 1px solid var(--_rule); padding-top: 4px; }
       .pool-readouts div { white-space: normal; }
-      .sw.ring { border: 1.5px solid #111; border-radius: 50%; background: transparent; }`;
+      .sw.ring { border: 1.5px solid var(--_truth); border-radius: 50%; background: transparent; }`;
   }
 
   protected layout(transport: HTMLElement[]): Node[] {
@@ -108,7 +111,7 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
       u.readouts,
       chartTitle('Pose σ over time'),
       u.chart,
-      h('div', { class: 'legend' }, swatch(HONEST, 'line', 'pose σ = √((σx² + σy²)/2)'), swatch('#99a', 'line', 'dashed: a lap’s end')),
+      h('div', { class: 'legend' }, swatch(css(HONEST), 'line', 'pose σ = √((σx² + σy²)/2)'), swatch(css('line-soft'), 'line', 'dashed: a lap’s end')),
       h(
         'div',
         { class: 'pool' },
@@ -247,25 +250,26 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
     const now = performance.now();
     if (full || now - this.lastCorrDraw > 100) {
       const c = this.lab.correlation();
-      heatmap(this.ui.heat, c.data, c.dim, Array.from(c.ids, beaconNumber));
-      colourBar(this.ui.bar);
+      heatmap(this.ui.heat, c.data, c.dim, this.theme, Array.from(c.ids, beaconNumber));
+      colourBar(this.ui.bar, this.theme);
       this.lastCorrDraw = now;
     }
     this.readouts(f);
     this.drawChart();
     // The base redraws in full when the element's size changes.
-    if (full) fitChart(this.poolChart, this.ui.poolChart, 280);
+    if (full) fitChart(this.poolChart, this.ui.poolChart, this.chartHeight(280));
   }
 
   private drawMap(f: LoopFrame): void {
     for (const m of f.landmarks) this.grow(m.x, m.y);
     const { ctx, v, world } = this.lapMap(this.ui.map, 0.8, this.extent ?? undefined);
-    strokeTrail(ctx, v, this.trueTrail, 'rgba(34,34,34,0.35)');
-    for (const t of this.estTrails) strokeTrail(ctx, v, t, 'rgba(123,63,179,0.45)');
-    for (const [x0, y0, x1, y1] of this.jumps) strokeTrail(ctx, v, { x: [x0, x1], y: [y0, y1] }, 'rgba(123,63,179,0.7)', 1, [3, 3]);
+    const th = this.theme;
+    strokeTrail(ctx, v, this.trueTrail, th.c('truth', 0.35));
+    for (const t of this.estTrails) strokeTrail(ctx, v, t, th.c(HONEST, 0.45));
+    for (const [x0, y0, x1, y1] of this.jumps) strokeTrail(ctx, v, { x: [x0, x1], y: [y0, y1] }, th.c(HONEST, 0.7), 1, [3, 3]);
 
     // True beacons: black squares, numbered as the heatmap's landmark blocks.
-    ctx.fillStyle = '#222';
+    ctx.fillStyle = th.c('truth');
     ctx.font = '10px system-ui, sans-serif';
     ctx.textAlign = 'left';
     ctx.textBaseline = 'bottom';
@@ -278,9 +282,9 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
     for (const m of f.landmarks) {
       const hot = seen.has(m.id);
       ellipsePath(ctx, v, m.x, m.y, m.cxx, m.cxy, m.cyy);
-      ctx.fillStyle = hot ? 'rgba(230,97,1,0.12)' : 'rgba(123,63,179,0.10)';
+      ctx.fillStyle = hot ? th.c(ABLATED, 0.12) : th.c(HONEST, 0.1);
       ctx.fill();
-      ctx.strokeStyle = hot ? '#e66101' : '#7b3fb3';
+      ctx.strokeStyle = hot ? th.c('corr') : th.c('est');
       ctx.lineWidth = 1.2;
       ctx.stroke();
       ctx.beginPath();
@@ -291,12 +295,12 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
         ctx.beginPath();
         ctx.moveTo(v.x(f.pose.x), v.y(f.pose.y));
         ctx.lineTo(v.x(m.x), v.y(m.y));
-        ctx.strokeStyle = 'rgba(230,97,1,0.5)';
+        ctx.strokeStyle = th.c('corr', 0.5);
         ctx.lineWidth = 1;
         ctx.stroke();
       }
     }
-    poseMarks(ctx, v, f, 'rgba(123,63,179,0.18)');
+    poseMarks(ctx, v, f, th, th.c(HONEST, 0.18));
   }
 
   private readouts(f: LoopFrame): void {
@@ -322,7 +326,7 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
         const ctx = u.ctx;
         const { top, height } = u.bbox;
         ctx.save();
-        ctx.strokeStyle = '#99a';
+        ctx.strokeStyle = this.theme.c('line-soft');
         ctx.setLineDash([4, 3]);
         ctx.lineWidth = devicePixelRatio;
         const max = u.scales.x.max ?? 0;
@@ -338,13 +342,13 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
       this.chart = new uPlot(
         {
           width: chartWidth(this.ui.chart, 200, 300),
-          height: 160,
+          height: this.chartHeight(160),
           scales: { x: { time: false }, y: { range: (_u, _min, max) => [0, max > 0 ? max * 1.08 : 1] } },
           axes: [
-            axis(`step (${this.lab?.world.dt ?? 0.1} s each)`, { splits: (min, max) => linearTicks(min, max, 5) }),
-            axis('pose σ (cm)', { size: 44, splits: (min, max) => linearTicks(min, max, 4) }),
+            axis(this.theme, `step (${this.lab?.world.dt ?? 0.1} s each)`, { splits: (min, max) => linearTicks(min, max, 5) }),
+            axis(this.theme, 'pose σ (cm)', { size: 44, splits: (min, max) => linearTicks(min, max, 4) }),
           ],
-          series: [{ label: 'step' }, { label: 'pose σ', stroke: HONEST, width: 1.5 }],
+          series: [{ label: 'step' }, { label: 'pose σ', stroke: this.theme.c(HONEST), width: 1.5 }],
           legend: { show: false },
           cursor: { show: false },
           hooks: { draw: [lapEnds] },
@@ -353,7 +357,7 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
         this.ui.chart,
       );
     } else {
-      fitChart(this.chart, this.ui.chart, 160, 200, 300);
+      fitChart(this.chart, this.ui.chart, this.chartHeight(160), 200, 300);
       this.chart.setData(this.sigmaSeries);
     }
   }
@@ -409,6 +413,13 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
     this.poolJob.stop();
   }
 
+  protected themeChanged(): void {
+    this.chart?.destroy();
+    this.chart = null;
+    this.draw(true);
+    this.plotPool();
+  }
+
   protected suspend(): void {
     super.suspend();
     if (this.poolJob.running) {
@@ -455,19 +466,20 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
     const line = (k: number) => xs.map((x) => (x === lo || x === hi ? k * x : null));
     const data: uPlot.AlignedData = [xs, honest, ablated, mine, line(1), line(10)];
     const ticks = (min: number, max: number) => logTicks(min, max);
+    const th = this.theme;
     const dot = (colour: string): uPlot.Series => ({ stroke: colour, paths: () => null, points: { show: true, size: 7, fill: colour, stroke: colour } });
     const opts: uPlot.Options = {
       width: chartWidth(u.poolChart),
-      height: 280,
+      height: this.chartHeight(280),
       scales: { x: { time: false, distr: 3, range: [lo, hi] }, y: { distr: 3, range: [lo, hi] } },
-      axes: [axis('claimed map σ (cm)', { splits: ticks }), axis('actual map RMSE (cm)', { size: 44, splits: ticks })],
+      axes: [axis(th, 'claimed map σ (cm)', { splits: ticks }), axis(th, 'actual map RMSE (cm)', { size: 44, splits: ticks })],
       series: [
         { label: 'claimed σ' },
-        { label: 'honest', ...dot(HONEST) },
-        { label: 'diagonal only', ...dot(ABLATED) },
-        { label: `seed ${seed}`, stroke: '#111', paths: () => null, points: { show: true, size: 13, width: 1.5, stroke: '#111', fill: 'transparent' } },
-        { label: 'y = x', stroke: '#556', width: 1, spanGaps: true, points: { show: false } },
-        { label: 'y = 10x', stroke: '#99a', width: 1, dash: [4, 4], spanGaps: true, points: { show: false } },
+        { label: 'honest', ...dot(th.c(HONEST)) },
+        { label: 'diagonal only', ...dot(th.c(ABLATED)) },
+        { label: `seed ${seed}`, stroke: th.c('truth'), paths: () => null, points: { show: true, size: 13, width: 1.5, stroke: th.c('truth'), fill: 'transparent' } },
+        { label: 'y = x', stroke: th.c('line'), width: 1, spanGaps: true, points: { show: false } },
+        { label: 'y = 10x', stroke: th.c('line-soft'), width: 1, dash: [4, 4], spanGaps: true, points: { show: false } },
       ],
       legend: { show: false },
       cursor: { drag: { x: false, y: false }, points: { show: false } },
@@ -484,11 +496,11 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
     this.poolChart = new uPlot(opts, data, u.poolChart);
     const seeds = rows.map((s) => s.seed);
     u.poolLegend.replaceChildren(
-      swatch(HONEST, 'box', 'honest filter, one seed'),
-      swatch(ABLATED, 'box', 'diagonal only, the same seed'),
+      swatch(css(HONEST), 'box', 'honest filter, one seed'),
+      swatch(css(ABLATED), 'box', 'diagonal only, the same seed'),
       ...(seeds.includes(seed) ? [h('span', {}, h('span', { class: 'sw ring' }), `ringed: seed ${seed}, the lab’s`)] : []),
-      swatch('#556', 'line', 'y = x: the error is what it claims'),
-      swatch('#99a', 'line', 'dashed: y = 10x'),
+      swatch(css('line'), 'line', 'y = x: the error is what it claims'),
+      swatch(css('line-soft'), 'line', 'dashed: y = 10x'),
     );
     if (!pooled) return;
     const ratios = (pick: (e: (typeof rows)[number]['e']) => ClaimAndError) => rows.map(({ e }) => pick(e).ratio).sort((a, b) => a - b);
@@ -503,8 +515,8 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
     ];
     u.poolReadouts.replaceChildren(
       h('div', {}, `Pooled over ${pooled.seeds} seeds at the end of lap ${lap} (step ${lap * r.stepsPerLap}):`),
-      h('div', {}, h('span', { class: 'sw', style: `background:${HONEST}` }), 'honest ', ...claim(pooled.honest, 2), ` (${spread(ratios((e) => e.honest))})`),
-      h('div', {}, h('span', { class: 'sw', style: `background:${ABLATED}` }), 'diagonal only ', ...claim(pooled.ablated, 1), ` (${spread(ratios((e) => e.ablated))})`),
+      h('div', {}, h('span', { class: 'sw', style: `background:${css(HONEST)}` }), 'honest ', ...claim(pooled.honest, 2), ` (${spread(ratios((e) => e.honest))})`),
+      h('div', {}, h('span', { class: 'sw', style: `background:${css(ABLATED)}` }), 'diagonal only ', ...claim(pooled.ablated, 1), ` (${spread(ratios((e) => e.ablated))})`),
     );
     this.setData({
       'pool-lap': lap,
@@ -528,9 +540,9 @@ function beaconLabel(ctx: CanvasRenderingContext2D, v: Viewport, x: number, y: n
 
 function mapLegend(): HTMLElement {
   return legend(
-    ['#222', 'truth (robot ▲, beacons ■ numbered)'],
-    ['#7b3fb3', 'estimate with 95% ellipses; dashed: a correction’s jump'],
-    ['#e66101', 'measured this step'],
+    [css('truth'), 'truth (robot ▲, beacons ■ numbered)'],
+    [css('est'), 'estimate with 95% ellipses; dashed: a correction’s jump'],
+    [css('corr'), 'measured this step'],
   );
 }
 

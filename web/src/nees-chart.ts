@@ -21,17 +21,18 @@ import { initWasm, type Ekf } from './wasm';
 import { Widget, defineElement } from './widget';
 import type { NeesChartRuns, NeesChartSettings } from './api-types';
 import { WorkerJob } from './worker-job';
+import { css, sizeCss, type ColourName } from './theme';
 
-const MEAN = '#7b3fb3';
-const SINGLE = '#e66101';
+const MEAN: ColourName = 'est';
+const SINGLE: ColourName = 'corr';
 // The band of half the width: a colour of its own, apart from every filter's curve.
-const HALF = '#8c510a';
+const HALF: ColourName = 'half';
 
 /** How each filter is named and drawn; the standard filter keeps the single chart's colour. */
-const VARIANT: Record<Linearization, { name: string; short: string; colour: string; attr: string }> = {
+const VARIANT: Record<Linearization, { name: string; short: string; colour: ColourName; attr: string }> = {
   standard: { name: 'standard EKF', short: 'standard', colour: MEAN, attr: 'standard' },
-  firstEstimates: { name: 'first estimates (FEJ)', short: 'FEJ', colour: '#2a9d8f', attr: 'first-estimates' },
-  rightInvariant: { name: 'right-invariant EKF', short: 'invariant', colour: '#2166ac', attr: 'right-invariant' },
+  firstEstimates: { name: 'first estimates (FEJ)', short: 'FEJ', colour: 'cand', attr: 'first-estimates' },
+  rightInvariant: { name: 'right-invariant EKF', short: 'invariant', colour: 'anti', attr: 'right-invariant' },
 };
 
 /** The chart's y-range per view, the same at every loop length so two lengths compare at
@@ -46,7 +47,7 @@ const pct = (f: number) => `${(100 * f).toFixed(0)}%`;
 
 /** The widget's default M: with other runs chosen, its band is drawn beside theirs. */
 const DEFAULT_RUNS = definitionOf(NEES_CHART, 'runs')!.default as number;
-const REFERENCE = '#8a8a99';
+const REFERENCE: ColourName = 'line-soft';
 
 export class EkfNeesChart extends Widget<NeesChartRuns> {
   static spec = NEES_CHART;
@@ -94,10 +95,11 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
 
   protected css(): string {
     return `${chartCss}
+      ${sizeCss('chart')}
       .variants table { max-width: 560px; margin: 4px 0 8px; }
       .variants th:first-child, .variants td:first-child { text-align: left; white-space: nowrap; }
-      .rule { font-size: 13px; margin: 6px 0; padding: 4px 8px; border-left: 3px solid ${MEAN}; background: #f7f3fb; }
-      .sweep { margin-top: 14px; border-top: 1px solid #e3e3ea; padding-top: 4px; }
+      .rule { font-size: 13px; margin: 6px 0; padding: 4px 8px; border-left: 3px solid ${css(MEAN)}; background: var(--_tint); }
+      .sweep { margin-top: 14px; border-top: 1px solid var(--_rule); padding-top: 4px; }
       .sweep-readouts div { white-space: normal; }
       .readouts button { min-height: 26px; padding: 1px 8px; margin-left: 6px; }`;
   }
@@ -105,7 +107,7 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
   protected async start(): Promise<void> {
     const u = this.ui;
     this.readSettings();
-    this.root.append(
+    this.box.append(
       h('h3', {}, `NEES — is the filter as sure as it claims?`),
       h(
         'div',
@@ -164,9 +166,9 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
     });
     u.sweepRun.addEventListener('click', () => this.runSweep());
     this.onResize(() => {
-      fitChart(this.chart, u.chart, 280);
-      fitChart(this.sweepCharts[0], u.sweepChart, 240);
-      fitChart(this.sweepCharts[1], u.outChart, 170);
+      fitChart(this.chart, u.chart, this.chartHeight(280));
+      fitChart(this.sweepCharts[0], u.sweepChart, this.chartHeight(240));
+      fitChart(this.sweepCharts[1], u.outChart, this.chartHeight(170));
     });
     this.setData({ 'straight-length-m': this.lengthValue });
     // A Monte Carlo is not an animation, but it is work the reader did not ask for:
@@ -260,6 +262,11 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
     this.sweepJob.stop();
   }
 
+  protected themeChanged(): void {
+    this.plot();
+    this.plotSweep();
+  }
+
   private run(): void {
     const loopLength = this.lengthValue;
     const runs = this.runCount;
@@ -323,6 +330,7 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
     const single = u.mode.value === 'single';
     const compared = rs.length > 1;
     const n = r.steps.length;
+    const th = this.theme;
     const flat = (v: number) => new Float64Array(n).fill(v);
     const [lo, hi] = r.band;
     const [slo, shi] = r.singleBand;
@@ -335,23 +343,23 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
     const bands: uPlot.Band[] = [];
     if (single) {
       series.push(
-        { label: `single-run band`, stroke: 'rgba(230,97,1,0.5)', width: 1, dash: [4, 3] },
-        { label: 'single hi', stroke: 'rgba(230,97,1,0.5)', width: 1, dash: [4, 3] },
+        { label: `single-run band`, stroke: th.c(SINGLE, 0.5), width: 1, dash: [4, 3] },
+        { label: 'single hi', stroke: th.c(SINGLE, 0.5), width: 1, dash: [4, 3] },
       );
       data.push(flat(slo), flat(shi));
-      bands.push({ series: [2, 1], fill: 'rgba(230,97,1,0.10)' });
+      bands.push({ series: [2, 1], fill: th.c(SINGLE, 0.1) });
     }
     series.push(
-      { label: `${runs}-run band`, stroke: 'rgba(123,63,179,0.6)', width: 1 },
-      { label: 'band hi', stroke: 'rgba(123,63,179,0.6)', width: 1 },
+      { label: `${runs}-run band`, stroke: th.c(MEAN, 0.6), width: 1 },
+      { label: 'band hi', stroke: th.c(MEAN, 0.6), width: 1 },
     );
     data.push(flat(lo), flat(hi));
     const b0 = data.length - 2;
-    bands.push({ series: [b0 + 1, b0], fill: 'rgba(123,63,179,0.16)' });
+    bands.push({ series: [b0 + 1, b0], fill: th.c(MEAN, 0.16) });
     if (!single) {
       series.push(
-        { label: `${halfRuns}-run band`, stroke: HALF, width: 2, dash: [6, 4] },
-        { label: 'half hi', stroke: HALF, width: 2, dash: [6, 4] },
+        { label: `${halfRuns}-run band`, stroke: th.c(HALF), width: 2, dash: [6, 4] },
+        { label: 'half hi', stroke: th.c(HALF), width: 2, dash: [6, 4] },
       );
       data.push(flat(hlo), flat(hhi));
     }
@@ -359,8 +367,8 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
     const reference = runs !== DEFAULT_RUNS ? (Array.from(ekf.NeesLab.meanBand(DEFAULT_RUNS)) as [number, number]) : null;
     if (reference) {
       series.push(
-        { label: `${DEFAULT_RUNS}-run band`, stroke: REFERENCE, width: 1, dash: [1, 3] },
-        { label: 'reference hi', stroke: REFERENCE, width: 1, dash: [1, 3] },
+        { label: `${DEFAULT_RUNS}-run band`, stroke: th.c(REFERENCE), width: 1, dash: [1, 3] },
+        { label: 'reference hi', stroke: th.c(REFERENCE), width: 1, dash: [1, 3] },
       );
       data.push(flat(reference[0]), flat(reference[1]));
     }
@@ -368,11 +376,11 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
     // the curves coincide (early on, before the linearization error has built up).
     const curves = single ? [] : [...rs.slice(1), r];
     if (single) {
-      series.push({ label: 'NEES, run 1', stroke: SINGLE, width: 1.5 });
+      series.push({ label: 'NEES, run 1', stroke: th.c(SINGLE), width: 1.5 });
       data.push(r.single);
     } else {
       for (const v of curves) {
-        series.push({ label: `mean NEES, ${VARIANT[v.linearization].name}`, stroke: VARIANT[v.linearization].colour, width: 2 });
+        series.push({ label: `mean NEES, ${VARIANT[v.linearization].name}`, stroke: th.c(VARIANT[v.linearization].colour), width: 2 });
         data.push(v.mean);
       }
     }
@@ -380,7 +388,7 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
     const range = single ? Y_RANGE.single : Y_RANGE.mean;
     const marks = single ? [slo, shi] : [lo, hi];
     const mantissas = single ? [1] : [1, 3];
-    const edges = edgeLabels(marks);
+    const edges = edgeLabels(th, marks);
     // The rule's last third, shaded behind the curves, and the mean's last step inside.
     const behind = (p: uPlot) => {
       if (single) return;
@@ -388,9 +396,9 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
       const { top, height, left, width } = p.bbox;
       const x0 = p.valToPos(third, 'x', true);
       ctx.save();
-      ctx.fillStyle = 'rgba(20,20,40,0.05)';
+      ctx.fillStyle = th.c('fg', 0.05);
       ctx.fillRect(x0, top, left + width - x0, height);
-      ctx.fillStyle = '#556';
+      ctx.fillStyle = th.c('line');
       ctx.font = `${11 * devicePixelRatio}px system-ui, sans-serif`;
       ctx.textAlign = 'right';
       ctx.textBaseline = 'top';
@@ -403,7 +411,7 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
       const { top, height } = p.bbox;
       const x = Math.round(p.valToPos(r.lastInsideStep, 'x', true));
       ctx.save();
-      ctx.strokeStyle = '#333';
+      ctx.strokeStyle = th.c('fg');
       ctx.setLineDash([2 * devicePixelRatio, 2 * devicePixelRatio]);
       ctx.lineWidth = devicePixelRatio;
       ctx.beginPath();
@@ -438,11 +446,11 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
     this.chart = new uPlot(
       {
         width: chartWidth(u.chart),
-        height: 280,
+        height: this.chartHeight(280),
         scales: { x: { time: false }, y: { distr: 3, range: [range[0], range[1]] } },
         axes: [
-          axis(`step (${this.shown.loopLength} m loop)`, { splits: (a, b) => linearTicks(a, b, 6) }),
-          axis('pose NEES', { size: 46, splits: (a, b) => withLogMarks(logTicks(a, b, mantissas), marks, 1.3), values: edges.label }),
+          axis(th, `step (${this.shown.loopLength} m loop)`, { splits: (a, b) => linearTicks(a, b, 6) }),
+          axis(th, 'pose NEES', { size: 46, splits: (a, b) => withLogMarks(logTicks(a, b, mantissas), marks, 1.3), values: edges.label }),
         ],
         series,
         bands,
@@ -457,18 +465,18 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
     u.legend.replaceChildren(
       ...(single
         ? [
-            swatch(SINGLE, 'line', 'NEES of run 1'),
-            swatch('rgba(230,97,1,0.25)', 'box', `single-run 95% band [${slo.toFixed(2)}, ${shi.toFixed(2)}]`),
+            swatch(css(SINGLE), 'line', 'NEES of run 1'),
+            swatch(css(SINGLE, 0.25), 'box', `single-run 95% band [${slo.toFixed(2)}, ${shi.toFixed(2)}]`),
           ]
-        : rs.map((v) => swatch(VARIANT[v.linearization].colour, 'line', meanName(v.linearization)))),
-      swatch('rgba(123,63,179,0.3)', 'box', `${runs}-run 95% band [${lo.toFixed(2)}, ${hi.toFixed(2)}]`),
-      ...(reference ? [swatch(REFERENCE, 'line', `dotted: the ${DEFAULT_RUNS}-run band [${reference[0].toFixed(2)}, ${reference[1].toFixed(2)}]`)] : []),
+        : rs.map((v) => swatch(css(VARIANT[v.linearization].colour), 'line', meanName(v.linearization)))),
+      swatch(css(MEAN, 0.3), 'box', `${runs}-run 95% band [${lo.toFixed(2)}, ${hi.toFixed(2)}]`),
+      ...(reference ? [swatch(css(REFERENCE), 'line', `dotted: the ${DEFAULT_RUNS}-run band [${reference[0].toFixed(2)}, ${reference[1].toFixed(2)}]`)] : []),
       ...(single
         ? []
         : [
-            swatch(HALF, 'line', `dashed: the ${halfRuns}-run band [${hlo.toFixed(2)}, ${hhi.toFixed(2)}], half as wide`),
-            swatch('rgba(20,20,40,0.15)', 'box', `shaded: the last third, steps ${third}–${n}`),
-            ...(r.lastInsideStep !== undefined ? [swatch('#333', 'line', `dotted: the ${compared ? `${VARIANT[r.linearization].name}’s ` : ''}mean’s last step inside, ${r.lastInsideStep}`)] : []),
+            swatch(css(HALF), 'line', `dashed: the ${halfRuns}-run band [${hlo.toFixed(2)}, ${hhi.toFixed(2)}], half as wide`),
+            swatch(css('fg', 0.15), 'box', `shaded: the last third, steps ${third}–${n}`),
+            ...(r.lastInsideStep !== undefined ? [swatch(css('fg'), 'line', `dotted: the ${compared ? `${VARIANT[r.linearization].name}’s ` : ''}mean’s last step inside, ${r.lastInsideStep}`)] : []),
           ]),
     );
     for (const a of this.readoutAttrs) this.removeAttribute(a);
@@ -553,7 +561,7 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
             h(
               'tr',
               {},
-              h('td', {}, swatch(VARIANT[v.linearization].colour, 'line', VARIANT[v.linearization].name)),
+              h('td', {}, swatch(css(VARIANT[v.linearization].colour), 'line', VARIANT[v.linearization].name)),
               h('td', {}, pct(v.insideFraction)),
               h('td', {}, v.lastThirdMean.toFixed(2)),
               h('td', {}, v.staysOut ? 'yes' : 'no'),
@@ -625,7 +633,8 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
     const values = s.points.flatMap((p) => [p.lastThirdMean.min, p.lastThirdMean.max]);
     const yr: [number, number] = [Math.min(1.5, Math.min(...values) / 1.1), Math.max(20, Math.max(...values) * 1.1)];
     const xr = (_u: uPlot, min: number, max: number): uPlot.Range.MinMax => [Math.min(min, ls[0]), Math.max(max, ls[ls.length - 1])];
-    const xAxis = () => axis('loop length (m)', { splits: (a, b) => linearTicks(a, b, 7) });
+    const th = this.theme;
+    const xAxis = () => axis(th, 'loop length (m)', { splits: (a, b) => linearTicks(a, b, 7) });
     const vline = (x: number | undefined, colour: string) => (p: uPlot) => {
       if (x === undefined) return;
       const ctx = p.ctx;
@@ -643,30 +652,30 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
     };
     const median = s.medianLeavingLoopM;
     const shortest = s.shortestLeavingLoopM;
-    const edges = edgeLabels([lo, hi]);
+    const edges = edgeLabels(th, [lo, hi]);
     const meanOpts: uPlot.Options = {
       width: chartWidth(u.sweepChart),
-      height: 240,
+      height: this.chartHeight(240),
       scales: { x: { time: false, range: xr }, y: { distr: 3, range: yr } },
-      axes: [xAxis(), axis('last-third mean NEES', { size: 46, splits: (a, b) => withLogMarks(logTicks(a, b, [1, 2, 5]), [lo, hi], 1.3), values: edges.label })],
+      axes: [xAxis(), axis(th, 'last-third mean NEES', { size: 46, splits: (a, b) => withLogMarks(logTicks(a, b, [1, 2, 5]), [lo, hi], 1.3), values: edges.label })],
       series: [
         { label: 'loop length' },
-        { label: 'min', stroke: 'rgba(123,63,179,0.25)', width: 1, points: { show: false } },
-        { label: 'max', stroke: 'rgba(123,63,179,0.25)', width: 1, points: { show: false } },
-        { label: 'q1', stroke: 'rgba(123,63,179,0.45)', width: 1, points: { show: false } },
-        { label: 'q3', stroke: 'rgba(123,63,179,0.45)', width: 1, points: { show: false } },
-        { label: 'band lo', stroke: 'rgba(60,60,80,0.6)', width: 1, points: { show: false } },
-        { label: 'band hi', stroke: 'rgba(60,60,80,0.6)', width: 1, points: { show: false } },
-        { label: 'median', stroke: MEAN, width: 2, points: { show: true, size: 6, fill: MEAN } },
+        { label: 'min', stroke: th.c(MEAN, 0.25), width: 1, points: { show: false } },
+        { label: 'max', stroke: th.c(MEAN, 0.25), width: 1, points: { show: false } },
+        { label: 'q1', stroke: th.c(MEAN, 0.45), width: 1, points: { show: false } },
+        { label: 'q3', stroke: th.c(MEAN, 0.45), width: 1, points: { show: false } },
+        { label: 'band lo', stroke: th.c('line', 0.6), width: 1, points: { show: false } },
+        { label: 'band hi', stroke: th.c('line', 0.6), width: 1, points: { show: false } },
+        { label: 'median', stroke: th.c(MEAN), width: 2, points: { show: true, size: 6, fill: th.c(MEAN) } },
       ],
       bands: [
-        { series: [2, 1], fill: 'rgba(123,63,179,0.08)' },
-        { series: [4, 3], fill: 'rgba(123,63,179,0.18)' },
-        { series: [6, 5], fill: 'rgba(60,60,80,0.10)' },
+        { series: [2, 1], fill: th.c(MEAN, 0.08) },
+        { series: [4, 3], fill: th.c(MEAN, 0.18) },
+        { series: [6, 5], fill: th.c('line', 0.1) },
       ],
       legend: { show: false },
       cursor: { show: false },
-      hooks: { draw: [vline(median, MEAN), edges.draw] },
+      hooks: { draw: [vline(median, th.c(MEAN)), edges.draw] },
     };
     const meanData: uPlot.AlignedData = [ls, q('min'), q('max'), q('q1'), q('q3'), flat(lo), flat(hi), q('median')];
     // Per loop length: the share of batches whose mean stays out there, and the share that
@@ -677,34 +686,34 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
     const here = s.points.map((p) => 100 * p.staysOutFraction);
     const outOpts: uPlot.Options = {
       width: chartWidth(u.outChart),
-      height: 170,
+      height: this.chartHeight(170),
       scales: { x: { time: false, range: xr }, y: { range: [0, 100] } },
-      axes: [xAxis(), axis('batches (%)', { size: 46, splits: () => [0, 25, 50, 75, 100] })],
+      axes: [xAxis(), axis(th, 'batches (%)', { size: 46, splits: () => [0, 25, 50, 75, 100] })],
       series: [
         { label: 'loop length' },
-        { label: 'stays out here', stroke: '#99a', width: 1, points: { show: true, size: 5, fill: '#99a' } },
-        { label: 'has stayed out by here', stroke: SINGLE, width: 2, paths: uPlot.paths.stepped?.({ align: 1 }) },
-        { label: 'half', stroke: '#556', width: 1, dash: [3, 3], points: { show: false } },
+        { label: 'stays out here', stroke: th.c('line-soft'), width: 1, points: { show: true, size: 5, fill: th.c('line-soft') } },
+        { label: 'has stayed out by here', stroke: th.c(SINGLE), width: 2, paths: uPlot.paths.stepped?.({ align: 1 }) },
+        { label: 'half', stroke: th.c('line'), width: 1, dash: [3, 3], points: { show: false } },
       ],
       legend: { show: false },
       cursor: { show: false },
-      hooks: { draw: [vline(shortest, SINGLE)] },
+      hooks: { draw: [vline(shortest, th.c(SINGLE))] },
     };
     const outData: uPlot.AlignedData = [ls, here, stayed, flat(50)];
     this.sweepCharts[0]?.destroy();
     this.sweepCharts[1]?.destroy();
     this.sweepCharts = [new uPlot(meanOpts, meanData, u.sweepChart), new uPlot(outOpts, outData, u.outChart)];
     u.sweepLegend.replaceChildren(
-      swatch(MEAN, 'line', `median over ${batches} batches`),
-      swatch('rgba(123,63,179,0.35)', 'box', 'quartiles'),
-      swatch('rgba(123,63,179,0.12)', 'box', 'min–max'),
-      swatch('rgba(60,60,80,0.25)', 'box', `${s.runs}-run band [${lo.toFixed(2)}, ${hi.toFixed(2)}]`),
-      ...(median !== undefined ? [swatch(MEAN, 'line', `dashed: the median first above the band, ${median} m`)] : []),
+      swatch(css(MEAN), 'line', `median over ${batches} batches`),
+      swatch(css(MEAN, 0.35), 'box', 'quartiles'),
+      swatch(css(MEAN, 0.12), 'box', 'min–max'),
+      swatch(css('line', 0.25), 'box', `${s.runs}-run band [${lo.toFixed(2)}, ${hi.toFixed(2)}]`),
+      ...(median !== undefined ? [swatch(css(MEAN), 'line', `dashed: the median first above the band, ${median} m`)] : []),
     );
     u.outLegend.replaceChildren(
-      swatch(SINGLE, 'line', 'batches that have left and stayed out at this length or a shorter one'),
-      swatch('#99a', 'line', 'batches that stay out at this length'),
-      ...(shortest !== undefined ? [swatch(SINGLE, 'line', `dashed: half of them, ${shortest} m`)] : []),
+      swatch(css(SINGLE), 'line', 'batches that have left and stayed out at this length or a shorter one'),
+      swatch(css('line-soft'), 'line', 'batches that stay out at this length'),
+      ...(shortest !== undefined ? [swatch(css(SINGLE), 'line', `dashed: half of them, ${shortest} m`)] : []),
     );
     u.sweepReadouts.replaceChildren(
       h(

@@ -16,6 +16,7 @@ import { WorkerJob } from './worker-job';
 import type { FaultError } from './faults';
 import type { PoisonedCounters as LapCounters, PoisonedWebRuns, PoisonedWebSettings } from './api-types';
 import { defineElement } from './widget';
+import { css, sizeCss, type ColourName } from './theme';
 
 /** P(χ²(2) ≤ γ) = 1 − e^(−γ/2), exact for two degrees of freedom. */
 const chi2Cdf2 = (g: number) => 1 - Math.exp(-g / 2);
@@ -33,10 +34,10 @@ const CHAPTER_GATE = definitionOf(POISONED_WEB, 'gate')!.default as number;
  * 3, 5.99, 9.21 and 20 are the table's. */
 const GATE_SWEEP_SEEDS = 40;
 
-const DUPLICATE_COLOUR = '#c0392b';
-const WRONG_COLOUR = '#2166ac';
-const WITH_COLOUR = '#7b3fb3';
-const WITHOUT_COLOUR = '#e66101';
+const DUPLICATE_COLOUR: ColourName = 'warn';
+const WRONG_COLOUR: ColourName = 'anti';
+const WITH_COLOUR: ColourName = 'est';
+const WITHOUT_COLOUR: ColourName = 'corr';
 
 /** What the counters mean, as the package defines them (`PoisonedSnapshot`). */
 const DEFINITIONS =
@@ -112,13 +113,13 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
     counts: h('div', { class: 'counts' }),
     map: h('canvas', { class: 'view', role: 'img', 'aria-label': 'map: beacons, landmarks, candidates' }),
     counters: h('div', { class: 'readouts' }),
-    log: h('pre', { class: 'log', tabindex: 0, 'aria-label': 'event log: what each feature became' }),
+    log: h('pre', { class: 'log', tabindex: 0, role: 'log', 'aria-label': 'event log: what each feature became' }),
     gateSweep: {
       error: h('p', { class: 'sweep-error', role: 'alert', hidden: true }),
       run: h('button', { type: 'button' }, 'Sweep gates'),
       progress: h('progress', { max: 1, value: 0, 'aria-label': 'exercise 6 sweep progress' }),
       status: this.status(h('span', { class: 'note' })),
-      chart: new SweepChart(),
+      chart: new SweepChart('duplicates and wrong associations against the gate: press Sweep gates to draw it'),
       summary: h('p', { class: 'summary' }),
       numbers: h('div', { class: 'scroll' }),
     },
@@ -127,7 +128,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
       run: h('button', { type: 'button' }, 'Sweep clutter'),
       progress: h('progress', { max: 1, value: 0, 'aria-label': 'exercise 7 sweep progress' }),
       status: this.status(h('span', { class: 'note' })),
-      chart: new SweepChart(),
+      chart: new SweepChart('false landmarks against the clutter rate: press Sweep clutter to draw it'),
       summary: h('p', { class: 'summary' }),
       numbers: h('div', { class: 'scroll' }),
     },
@@ -139,16 +140,17 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
   private labGate = 9.21;
 
   protected css(): string {
-    return `.wrong { color: var(--warn); font-weight: 600; } .ev-born { color: #7b3fb3; } .ev-candidate { color: #2a9d8f; }
-      .ev-rejected { color: #888; } .ev-retired { color: #b36b00; }
+    return `${sizeCss('map', 'chart')}
+      .wrong { color: var(--_warn); font-weight: 600; } .ev-born { color: var(--_est); } .ev-candidate { color: var(--_cand); }
+      .ev-rejected { color: var(--_muted); } .ev-retired { color: var(--_half); }
       .gate { display: inline-flex; flex-wrap: wrap; gap: 4px 6px; align-items: center; }
       .gate input { width: 5em; }
-      .gate input[aria-invalid=true] { outline: 2px solid var(--warn); }
-      .gate output { color: var(--muted); font-size: 12px; min-width: 5.5em; }
+      .gate input[aria-invalid=true] { outline: 2px solid var(--_warn); }
+      .gate output { color: var(--_muted); font-size: 12px; min-width: 5.5em; }
       button.preset { min-height: 28px; padding: 2px 7px; font-variant-numeric: tabular-nums; }
-      button.preset[aria-pressed=true] { background: #e4dcf0; border-color: #7b3fb3; }
+      button.preset[aria-pressed=true] { background: var(--_tint); border-color: var(--_est); }
       h4 { margin: 14px 0 4px; font-size: 14px; }
-      .sweep { margin-top: 10px; padding-top: 6px; border-top: 1px solid #e3e3ea; }
+      .sweep { margin-top: 10px; padding-top: 6px; border-top: 1px solid var(--_rule); }
       .sweep .controls { margin: 4px 0 6px; }
       .summary { margin: 6px 0; max-width: 44em; }
       .sweep details { font-size: 13px; margin: 4px 0; }
@@ -156,14 +158,14 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
       .sweep th:first-child, .sweep td:first-child { text-align: left; }
       .readout { min-height: 2.8em; margin: 2px 0; }
       .defs { max-width: 46em; }
-      .sweep-error { margin: 4px 0; padding: 6px 10px; border-left: 4px solid var(--warn); background: #fdf0ee; }
+      .sweep-error { margin: 4px 0; padding: 6px 10px; border-left: 4px solid var(--_warn); background: var(--_alert-bg); }
       .sweep-error[hidden] { display: none; }
-      .sweep-error strong { color: var(--warn); }
-      .sweep-error .detail { display: block; color: var(--muted); font: 12px ui-monospace, Menlo, Consolas, monospace; }
+      .sweep-error strong { color: var(--_warn); }
+      .sweep-error .detail { display: block; color: var(--_muted); font: 12px ui-monospace, Menlo, Consolas, monospace; }
       .counts table { width: auto; margin: 0 0 8px; }
       .counts th, .counts td { padding: 2px 8px; }
       .counts tbody th { text-align: left; font-weight: normal; }
-      .counts .shown { background: #f3eefa; }`;
+      .counts .shown { background: var(--_tint); }`;
   }
 
   protected layout(transport: HTMLElement[]): Node[] {
@@ -288,6 +290,12 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
     this.clutterJob.stop();
   }
 
+  protected themeChanged(): void {
+    this.draw(true);
+    this.ui.gateSweep.chart.retheme(this.theme);
+    this.ui.clutterSweep.chart.retheme(this.theme);
+  }
+
   /** Off the page the sweeps stop where they are (the button starts them again). */
   protected suspend(): void {
     super.suspend();
@@ -375,7 +383,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
         const one = (name: string, q: P) => `${name}: duplicates ${spreadText(q.duplicates)}; wrong associations ${spreadText(q.wrong)}`;
         return `γ = ${p.gate} (P = ${percent(p.gate)}). ${one('Individual ML', p)}.${j ? ` ${one('JCBB', j)}.` : ''}`;
       },
-    });
+    }, this.theme, this.chartHeight(250));
     const cells = (q: P | undefined) =>
       q ? [q.duplicates.mean.toFixed(2), fmt(q.duplicates.median), q.wrong.mean.toFixed(1), fmt(q.wrong.median)] : ['', '', '', ''];
     s.numbers.replaceChildren(
@@ -461,7 +469,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
         const p = pts[i];
         return `clutter ${p.clutterRate} per frame: with the list ${spreadText(p.with)}; without ${spreadText(p.without)}; ${ratioText(p.reduction)}.`;
       },
-    });
+    }, this.theme, this.chartHeight(250));
     s.numbers.replaceChildren(
       numbersTable(
         ['clutter / frame', 'with: mean', 'median', 'without: mean', 'median', 'without ÷ with'],
@@ -615,7 +623,8 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
     let include = this.extent;
     for (const m of f.landmarks) include = grow(include, m.x, m.y);
     const { ctx, v, world } = this.lapMap(this.ui.map, 1.2, include ?? undefined);
-    strokeTrail(ctx, v, this.trail, 'rgba(123,63,179,0.35)');
+    const th = this.theme;
+    strokeTrail(ctx, v, this.trail, th.c('est', 0.35));
 
     // This step's detections, drawn from the estimated pose: beacons solid, clutter dashed.
     for (const d of f.detections) {
@@ -624,12 +633,12 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
       ctx.moveTo(v.x(f.pose.x), v.y(f.pose.y));
       ctx.lineTo(v.x(f.pose.x + d.r * Math.cos(a)), v.y(f.pose.y + d.r * Math.sin(a)));
       ctx.setLineDash(d.beacon === null ? [3, 3] : []);
-      ctx.strokeStyle = d.beacon === null ? 'rgba(120,120,120,0.7)' : 'rgba(230,97,1,0.55)';
+      ctx.strokeStyle = d.beacon === null ? th.c('line-soft', 0.8) : th.c('corr', 0.55);
       ctx.stroke();
     }
     ctx.setLineDash([]);
 
-    ctx.fillStyle = '#222';
+    ctx.fillStyle = th.c('truth');
     ctx.font = '10px system-ui, sans-serif';
     world.beacons.forEach(([bx, by], i) => {
       ctx.fillRect(v.x(bx) - 3.5, v.y(by) - 3.5, 7, 7);
@@ -637,7 +646,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
     });
 
     // Candidates: hollow teal diamonds, the shadow map no update touches.
-    ctx.strokeStyle = '#2a9d8f';
+    ctx.strokeStyle = th.c('cand');
     ctx.lineWidth = 1.3;
     for (const cd of f.candidates) {
       const x = v.x(cd.x);
@@ -655,9 +664,9 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
     for (const m of f.landmarks) {
       const p = 1 / (1 + Math.exp(-m.existence));
       ellipsePath(ctx, v, m.x, m.y, m.cxx, m.cxy, m.cyy);
-      ctx.fillStyle = `rgba(123,63,179,${(0.08 + 0.5 * p).toFixed(3)})`;
+      ctx.fillStyle = th.c('est', 0.08 + 0.5 * p);
       ctx.fill();
-      ctx.strokeStyle = m.falseLandmark ? '#d1008f' : m.duplicate ? '#c0392b' : '#7b3fb3';
+      ctx.strokeStyle = th.c(m.falseLandmark ? 'false-mark' : m.duplicate ? 'warn' : 'est');
       ctx.lineWidth = m.falseLandmark || m.duplicate ? 2.2 : 1;
       ctx.stroke();
       const x = v.x(m.x);
@@ -675,7 +684,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
         ctx.stroke();
       }
     }
-    poseMarks(ctx, v, f);
+    poseMarks(ctx, v, f, th);
   }
 
   private drawCounters(f: PairedFrame): void {
@@ -890,12 +899,12 @@ function clutterSummary(r: ClutterSweepResult, association: string, { promoteAft
 
 function mapLegend(): HTMLElement {
   return legend(
-    ['#222', 'true beacons, robot'],
-    ['#7b3fb3', 'landmarks (shade = existence)'],
-    ['#2a9d8f', 'candidates ◇'],
-    ['#c0392b', 'duplicate ○'],
-    ['#d1008f', 'false ✕'],
-    ['#999', 'clutter ray'],
+    [css('truth'), 'true beacons, robot'],
+    [css('est'), 'landmarks (shade = existence)'],
+    [css('cand'), 'candidates ◇'],
+    [css('warn'), 'duplicate ○'],
+    [css('false-mark'), 'false ✕'],
+    [css('line-soft'), 'clutter ray'],
   );
 }
 

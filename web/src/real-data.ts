@@ -12,6 +12,7 @@ import { FaultError, errorMessage, fetchFile } from './faults';
 import { h, choice, legend, metres, reducedMotion } from './ui';
 import { Widget, defineElement } from './widget';
 import type { RealDataRuns, RealDataSettings } from './api-types';
+import { css, sizeCss, sizeOf } from './theme';
 import { Chunked } from './chunked';
 import { Transport } from './transport';
 import { mapView, ellipsePath, robot, strokeTrail } from './draw';
@@ -79,7 +80,8 @@ export class EkfRealData extends Widget<RealDataRuns> {
   };
 
   protected css(): string {
-    return `.pending { position: absolute; inset: 0; display: flex; align-items: center; justify-content: center; margin: 0; }
+    return `${sizeCss('map')}
+      .pending { position: absolute; inset: 0; display: flex; align-items: center; justify-content: center; margin: 0; }
       .pending:empty { display: none; }`;
   }
 
@@ -93,7 +95,7 @@ export class EkfRealData extends Widget<RealDataRuns> {
     const u = this.ui;
     this.transport.setRate(this.num('speed'));
     u.mode.value = this.text('mode');
-    this.root.append(
+    this.box.append(
       h('h3', {}, 'Real data — UTIAS MRCLAM, robot 1'),
       h('div', { class: 'controls' }, ...this.transport.controls([u.end], [h('label', {}, 'Correspondences', u.mode)])),
       this.stage(u.map, u.status),
@@ -160,6 +162,10 @@ export class EkfRealData extends Widget<RealDataRuns> {
   protected halt(): void {
     this.transport.stop();
     this.work.cancel();
+  }
+
+  protected themeChanged(): void {
+    this.draw(true);
   }
 
   protected settings(): RealDataSettings {
@@ -343,13 +349,15 @@ export class EkfRealData extends Widget<RealDataRuns> {
     const s = this.snap;
     if (!s || !this.replay) return;
     const c = this.ui.map;
-    const { ctx, v } = mapView(c, bounds(this.truth, this.marks), 200, 520);
+    const fixed = sizeOf(this, 'map');
+    const { ctx, v } = mapView(c, bounds(this.truth, this.marks), fixed ?? 200, fixed ?? 520);
+    const th = this.theme;
 
-    strokeTrail(ctx, v, this.truth, 'rgba(0,0,0,0.28)');
-    strokeTrail(ctx, v, this.dr, 'rgba(230,97,1,0.6)', 1, [4, 3]);
-    strokeTrail(ctx, v, this.est, 'rgba(123,63,179,0.75)', 1.3);
+    strokeTrail(ctx, v, this.truth, th.c('truth', 0.28));
+    strokeTrail(ctx, v, this.dr, th.c('corr', 0.6), 1, [4, 3]);
+    strokeTrail(ctx, v, this.est, th.c('est', 0.75), 1.3);
 
-    ctx.fillStyle = '#222';
+    ctx.fillStyle = th.c('truth');
     ctx.font = '10px system-ui, sans-serif';
     for (const m of this.marks) {
       ctx.fillRect(v.x(m.x) - 3.5, v.y(m.y) - 3.5, 7, 7);
@@ -359,19 +367,19 @@ export class EkfRealData extends Widget<RealDataRuns> {
       const [a, b, cc] = m.covariance;
       const robotBorn = m.identity?.robot === true;
       ellipsePath(ctx, v, m.x, m.y, a, b, cc);
-      ctx.fillStyle = robotBorn ? 'rgba(192,57,43,0.15)' : 'rgba(123,63,179,0.12)';
+      ctx.fillStyle = robotBorn ? th.c('warn', 0.15) : th.c('est', 0.12);
       ctx.fill();
-      ctx.strokeStyle = robotBorn ? '#c0392b' : '#7b3fb3';
+      ctx.strokeStyle = th.c(robotBorn ? 'warn' : 'est');
       ctx.lineWidth = 1.2;
       ctx.stroke();
     }
     const P = s.poseCovariance;
     ellipsePath(ctx, v, s.estimatedPose[0], s.estimatedPose[1], P[0], P[1], P[3]);
-    ctx.strokeStyle = '#7b3fb3';
+    ctx.strokeStyle = th.c('est');
     ctx.stroke();
-    if (s.truePose) robot(ctx, v, s.truePose[0], s.truePose[1], s.truePose[2], '#222', true);
-    robot(ctx, v, s.deadReckoning[0], s.deadReckoning[1], s.deadReckoning[2], '#e66101', false);
-    robot(ctx, v, s.estimatedPose[0], s.estimatedPose[1], s.estimatedPose[2], '#7b3fb3', false);
+    if (s.truePose) robot(ctx, v, s.truePose[0], s.truePose[1], s.truePose[2], th.c('truth'), true);
+    robot(ctx, v, s.deadReckoning[0], s.deadReckoning[1], s.deadReckoning[2], th.c('corr'), false);
+    robot(ctx, v, s.estimatedPose[0], s.estimatedPose[1], s.estimatedPose[2], th.c('est'), false);
 
     // The scores walk the whole history: refresh them at 4 Hz while playing.
     const now = performance.now();
@@ -424,10 +432,10 @@ function bounds(path: { x: number[]; y: number[] }, marks: { x: number; y: numbe
 
 function mapLegend(): HTMLElement {
   return legend(
-    ['#222', 'motion capture (robot ▲, landmarks ■)'],
-    ['#7b3fb3', 'EKF-SLAM estimate'],
-    ['#e66101', 'dead reckoning'],
-    ['#c0392b', 'landmark born from a robot'],
+    [css('truth'), 'motion capture (robot ▲, landmarks ■)'],
+    [css('est'), 'EKF-SLAM estimate'],
+    [css('corr'), 'dead reckoning'],
+    [css('warn'), 'landmark born from a robot'],
   );
 }
 

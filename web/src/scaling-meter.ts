@@ -15,9 +15,10 @@ import { axis, chartCss, logTicks } from './chart';
 import { Widget, defineElement } from './widget';
 import { WorkerJob } from './worker-job';
 import type { ScalingMeterRuns, ScalingMeterSettings } from './api-types';
+import { css, sizeCss, type ColourName } from './theme';
 
-const MEASURED = '#7b3fb3';
-const FIT = '#e66101';
+const MEASURED: ColourName = 'est';
+const FIT: ColourName = 'corr';
 
 export class EkfScalingMeter extends Widget<ScalingMeterRuns> {
   static spec = SCALING_METER;
@@ -44,6 +45,7 @@ export class EkfScalingMeter extends Widget<ScalingMeterRuns> {
     // and tightens, so every column stays readable without scrolling sideways.
     // A readout longer than a phone's line wraps rather than running past the edge.
     return `${chartCss}
+      ${sizeCss('chart')}
       .readouts div { white-space: normal; }
       .scroll { container-type: inline-size; }
       @container (max-width: 520px) {
@@ -56,7 +58,7 @@ export class EkfScalingMeter extends Widget<ScalingMeterRuns> {
   protected async start(): Promise<void> {
     const u = this.ui;
     this.describe();
-    this.root.append(
+    this.box.append(
       h('h3', {}, 'Scaling meter — the cost of one observation'),
       u.note,
       h('div', { class: 'controls' }, u.run, u.stop, u.status),
@@ -64,8 +66,8 @@ export class EkfScalingMeter extends Widget<ScalingMeterRuns> {
       h(
         'div',
         { class: 'legend' },
-        h('span', {}, h('span', { class: 'sw', style: `background:${MEASURED};border-radius:50%` }), 'measured: one update’s time in this browser'),
-        swatch(FIT, 'line', 'fit: ms ≈ c₀ + c₁N + c₂N² (the Rust meter’s least squares)'),
+        h('span', {}, h('span', { class: 'sw', style: `background:${css(MEASURED)};border-radius:50%` }), 'measured: one update’s time in this browser'),
+        swatch(css(FIT), 'line', 'fit: ms ≈ c₀ + c₁N + c₂N² (the Rust meter’s least squares)'),
       ),
       u.readouts,
       u.table,
@@ -75,7 +77,7 @@ export class EkfScalingMeter extends Widget<ScalingMeterRuns> {
     this.ekf = await initWasm();
     u.run.addEventListener('click', () => this.run());
     u.stop.addEventListener('click', () => this.stop('stopped'));
-    this.onResize(() => fitChart(this.chart, this.ui.chart, 260));
+    this.onResize(() => fitChart(this.chart, this.ui.chart, this.chartHeight(260)));
     this.table();
     this.startAutorun();
   }
@@ -117,6 +119,12 @@ export class EkfScalingMeter extends Widget<ScalingMeterRuns> {
   protected halt(): void {
     this.job.stop();
     this.ui.stop.disabled = true;
+  }
+
+  protected themeChanged(): void {
+    this.chart?.destroy();
+    this.chart = null;
+    this.plot();
   }
 
   /** Ends the measurement with the points so far: the schedule's end, the Stop button or
@@ -232,21 +240,21 @@ export class EkfScalingMeter extends Widget<ScalingMeterRuns> {
       this.chart = new uPlot(
         {
           width: chartWidth(this.ui.chart),
-          height: 260,
+          height: this.chartHeight(260),
           scales: { x: { time: false, distr: 3 }, y: { distr: 3 } },
           axes: [
-            axis('N, landmarks in the map', { splits: (a, b) => logTicks(a, b, [1]) }),
-            axis('time per update (ms)', { size: 50, splits: (a, b) => logTicks(a, b, [1]) }),
+            axis(this.theme, 'N, landmarks in the map', { splits: (a, b) => logTicks(a, b, [1]) }),
+            axis(this.theme, 'time per update (ms)', { size: 50, splits: (a, b) => logTicks(a, b, [1]) }),
           ],
           series: [
             { label: 'N' },
             {
               label: 'measured',
-              stroke: MEASURED,
+              stroke: this.theme.c(MEASURED),
               paths: () => null,
-              points: { show: true, size: 8, fill: MEASURED },
+              points: { show: true, size: 8, fill: this.theme.c(MEASURED) },
             },
-            { label: 'fit c₀ + c₁N + c₂N²', stroke: FIT, width: 1.5, spanGaps: false, points: { show: false } },
+            { label: 'fit c₀ + c₁N + c₂N²', stroke: this.theme.c(FIT), width: 1.5, spanGaps: false, points: { show: false } },
           ],
           legend: { show: false },
         },

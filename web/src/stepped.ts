@@ -12,6 +12,7 @@ import { Widget } from './widget';
 import { Chunked } from './chunked';
 import { Transport } from './transport';
 import { mapView, strokeLap, type Viewport } from './draw';
+import { sizeOf } from './theme';
 
 /** What a stepped lab view offers: `step(k, withMap)` advances k frames and returns the last. */
 export interface SteppedLab<F> {
@@ -92,7 +93,7 @@ export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step
 
   protected async start(): Promise<void> {
     this.readSettings();
-    this.root.append(...this.layout(this.transport.controls([], [h('label', {}, 'Seed', this.seedField)])));
+    this.box.append(...this.layout(this.transport.controls([], [h('label', {}, 'Seed', this.seedField)])));
     this.transport.setRate(this.num('speed'));
     this.ekf = await initWasm();
     this.readSeed();
@@ -179,8 +180,10 @@ export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step
         }
       : w;
     const box = { xmin: b.xmin - margin, xmax: b.xmax + margin, ymin: b.ymin - margin, ymax: b.ymax + margin };
-    const { ctx, v } = mapView(canvas, box, 160, 420);
-    strokeLap(ctx, v, world.lapPath);
+    // The page may set the map's height; otherwise it follows the world's shape.
+    const fixed = sizeOf(this, 'map');
+    const { ctx, v } = mapView(canvas, box, fixed ?? 160, fixed ?? 420);
+    strokeLap(ctx, v, world.lapPath, this.theme);
     return { ctx, v, world };
   }
 

@@ -5,11 +5,12 @@
 // package; the chart only places it.
 import uPlot from 'uplot';
 import { h, chartWidth } from './ui';
+import { css, type ColourName, type Theme } from './theme';
 
 export interface Curve {
   label: string;
-  /** The line's colour, a hex `#rrggbb`; its quartile band is the same colour, faint. */
-  colour: string;
+  /** The line's colour; its quartile band is the same colour, faint. */
+  colour: ColourName;
   axis: 'left' | 'right';
   /** A dashed line (another mode of the same quantity). */
   dashed?: boolean;
@@ -45,12 +46,6 @@ export interface ChartSpec {
 
 const HEIGHT = 250;
 
-/** `#rrggbb` at opacity `a`. */
-function rgba(hex: string, a: number): string {
-  const n = parseInt(hex.slice(1), 16);
-  return `rgba(${(n >> 16) & 255},${(n >> 8) & 255},${n & 255},${a})`;
-}
-
 /** A legend key: a short line, solid or dashed, or a faint box (a band). */
 function key(colour: string, kind: 'line' | 'dashed' | 'box', text: string): HTMLElement {
   const style =
@@ -68,17 +63,24 @@ const fromZero = (_u: uPlot, _min: number, max: number): uPlot.Range.MinMax => [
 export class SweepChart {
   /** The chart, its legend and its readout, in that order. */
   readonly el: HTMLElement;
-  private readonly plot = h('div', { class: 'chart', role: 'img' });
+  private readonly plot: HTMLElement;
   private readonly legend = h('div', { class: 'legend' });
   private readonly readout = h('p', { class: 'readout note' });
   private chart: uPlot | null = null;
+  /** What was drawn last, to draw again in another theme. */
+  private last: ChartSpec | null = null;
+  private height = HEIGHT;
 
-  constructor() {
+  /** `empty` names the chart before it has anything to show. */
+  constructor(private readonly empty: string) {
+    this.plot = h('div', { class: 'chart', role: 'img', 'aria-label': empty });
     this.el = h('div', { class: 'sweep-chart' }, this.plot, this.legend, this.readout);
   }
 
-  /** Draws `spec`, replacing what was drawn. */
-  draw(spec: ChartSpec): void {
+  /** Draws `spec` in `theme`'s colours, `height` px high, replacing what was drawn. */
+  draw(spec: ChartSpec, theme: Theme, height = HEIGHT): void {
+    this.last = spec;
+    this.height = height;
     this.plot.setAttribute('aria-label', spec.aria);
     const series: uPlot.Series[] = [{ label: spec.xTitle }];
     const data: (number | null)[][] = [spec.x];
@@ -87,30 +89,31 @@ export class SweepChart {
     for (const c of spec.curves) {
       if (c.band) {
         const lo = series.length;
-        const faint = { scale: scale(c), stroke: rgba(c.colour, 0), width: 0, points: { show: false } };
+        const faint = { scale: scale(c), stroke: theme.c(c.colour, 0), width: 0, points: { show: false } };
         series.push({ ...faint, label: `${c.label} q1` }, { ...faint, label: `${c.label} q3` });
         data.push(c.band.lo, c.band.hi);
-        bands.push({ series: [lo + 1, lo], fill: rgba(c.colour, c.dashed ? 0.08 : 0.14) });
+        bands.push({ series: [lo + 1, lo], fill: theme.c(c.colour, c.dashed ? 0.08 : 0.14) });
       }
       series.push({
         label: c.label,
         scale: scale(c),
-        stroke: c.colour,
+        stroke: theme.c(c.colour),
         width: 2,
         dash: c.dashed ? [6, 4] : undefined,
-        points: { show: true, size: 5, fill: c.dashed ? '#fff' : c.colour },
+        points: { show: true, size: 5, fill: c.dashed ? theme.c('surface') : theme.c(c.colour) },
       });
       data.push(c.y);
     }
     const font = '11px system-ui, sans-serif';
     const labelFont = '12px system-ui, sans-serif';
+    const ink = { stroke: theme.c('fg'), grid: { stroke: theme.c('rule'), width: 1 }, ticks: { stroke: theme.c('rule'), width: 1 } };
     const axes: uPlot.Axis[] = [
-      { label: spec.xTitle, labelSize: 18, labelFont, font, size: 30 },
-      { scale: 'left', label: spec.leftTitle, labelSize: 18, labelFont, font, size: 44, side: 3 },
+      { label: spec.xTitle, labelSize: 18, labelFont, font, size: 30, ...ink },
+      { scale: 'left', label: spec.leftTitle, labelSize: 18, labelFont, font, size: 44, side: 3, ...ink },
     ];
     const scales: uPlot.Scales = { x: { time: false }, left: { range: fromZero } };
     if (spec.rightTitle) {
-      axes.push({ scale: 'right', label: spec.rightTitle, labelSize: 18, labelFont, font, size: 44, side: 1, grid: { show: false } });
+      axes.push({ scale: 'right', label: spec.rightTitle, labelSize: 18, labelFont, font, size: 44, side: 1, ...ink, grid: { show: false } });
       scales.right = { range: fromZero };
     }
     const markers = spec.markers ?? [];
@@ -119,7 +122,7 @@ export class SweepChart {
     this.chart = new uPlot(
       {
         width: chartWidth(this.plot),
-        height: HEIGHT,
+        height,
         scales,
         axes,
         series,
@@ -127,7 +130,7 @@ export class SweepChart {
         legend: { show: false },
         cursor: { drag: { x: false, y: false }, points: { size: 7 } },
         hooks: {
-          draw: [(u) => drawMarkers(u, markers)],
+          draw: [(u) => drawMarkers(u, markers, theme)],
           setCursor: [(u) => readout(u.cursor.idx)],
         },
       },
@@ -135,21 +138,28 @@ export class SweepChart {
       this.plot,
     );
     readout(null);
-    const keys = spec.curves.map((c) => key(c.colour, c.dashed ? 'dashed' : 'line', c.label));
-    if (spec.bandNote && spec.curves.some((c) => c.band)) keys.push(key(rgba('#667788', 0.25), 'box', spec.bandNote));
+    const keys = spec.curves.map((c) => key(css(c.colour), c.dashed ? 'dashed' : 'line', c.label));
+    if (spec.bandNote && spec.curves.some((c) => c.band)) keys.push(key(css('line', 0.25), 'box', spec.bandNote));
     this.legend.replaceChildren(...keys);
   }
 
   /** Follows the container's width. */
   resize(): void {
     const width = chartWidth(this.plot);
-    if (this.chart && Math.abs(this.chart.width - width) > 2) this.chart.setSize({ width, height: HEIGHT });
+    if (this.chart && Math.abs(this.chart.width - width) > 2) this.chart.setSize({ width, height: this.height });
+  }
+
+  /** Draws what was drawn again, in `theme`'s colours. */
+  retheme(theme: Theme): void {
+    if (this.last) this.draw(this.last, theme, this.height);
   }
 
   /** Removes the drawing (a new sweep is starting). */
   clear(): void {
     this.chart?.destroy();
     this.chart = null;
+    this.last = null;
+    this.plot.setAttribute('aria-label', this.empty);
     this.legend.replaceChildren();
     this.readout.textContent = '';
   }
@@ -158,7 +168,7 @@ export class SweepChart {
 /** Dashed vertical lines at the markers, each labelled at the top of the plot; labels of
  * markers close together go on rows of their own, and a label near the right edge is
  * written to the left of its line, so none is clipped. */
-function drawMarkers(u: uPlot, markers: Marker[]): void {
+function drawMarkers(u: uPlot, markers: Marker[], theme: Theme): void {
   if (!markers.length) return;
   const ctx = u.ctx;
   const r = uPlot.pxRatio;
@@ -171,7 +181,7 @@ function drawMarkers(u: uPlot, markers: Marker[]): void {
   for (const m of [...markers].sort((a, b) => a.x - b.x)) {
     const x = Math.round(u.valToPos(m.x, 'x', true));
     if (x < left || x > left + width) continue;
-    ctx.strokeStyle = 'rgba(60,60,80,0.55)';
+    ctx.strokeStyle = theme.c('line', 0.8);
     ctx.lineWidth = r;
     ctx.setLineDash([3 * r, 3 * r]);
     ctx.beginPath();
@@ -185,9 +195,9 @@ function drawMarkers(u: uPlot, markers: Marker[]): void {
     row = start < lastEnd + pad ? row + 1 : 0;
     lastEnd = start + w;
     const y = top + pad + row * 13 * r;
-    ctx.fillStyle = 'rgba(255,255,255,0.85)';
+    ctx.fillStyle = theme.c('surface', 0.85);
     ctx.fillRect(start - r, y - r, w + 2 * r, 12 * r);
-    ctx.fillStyle = '#334';
+    ctx.fillStyle = theme.c('fg');
     ctx.textAlign = 'left';
     ctx.fillText(m.label, start, y);
   }

@@ -2,48 +2,68 @@
 // animation ticker (the custom-element base class is widget.ts).
 import type uPlot from 'uplot';
 import uplotCss from 'uplot/dist/uPlot.min.css?inline';
+import { paletteCss } from './theme';
 
 export const reducedMotion = (): boolean =>
   typeof matchMedia === 'function' && matchMedia('(prefers-reduced-motion: reduce)').matches;
 
 /** Styles shared by every widget; each element adopts them inside its own shadow root,
- * so a course page's CSS cannot break a widget and a widget cannot leak into the page. */
+ * so a course page's CSS cannot break a widget and a widget cannot leak into the page.
+ * Every colour is a custom property of the theme (theme.ts). Printed, a widget keeps its
+ * drawings, readouts and legends at the page's width and drops its controls. */
 export const baseCss = `
+${paletteCss()}
 :host { display: block; font: 14px/1.4 system-ui, -apple-system, "Segoe UI", Roboto, sans-serif;
-  color: #1d1d28; --truth: #222; --est: #7b3fb3; --corr: #e66101; --anti: #2166ac;
-  --warn: #c0392b; --cand: #2a9d8f; --muted: #667; border: 1px solid #d8d8e0; border-radius: 8px;
-  padding: 12px; background: #fff; max-width: 100%; box-sizing: border-box; contain: content; }
+  color: var(--_fg); max-width: 100%; box-sizing: border-box; contain: content; }
+.frame { border: 1px solid var(--_border); border-radius: 8px; padding: 12px; background: var(--_bg); color: var(--_fg); }
 * { box-sizing: border-box; }
 h3 { margin: 0 0 8px; font-size: 15px; }
+h4 { color: var(--_fg); }
+a { color: var(--_anti); }
 .controls { display: flex; flex-wrap: wrap; gap: 6px 12px; align-items: center; margin: 6px 0 10px; }
 .controls label { display: inline-flex; gap: 6px; align-items: center; white-space: nowrap; max-width: 100%; }
 /* A select with long options must shrink inside its label on a phone, not stick out. */
 .controls select { min-width: 0; max-width: 100%; }
-button { font: inherit; padding: 4px 10px; border: 1px solid #99a; border-radius: 4px; background: #f4f4f8;
-  cursor: pointer; min-height: 32px; }
-button:hover { background: #e9e9f2; }
-button:disabled { opacity: 0.55; cursor: not-allowed; background: #f4f4f8; }
-button:focus-visible, input:focus-visible, select:focus-visible { outline: 2px solid #7b3fb3; outline-offset: 2px; }
+button { font: inherit; padding: 4px 10px; border: 1px solid var(--_control-border); border-radius: 4px;
+  background: var(--_control-bg); color: var(--_control-fg); cursor: pointer; min-height: 32px; }
+button:hover { background: var(--_control-hover); }
+button:disabled { opacity: 0.55; cursor: not-allowed; background: var(--_control-bg); }
+input, select { color: var(--_fg); accent-color: var(--_est); }
+input[type=number], select { background: var(--_bg); border: 1px solid var(--_control-border); border-radius: 3px; }
+button:focus-visible, input:focus-visible, select:focus-visible, [tabindex]:focus-visible { outline: 2px solid var(--_focus); outline-offset: 2px; }
 input[type=number] { width: 5.5em; font: inherit; }
 input[type=range] { width: 120px; }
 .panes { display: flex; flex-wrap: wrap; gap: 12px; }
 .pane { flex: 1 1 300px; min-width: 0; }
-canvas.view { width: 100%; display: block; background: #fbfbfd; border: 1px solid #e3e3ea; border-radius: 4px; }
+canvas.view { width: 100%; display: block; background: var(--_surface); border: 1px solid var(--_rule); border-radius: 4px; }
 .readouts { display: flex; flex-wrap: wrap; gap: 4px 18px; margin: 8px 0; font-variant-numeric: tabular-nums; }
 .readouts div { white-space: nowrap; }
 .readouts b { font-weight: 600; }
-.legend { display: flex; flex-wrap: wrap; gap: 4px 12px; font-size: 12px; color: var(--muted); margin-top: 4px; }
+.legend { display: flex; flex-wrap: wrap; gap: 4px 12px; font-size: 12px; color: var(--_muted); margin-top: 4px; }
 .sw { display: inline-block; width: 10px; height: 10px; border-radius: 2px; margin-right: 4px; vertical-align: -1px; }
-.note { font-size: 12px; color: var(--muted); }
-progress { width: 160px; }
+.note { font-size: 12px; color: var(--_muted); }
+progress { width: 160px; accent-color: var(--_est); }
 table { border-collapse: collapse; font-variant-numeric: tabular-nums; font-size: 13px; width: 100%; }
-th, td { border-bottom: 1px solid #e3e3ea; padding: 3px 6px; text-align: right; }
+th, td { border-bottom: 1px solid var(--_rule); padding: 3px 6px; text-align: right; }
 th { font-weight: 600; }
 .scroll { overflow-x: auto; }
 .log { height: 140px; overflow-y: auto; font: 12px/1.35 ui-monospace, Menlo, Consolas, monospace;
-  background: #fbfbfd; border: 1px solid #e3e3ea; border-radius: 4px; padding: 4px 6px; margin: 0; }
+  background: var(--_surface); color: var(--_fg); border: 1px solid var(--_rule); border-radius: 4px; padding: 4px 6px; margin: 0; }
 ${uplotCss}
 .u-legend { font-size: 12px; }
+.uplot { color: var(--_muted); }
+@media print {
+  :host, :host * { print-color-adjust: exact; -webkit-print-color-adjust: exact; }
+  :host { break-inside: avoid; }
+  .controls, button, progress, .hover, .sr-only { display: none !important; }
+  .uplot, .u-wrap { width: 100% !important; height: auto !important; }
+  .uplot canvas { width: 100% !important; height: auto !important; position: static !important; }
+  .u-over, .u-under, .u-cursor-x, .u-cursor-y, .u-select { display: none !important; }
+  .scroll { overflow: visible; }
+}
+@media (prefers-reduced-motion: reduce) {
+  *, *::before, *::after { transition: none !important; animation: none !important; scroll-behavior: auto !important; }
+}
 `;
 
 type Attrs = Record<string, string | number | boolean | undefined>;

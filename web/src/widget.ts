@@ -25,6 +25,7 @@ import {
 import type { FaultDetail, RunState, WidgetState } from './api-types';
 import { explain, type Fault } from './faults';
 import { baseCss, h, type PageBound } from './ui';
+import { sizeOf, themeOf, watchTheme, type Theme } from './theme';
 
 /** `HTMLElement` where there is a DOM; on a server a stand-in, so that the element classes
  * can be declared there (they are only ever constructed in a browser). */
@@ -37,30 +38,56 @@ type RunStateName = (typeof RUN_STATES)[number]['name'];
 const sameStates: [StateName, WidgetState, RunStateName, RunState] = [null! as WidgetState, null! as StateName, null! as RunState, null! as RunStateName];
 void sameStates;
 
+/** The shadow parts, by the structure that carries them (the definitions list each
+ * element's). */
+const PARTS: [selector: string, part: string][] = [
+  [':scope > h3', 'title'],
+  ['.controls', 'controls'],
+  ['.readouts', 'readouts'],
+  ['.legend', 'legend'],
+  ['canvas.view', 'map'],
+  ['.chart, .sweep-plot, .pool-plot, .sweep-chart', 'chart'],
+];
+
+/** A subscription that lasts while the element is on a page. */
+class PageWatch implements PageBound {
+  private stop: (() => void) | null = null;
+  constructor(private readonly start: () => () => void) {
+    this.connect();
+  }
+  connect(): void {
+    this.stop ??= this.start();
+  }
+  disconnect(): void {
+    this.stop?.();
+    this.stop = null;
+  }
+}
+
 /** The shortest time between two `ekf-run-progress` events of one run, ms. */
 const PROGRESS_EVENT_MS = 100;
 
 /** Styles of the parts every widget has: warnings, the live region, the stage and its
  * fault overlay. */
 const widgetCss = `
-.warnings { margin: 0 0 8px; padding: 6px 10px; border-left: 3px solid #b36b00; background: #fff7e6;
-  font-size: 13px; color: #5c3900; }
+.warnings { margin: 0 0 8px; padding: 6px 10px; border-left: 3px solid var(--_warn); background: var(--_warn-bg);
+  font-size: 13px; color: var(--_warn-fg); }
 .warnings p { margin: 2px 0; }
 .warnings[hidden] { display: none; }
 .sr-only { position: absolute; width: 1px; height: 1px; margin: -1px; padding: 0; overflow: hidden;
   clip: rect(0 0 0 0); white-space: nowrap; border: 0; }
 .stage { position: relative; }
 .stage.faulted { min-height: 220px; }
-.stage.placeholder { border: 1px dashed #d8d8e0; border-radius: 4px; }
+.stage.placeholder { border: 1px dashed var(--_border); border-radius: 4px; }
 .fault { position: absolute; inset: 0; display: flex; align-items: center; justify-content: center; padding: 16px;
-  background: rgba(255,255,255,0.9); z-index: 2; }
+  background: color-mix(in srgb, var(--_bg) 90%, transparent); z-index: 2; }
 .fault[hidden] { display: none; }
-.fault > div { max-width: 34em; padding: 12px 16px; border: 1px solid #e3b4ad; border-left: 4px solid var(--warn);
-  border-radius: 6px; background: #fff; box-shadow: 0 1px 4px rgba(0,0,0,0.08); }
-.fault strong { display: block; color: var(--warn); margin-bottom: 4px; }
+.fault > div { max-width: 34em; padding: 12px 16px; border: 1px solid var(--_border); border-left: 4px solid var(--_warn);
+  border-radius: 6px; background: var(--_bg); box-shadow: 0 1px 4px rgba(0,0,0,0.08); }
+.fault strong { display: block; color: var(--_warn); margin-bottom: 4px; }
 .fault p { margin: 4px 0; }
 .fault code, .fault .detail { font: 12px/1.35 ui-monospace, Menlo, Consolas, monospace; }
-.fault .detail { color: var(--muted); word-break: break-all; }
+.fault .detail { color: var(--_muted); word-break: break-all; }
 `;
 
 /** Renders `text` with its `backticked` spans as <code>. */
@@ -78,6 +105,11 @@ export abstract class Widget<Runs extends object = Record<string, unknown>> exte
   }
 
   protected root: ShadowRoot;
+  /** The widget's box in its shadow root (part `frame`): what the widget lays out goes in here. */
+  protected readonly box: HTMLElement;
+  /** The colours the widget draws with now (theme.ts). */
+  protected theme!: Theme;
+  private themeKey = '';
   private started = false;
   private ready = false;
   private readonly bound: PageBound[] = [];
@@ -108,7 +140,8 @@ export abstract class Widget<Runs extends object = Record<string, unknown>> exte
     this.root = this.attachShadow({ mode: 'open' });
     const style = h('style');
     style.textContent = baseCss + widgetCss + this.css();
-    this.root.append(style, this.warningBox, this.live);
+    this.box = h('div', { class: 'frame', part: 'frame' }, this.warningBox, this.live);
+    this.root.append(style, this.box);
   }
 
   protected get spec(): ElementDef {
@@ -247,18 +280,47 @@ export abstract class Widget<Runs extends object = Record<string, unknown>> exte
     }
     this.started = true;
     this.upgradeProperties();
+    this.theme = themeOf(this);
+    this.themeKey = this.theme.key;
+    // The page's theme can change under the widget (a class on <html>, the system's
+    // preference): its colours follow, and what it drew is drawn again in them.
+    this.bind(new PageWatch(() => watchTheme(() => this.followTheme())));
     for (const def of this.spec.attributes) this.readAttribute(def.name);
     for (const run of this.spec.runs) this.setAttribute(`data-${run.attribute}-state`, 'idle');
     this.showState();
     this.start().then(
       () => {
         this.ready = true;
+        this.nameParts();
         if (!this.managesLoading) this.loaded('ready');
         // Removed while it was still loading: what `start` set up rests until it is back.
         if (!this.isConnected) this.disconnectedCallback();
       },
       (err: unknown) => this.fail(err),
     );
+  }
+
+  /** Reads the theme again and, when a colour changed, redraws in it. */
+  private followTheme(): void {
+    const t = themeOf(this);
+    if (t.key === this.themeKey) return;
+    this.theme = t;
+    this.themeKey = t.key;
+    if (this.ready) this.themeChanged();
+  }
+
+  /** The theme changed: draw again what was drawn (the styles follow by themselves). */
+  protected themeChanged(): void {}
+
+  /** A chart's height: the page's `--ekf-chart-height` when it sets one, else `dflt` px. */
+  protected chartHeight(dflt: number): number {
+    return sizeOf(this, 'chart') ?? dflt;
+  }
+
+  /** The parts of the widget's own structure (`ekf-…::part(name)`), named once it is laid
+   * out: its heading, its rows of controls and readouts, its legends, drawings and charts. */
+  private nameParts(): void {
+    for (const [selector, part] of PARTS) for (const e of this.box.querySelectorAll(selector)) e.part.add(part);
   }
 
   /** A property set on the element before its class was defined (a framework that rendered
@@ -465,7 +527,7 @@ export abstract class Widget<Runs extends object = Record<string, unknown>> exte
     // Failed before the widget laid itself out: the message gets a box of its own.
     const stage = this.stageEl ?? this.stage();
     if (stage.childElementCount <= 1) stage.classList.add('placeholder');
-    if (!stage.isConnected) this.root.append(stage);
+    if (!stage.isConnected) this.box.append(stage);
     stage.classList.add('faulted');
     this.shownFault = f;
     this.overlay.replaceChildren(
