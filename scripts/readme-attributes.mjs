@@ -10,7 +10,7 @@ const root = new URL('../', import.meta.url);
 const BEGIN = '<!-- BEGIN attributes -->';
 const END = '<!-- END attributes -->';
 
-const { ELEMENTS, EVENTS, STATES, RUN_STATES, accepted, defaultText, camel, eventsOf, resultProperty } = defs;
+const { ELEMENTS, EVENTS, STATES, RUN_STATES, COLOURS, SIZES, accepted, defaultText, camel, eventsOf, resultProperty } = defs;
 
 const cell = (s) => s.replaceAll('|', '\\|');
 
@@ -68,6 +68,23 @@ function section() {
       const which = on.length === ELEMENTS.length ? 'every element' : on.map((el) => `\`<${el.tag}>\``).join(', ');
       return `| \`${e.name}\` | ${which} | ${cell(e.description)} |`;
     }),
+    '',
+    '**Theme.** A widget is light or dark as its `color-scheme` says — the page’s, which it inherits (VitePress’s',
+    'and mdBook’s dark themes set `color-scheme: dark`), or one set on the element — and, where the page declares',
+    'none or both, as the reader’s system prefers; it shows its choice as `data-theme` and follows a change without',
+    'a reload. Each colour is a custom property a page can set on the element or an ancestor (under its own theme’s',
+    'selector, for one set only); text keeps a contrast of at least 4.5:1 and drawings 3:1 in both sets (tested):',
+    '',
+    '| property | light | dark | paints |',
+    '| --- | --- | --- | --- |',
+    ...COLOURS.map((c) => `| \`--ekf-${c.name}\` | \`${c.light}\` | \`${c.dark}\` | ${cell(c.description)} |`),
+    ...Object.values(SIZES).map((z) => `| \`--ekf-${z.name}\` | — | — | ${cell(z.description)} |`),
+    '',
+    '**Parts**, for `ekf-…::part(name)` (each element’s are in its `custom-elements.json` entry):',
+    '',
+    ...[...new Map(ELEMENTS.flatMap((el) => el.parts.map((p) => [p.name, p.description])))].map(([n, d]) => `- \`${n}\`: ${d};`),
+    '',
+    'Printed, a widget keeps its drawings, readouts and legends at the page’s width, in their colours, and leaves out its controls.',
     '',
     END,
   );

@@ -182,3 +182,20 @@ export async function waitRun(page, selector, run, states, timeout = 30000) {
   if (!states.includes(state)) throw new Error(`${selector} failed: ${await page.getAttribute(selector, 'data-error')}`);
   return state;
 }
+
+/** The rules the audit applies: WCAG 2.0, 2.1 and 2.2 at levels A and AA, and axe's best practices. */
+export const AXE_TAGS = ['wcag2a', 'wcag2aa', 'wcag21a', 'wcag21aa', 'wcag22a', 'wcag22aa', 'best-practice'];
+
+/** axe-core's audit of `selectors` (the widgets: axe reads their open shadow roots too):
+ * its violations, each as "rule: target (summary)". */
+export async function axeViolations(page, selectors) {
+  if (!(await page.evaluate(() => typeof window.axe === 'object'))) await page.addScriptTag({ path: `${root}node_modules/axe-core/axe.min.js` });
+  const violations = await page.evaluate(
+    async ([sel, tags]) => {
+      const r = await window.axe.run({ include: sel.map((s) => [s]) }, { runOnly: { type: 'tag', values: tags }, resultTypes: ['violations'] });
+      return r.violations.flatMap((v) => v.nodes.map((n) => `${v.id}: ${JSON.stringify(n.target)} (${n.failureSummary?.split('\n').slice(1).join(' ') ?? v.help})`));
+    },
+    [selectors, AXE_TAGS],
+  );
+  return violations;
+}

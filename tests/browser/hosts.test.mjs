@@ -15,7 +15,9 @@ import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { rmSync } from 'node:fs';
 import { HOSTS, driveLap, monteCarlo } from './hosts.mjs';
-import { launch, num, outDir, waitState, watchedPage } from './harness.mjs';
+import { axeViolations, launch, num, outDir, waitState, watchedPage } from './harness.mjs';
+import { pixelsOf } from './theme-checks.mjs';
+import { defs } from '../../scripts/attribute-defs.mjs';
 import { packPackage } from './scratch.mjs';
 
 let browser;
@@ -62,6 +64,28 @@ async function lapReported(page) {
   assert.ok((await heard(page, 'ekf-loop-lab')).includes('ekf-lap'));
 }
 
+/** The widgets on the page, by tag. */
+const widgetsOn = (page) => page.evaluate(() => [...new Set([...document.querySelectorAll('*')].map((e) => e.localName).filter((n) => n.startsWith('ekf-')))]);
+
+/** The host's theme switched by `toDark()` / `toLight()` (its own way: a class on <html>,
+ * its theme menu): every widget follows without a reload, the loop lab's map is drawn
+ * again in the other set's ink, and axe finds nothing in either set (the widgets have run). */
+async function followsTheTheme(page, toDark, toLight) {
+  const tags = await widgetsOn(page);
+  const truth = defs.COLOURS.find((c) => c.name === 'truth');
+  const ink = async (c) => ((await page.$('ekf-loop-lab')) ? pixelsOf(page, 'ekf-loop-lab', 'canvas.view', c) : 1);
+  for (const [scheme, turn] of [
+    ['light', toLight],
+    ['dark', toDark],
+  ]) {
+    await turn();
+    await page.waitForFunction(([t, s]) => t.every((x) => document.querySelector(x).getAttribute('data-theme') === s), [tags, scheme]);
+    assert.ok((await ink(truth[scheme])) > 0, `the map is drawn in the ${scheme} ink`);
+    const v = await axeViolations(page, tags);
+    assert.deepEqual(v, [], `${scheme}: ${v.join('\n')}`);
+  }
+}
+
 /** The poisoned web's lap (play stops there: its laps are 1), reported by the host's
  * paragraph from the event's counters, which are the widget's own readouts. */
 async function webReported(page) {
@@ -90,6 +114,11 @@ describe('VitePress', () => {
     const band = await monteCarlo(w.page);
     assert.equal(await w.page.locator('#band-report').textContent(), `The 12-run band is [${band[0]}, ${band[1]}].`);
     await lapReported(w.page);
+    // VitePress's own dark switch: the class on <html> (its .dark sets color-scheme: dark).
+    const htmlClass = (on) => () => w.page.evaluate((d) => document.documentElement.classList.toggle('dark', d), on);
+    await followsTheTheme(w.page, htmlClass(true), htmlClass(false));
+    await w.page.screenshot({ path: `${outDir}/host-vitepress-dark.png`, fullPage: true });
+    await htmlClass(false)();
     // Client-side navigation: no reload (the marker stays), the next page's elements are
     // created by Vue in the browser and given their properties.
     await w.page.evaluate(() => (window.__stayed = true));
@@ -135,6 +164,12 @@ describe('React 19', () => {
     const band = await monteCarlo(w.page);
     assert.equal(await w.page.locator('#band-report').textContent(), `The 12-run band is [${band[0]}, ${band[1]}].`);
     await lapReported(w.page);
+    // The page declares no color-scheme: the widgets follow the reader's system.
+    await followsTheTheme(
+      w.page,
+      () => w.page.emulateMedia({ colorScheme: 'dark' }),
+      () => w.page.emulateMedia({ colorScheme: 'light' }),
+    );
     // A re-render with another seed: the property changes and the lab restarts on it.
     await w.page.click('#next-seed');
     await w.page.waitForFunction(() => document.querySelector('ekf-loop-lab').getAttribute('data-seed') === '4');
@@ -161,6 +196,17 @@ describe('mdBook', () => {
     assert.equal(await w.page.locator('#band-report').textContent(), `The 12-run band is [${band[0]}, ${band[1]}].`);
     await lapReported(w.page);
     await w.page.screenshot({ path: `${outDir}/host-mdbook.png`, fullPage: true });
+    // mdBook's theme menu: Coal (dark), then Light again.
+    const theme = (name) => async () => {
+      if (!(await w.page.locator(`#mdbook-theme-${name}`).isVisible())) await w.page.locator('#mdbook-theme-toggle').click();
+      await w.page.locator(`#mdbook-theme-${name}`).click();
+      await w.page.waitForFunction((n) => document.documentElement.classList.contains(n), name);
+    };
+    await followsTheTheme(w.page, theme('coal'), theme('light'));
+    await theme('navy')();
+    await w.page.waitForFunction(() => document.querySelector('ekf-loop-lab').getAttribute('data-theme') === 'dark');
+    await w.page.screenshot({ path: `${outDir}/host-mdbook-navy.png`, fullPage: true });
+    await theme('light')();
     // The next chapter, by mdBook's own link (a page load).
     await w.page.getByRole('link', { name: 'Next chapter' }).last().click();
     await w.page.waitForURL(/association\.html/);

@@ -4,6 +4,8 @@ import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { writeFileSync } from 'node:fs';
 import { slam } from '../node/load.mjs';
+import { defs } from '../../scripts/attribute-defs.mjs';
+import { rgbOf } from './theme-checks.mjs';
 import {
   clickButton,
   launch,
@@ -192,11 +194,12 @@ describe('the chapter page', () => {
     assert.ok(maxGap < 1000, `the page froze for ${maxGap} ms`);
     await shot(w.page, el, 'nees-chart-compare');
     // Each curve is really on the chart (the plot alone, not the legend's swatches):
-    // pixels of its own colour (standard #7b3fb3, first estimates #2a9d8f, right-invariant
-    // #2166ac). The two exits' curves run close together and the invariant one is drawn
+    // pixels of its own colour (--ekf-est, --ekf-cand and --ekf-anti, the light set's). The
+    // two exits' curves run close together and the invariant one is drawn
     // over the first-estimates one, so the latter shows less.
     const png = await w.page.locator(el).locator('.chart').screenshot();
-    const s = pngStats(png, { standard: [123, 63, 179], firstEstimates: [42, 157, 143], rightInvariant: [33, 102, 172] }, 10);
+    const ink = (name) => rgbOf(defs.COLOURS.find((c) => c.name === name).light);
+    const s = pngStats(png, { standard: ink('est'), firstEstimates: ink('cand'), rightInvariant: ink('anti') }, 10);
     console.log(`curve pixels: ${JSON.stringify(s.counts)}`);
     for (const [k, c] of Object.entries(s.counts)) assert.ok(c > 100, `${k} curve pixels: ${c}`);
   });

@@ -168,14 +168,14 @@ const size = (s: (typeof SIZES)[keyof typeof SIZES]): CssPropertyDef => ({ name:
 
 /** The parts every widget has: ekf-…::part(name). */
 const frameParts: PartDef[] = [
-  { name: 'frame', description: 'the widget’s box (border, padding, background)' },
+  { name: 'frame', description: 'the widget’s box: its border, padding and background' },
   { name: 'title', description: 'its heading' },
-  { name: 'controls', description: 'each row of controls (hidden when printed)' },
+  { name: 'controls', description: 'each row of controls, left out when printed' },
 ];
 const part = (name: string, description: string): PartDef => ({ name, description });
-const READOUTS = part('readouts', 'a row of readouts (the numbers the widget reports)');
+const READOUTS = part('readouts', 'a row of readouts: the numbers the widget reports');
 const LEGEND = part('legend', 'a legend under a drawing');
-const CHART = part('chart', 'a chart (uPlot), in its box');
+const CHART = part('chart', 'a chart, in its box');
 const MAP = part('map', 'a drawing on canvas: the map, the heatmap');
 
 const SEED_MAX = 4294967295;

@@ -4,15 +4,12 @@
 // own), and the chart's heading. Geometry and formatting only: every value drawn comes
 // from the Rust code.
 import type uPlot from 'uplot';
-import { h } from './ui';
 import type { Theme } from './theme';
 
 /** The axis font of every chart, and its titles' (no larger than the widget's 14 px text). */
 export const AXIS_FONT = '11px system-ui, -apple-system, "Segoe UI", Roboto, sans-serif';
 export const AXIS_TITLE_FONT = '600 12px system-ui, -apple-system, "Segoe UI", Roboto, sans-serif';
 
-/** A chart's heading, in the widget's own small type (13 px, below the widget's 15 px title). */
-export const chartTitle = (text: string): HTMLElement => h('h4', { class: 'chart-title' }, text);
 
 /** The 1-2-5 values of the decades spanning [lo, hi] (lo > 0), inside [lo, hi]. */
 export function logTicks(lo: number, hi: number, mantissas: readonly number[] = [1, 2, 5]): number[] {
@@ -130,6 +127,6 @@ export function axis(
 
 /** CSS for the charts' headings and the chart hover line. */
 export const chartCss = `
-.chart-title { margin: 10px 0 2px; font-size: 13px; font-weight: 600; }
+.chart-title { margin: 10px 0 2px; font-size: 13px; }
 .hover { min-height: 1.4em; font-size: 12px; color: var(--_fg); font-variant-numeric: tabular-nums; }
 `;

@@ -82,7 +82,7 @@ export class EkfFigures extends Widget<FiguresRuns> {
     const u = this.ui;
     u.quick.input.checked = this.flag('quick');
     this.box.append(
-      h('h3', {}, 'The chapter’s figures, computed in your browser'),
+      this.heading('The chapter’s figures, computed in your browser'),
       h(
         'p',
         { class: 'note' },

@@ -17,7 +17,7 @@ import { LoopLabView, type LoopFrame } from './labs';
 import { h, legend, metres, chartWidth, fitChart, swatch, choice, named, beaconNumber } from './ui';
 import { SteppedLabWidget } from './stepped';
 import { ellipsePath, strokeTrail, poseMarks, heatmap, colourBar, HEATMAP_GUTTER, type Viewport } from './draw';
-import { axis, chartCss, chartTitle, linearTicks, logTicks, snap125 } from './chart';
+import { axis, chartCss, linearTicks, logTicks, snap125 } from './chart';
 import { WorkerJob } from './worker-job';
 import { css, sizeCss, type ColourName } from './theme';
 import { defineElement } from './widget';
@@ -92,7 +92,7 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
   protected layout(transport: HTMLElement[]): Node[] {
     const u = this.ui;
     return [
-      h('h3', {}, 'Loop lab — one Gaussian over robot and map'),
+      this.heading('Loop lab — one Gaussian over robot and map'),
       h('div', { class: 'controls' }, ...transport, u.ablate.wrap),
       h('div', { class: 'controls stops', role: 'group', 'aria-label': 'Stop at the end of a lap' }, 'Stop at the end of', ...u.stops.map((s) => s.wrap)),
       h(
@@ -109,13 +109,13 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
         ),
       ),
       u.readouts,
-      chartTitle('Pose σ over time'),
+      this.heading('Pose σ over time', 'chart-title'),
       u.chart,
       h('div', { class: 'legend' }, swatch(css(HONEST), 'line', 'pose σ = √((σx² + σy²)/2)'), swatch(css('line-soft'), 'line', 'dashed: a lap’s end')),
       h(
         'div',
         { class: 'pool' },
-        chartTitle('Many seeds: claimed σ against actual error'),
+        this.heading('Many seeds: claimed σ against actual error', 'chart-title'),
         h('div', { class: 'controls' }, u.poolRun, h('label', {}, 'at the end of', u.poolLap), u.poolProgress, u.poolStatus),
         u.poolChart,
         u.poolLegend,

@@ -16,7 +16,7 @@ import type { LoopLengthSweepResult } from '../../pkg/runs/ekf_slam_runs.js';
 import { NEES_CHART, definitionOf, rangeOf } from './attributes';
 import { LINEARIZATIONS, type Linearization, type NeesResult } from './labs';
 import { h, slider, checkbox, choice, swatch, chartWidth, fitChart, reducedMotion, named } from './ui';
-import { axis, chartCss, chartTitle, edgeLabels, linearTicks, logTicks, withLogMarks } from './chart';
+import { axis, chartCss, edgeLabels, linearTicks, logTicks, withLogMarks } from './chart';
 import { initWasm, type Ekf } from './wasm';
 import { Widget, defineElement } from './widget';
 import type { NeesChartRuns, NeesChartSettings } from './api-types';
@@ -108,7 +108,7 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
     const u = this.ui;
     this.readSettings();
     this.box.append(
-      h('h3', {}, `NEES — is the filter as sure as it claims?`),
+      this.heading('NEES — is the filter as sure as it claims?'),
       h(
         'div',
         { class: 'controls' },
@@ -131,7 +131,7 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
       h(
         'div',
         { class: 'sweep' },
-        chartTitle('Sweep loop lengths: where does the mean leave the band and stay out?'),
+        this.heading('Sweep loop lengths: where does the mean leave the band and stay out?', 'chart-title'),
         h('div', { class: 'controls' }, u.sweepRun, h('label', {}, 'Batches', u.sweepBatches), u.sweepProgress, u.sweepStatus),
         u.sweepChart,
         u.sweepLegend,

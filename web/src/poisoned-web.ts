@@ -149,7 +149,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
       .gate output { color: var(--_muted); font-size: 12px; min-width: 5.5em; }
       button.preset { min-height: 28px; padding: 2px 7px; font-variant-numeric: tabular-nums; }
       button.preset[aria-pressed=true] { background: var(--_tint); border-color: var(--_est); }
-      h4 { margin: 14px 0 4px; font-size: 14px; }
+      .sweep > .sub { margin: 14px 0 4px; font-size: 14px; }
       .sweep { margin-top: 10px; padding-top: 6px; border-top: 1px solid var(--_rule); }
       .sweep .controls { margin: 4px 0 6px; }
       .summary { margin: 6px 0; max-width: 44em; }
@@ -171,7 +171,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
   protected layout(transport: HTMLElement[]): Node[] {
     const u = this.ui;
     return [
-      h('h3', {}, 'Poisoned web — earning the correspondences'),
+      this.heading('Poisoned web — earning the correspondences'),
       h('div', { class: 'controls' }, ...transport),
       h(
         'div',
@@ -218,7 +218,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
     return h(
       'section',
       { class: 'sweep' },
-      h('h4', {}, title),
+      this.heading(title, 'sub'),
       h('div', { class: 'controls' }, s.run, s.progress, s.status),
       s.error,
       h('p', { class: 'note' }, what),
@@ -734,7 +734,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
         h(
           'thead',
           {},
-          h('tr', {}, h('th', {}, ''), ...ASSOCIATIONS.map((a) => h('th', { class: shown(a), scope: 'col' }, ASSOCIATION_NAME[a], a === f.association ? ' (map)' : ''))),
+          h('tr', {}, h('th', { scope: 'col' }, 'counter'), ...ASSOCIATIONS.map((a) => h('th', { class: shown(a), scope: 'col' }, ASSOCIATION_NAME[a], a === f.association ? ' (map)' : ''))),
         ),
         h(
           'tbody',

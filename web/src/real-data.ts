@@ -96,7 +96,7 @@ export class EkfRealData extends Widget<RealDataRuns> {
     this.transport.setRate(this.num('speed'));
     u.mode.value = this.text('mode');
     this.box.append(
-      h('h3', {}, 'Real data — UTIAS MRCLAM, robot 1'),
+      this.heading('Real data — UTIAS MRCLAM, robot 1'),
       h('div', { class: 'controls' }, ...this.transport.controls([u.end], [h('label', {}, 'Correspondences', u.mode)])),
       this.stage(u.map, u.status),
       mapLegend(),

@@ -59,7 +59,7 @@ export class EkfScalingMeter extends Widget<ScalingMeterRuns> {
     const u = this.ui;
     this.describe();
     this.box.append(
-      h('h3', {}, 'Scaling meter — the cost of one observation'),
+      this.heading('Scaling meter — the cost of one observation'),
       u.note,
       h('div', { class: 'controls' }, u.run, u.stop, u.status),
       this.stage(u.chart),

@@ -17,8 +17,8 @@ ${paletteCss()}
   color: var(--_fg); max-width: 100%; box-sizing: border-box; contain: content; }
 .frame { border: 1px solid var(--_border); border-radius: 8px; padding: 12px; background: var(--_bg); color: var(--_fg); }
 * { box-sizing: border-box; }
-h3 { margin: 0 0 8px; font-size: 15px; }
-h4 { color: var(--_fg); }
+.title { margin: 0 0 8px; font-size: 15px; font-weight: 700; }
+.sub { font-weight: 600; }
 a { color: var(--_anti); }
 .controls { display: flex; flex-wrap: wrap; gap: 6px 12px; align-items: center; margin: 6px 0 10px; }
 .controls label { display: inline-flex; gap: 6px; align-items: center; white-space: nowrap; max-width: 100%; }

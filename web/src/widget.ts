@@ -41,13 +41,24 @@ void sameStates;
 /** The shadow parts, by the structure that carries them (the definitions list each
  * element's). */
 const PARTS: [selector: string, part: string][] = [
-  [':scope > h3', 'title'],
+  ['.title', 'title'],
   ['.controls', 'controls'],
   ['.readouts', 'readouts'],
   ['.legend', 'legend'],
   ['canvas.view', 'map'],
   ['.chart, .sweep-plot, .pool-plot, .sweep-chart', 'chart'],
 ];
+
+/** The level of the last heading before `el` in its document's order (light DOM: h1–h6
+ * or role="heading"), or 1 when there is none (the page's own title). */
+function levelBefore(el: Element): number {
+  let level = 1;
+  for (const hd of el.ownerDocument.querySelectorAll('h1, h2, h3, h4, h5, h6, [role=heading]')) {
+    if (!(hd.compareDocumentPosition(el) & Node.DOCUMENT_POSITION_FOLLOWING)) break;
+    level = Number(hd.getAttribute('aria-level')) || Number(hd.localName.slice(1)) || level;
+  }
+  return level;
+}
 
 /** A subscription that lasts while the element is on a page. */
 class PageWatch implements PageBound {
@@ -279,6 +290,7 @@ export abstract class Widget<Runs extends object = Record<string, unknown>> exte
       return;
     }
     this.started = true;
+    this.titleLevel = Math.min(6, levelBefore(this) + 1);
     this.upgradeProperties();
     this.theme = themeOf(this);
     this.themeKey = this.theme.key;
@@ -315,6 +327,18 @@ export abstract class Widget<Runs extends object = Record<string, unknown>> exte
   /** A chart's height: the page's `--ekf-chart-height` when it sets one, else `dflt` px. */
   protected chartHeight(dflt: number): number {
     return sizeOf(this, 'chart') ?? dflt;
+  }
+
+  /** The heading level of the widget's title: one below the last heading before the
+   * element on its page (a widget under an h2 titles itself at level 3, one right under a
+   * page's h1 at level 2), so that it fits any page's outline. */
+  private titleLevel = 3;
+
+  /** A heading of the widget: its title, or (`kind` given: `chart-title`, `sub`) one
+   * level below it, as the page's outline needs (see `titleLevel`). */
+  protected heading(text: string, kind?: 'chart-title' | 'sub'): HTMLElement {
+    const level = Math.min(6, this.titleLevel + (kind ? 1 : 0));
+    return h('div', { role: 'heading', 'aria-level': level, class: kind ? `sub ${kind}` : 'title' }, text);
   }
 
   /** The parts of the widget's own structure (`ekf-…::part(name)`), named once it is laid
