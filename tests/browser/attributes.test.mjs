@@ -287,7 +287,7 @@ const EFFECTS = {
       const t = 'ekf-poisoned-web';
       await set(p, t, 'clutter-rate', '2');
       await until(p, t, 'data-clutter', 2);
-      assert.equal(await p.locator(t).getByLabel('Clutter').inputValue(), '2');
+      assert.equal(await p.locator(t).getByRole('slider', { name: 'Clutter' }).inputValue(), '2');
       await set(p, t, 'clutter-rate', null);
       await set(p, t, 'clutter', '1.5');
       await until(p, t, 'data-clutter', 1.5);
@@ -332,7 +332,7 @@ const EFFECTS = {
       await until(p, t, 'data-association', 'jcbb');
       await settled(p, t);
       assert.equal(await num(p, t, 'data-step'), 500, 'replayed to the current step');
-      assert.equal(await p.locator(t).getByLabel('Association').inputValue(), 'jcbb');
+      assert.equal(await p.locator(t).getByRole('combobox', { name: 'Association' }).inputValue(), 'jcbb');
       assert.equal(await num(p, t, 'data-wrong-associations'), jcbb['wrong-associations'], 'the map and its counters are JCBB’s');
       assert.deepEqual(await counts('individual'), individual, 'same world: the individual counters stand');
       assert.deepEqual(await counts('jcbb'), jcbb);

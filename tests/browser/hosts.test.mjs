@@ -124,6 +124,7 @@ describe('VitePress', () => {
     await w.page.evaluate(() => (window.__stayed = true));
     await w.page.getByRole('link', { name: 'Association and clutter' }).first().click();
     await w.page.waitForURL(/association/);
+    await w.page.waitForFunction(() => !document.querySelector('ekf-nees-chart') && document.querySelector('ekf-poisoned-web'));
     await waitState(w.page, 'ekf-poisoned-web', ['ready']);
     assert.equal(await w.page.evaluate(() => window.__stayed), true, 'navigated without a reload');
     const web = await w.page.$eval('ekf-poisoned-web', (e) => [e.seed, e.clutterRate, e.provisional, e.getAttribute('clutter-rate')]);
@@ -137,6 +138,8 @@ describe('VitePress', () => {
     // And back: a new loop lab, bound to seed 3 again, and the chart's 12 runs.
     await w.page.getByRole('link', { name: 'The loop and its NEES' }).first().click();
     await w.page.waitForURL((u) => !/association/.test(u.pathname));
+    // The new page's content replaces the old one's after the URL changes.
+    await w.page.waitForFunction(() => !document.querySelector('ekf-poisoned-web') && document.querySelector('ekf-nees-chart'));
     await waitState(w.page, 'ekf-loop-lab', ['ready']);
     assert.equal(await num(w.page, 'ekf-loop-lab', 'data-seed'), 3);
     assert.equal(await w.page.$eval('ekf-nees-chart', (e) => e.runs), 12);

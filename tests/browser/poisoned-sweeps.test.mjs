@@ -136,7 +136,7 @@ describe('the poisoned web, exercises 6 and 7', () => {
   });
 
   test('exercise 6 by hand: clutter 0, γ = 3, three laps — the map keeps the drifting estimate and every landmark in view', async () => {
-    const clutter = w.page.locator(el).getByLabel('Clutter');
+    const clutter = w.page.locator(el).getByRole('slider', { name: 'Clutter' });
     await clutter.fill('0');
     await untilData('data-clutter', 0);
     await clickButton(w.page, el, '3');

@@ -259,7 +259,7 @@ describe('the chapter page', () => {
   test('poisoned web: raising the clutter rate raises the candidate count', async () => {
     const el = 'ekf-poisoned-web';
     const setClutter = async (v) => {
-      const input = w.page.locator(el).getByLabel('Clutter');
+      const input = w.page.locator(el).getByRole('slider', { name: 'Clutter' });
       await input.fill(String(v));
       await w.page.waitForFunction(([s, v]) => Number(document.querySelector(s).getAttribute('data-clutter')) === v, [el, v]);
       await settled(w.page, el);
