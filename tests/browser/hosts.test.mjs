@@ -134,6 +134,8 @@ describe('VitePress', () => {
     await waitState(w.page, 'ekf-loop-lab', ['ready']);
     assert.equal(await num(w.page, 'ekf-loop-lab', 'data-seed'), 7);
     await webReported(w.page);
+    await followsTheTheme(w.page, htmlClass(true), htmlClass(false));
+    await htmlClass(false)();
     await w.page.screenshot({ path: `${outDir}/host-vitepress-association.png`, fullPage: true });
     // And back: a new loop lab, bound to seed 3 again, and the chart's 12 runs.
     await w.page.getByRole('link', { name: 'The loop and its NEES' }).first().click();
