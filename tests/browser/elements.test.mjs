@@ -85,7 +85,10 @@ describe('custom-elements.json', () => {
           for (const [name, desc] of Object.entries(Object.getOwnPropertyDescriptors(p)))
             if (!(name in found)) found[name] = { get: !!desc.get, set: !!desc.set, method: typeof desc.value === 'function' };
         const parts = [...el.shadowRoot.querySelectorAll('[part]')].flatMap((n) => n.getAttribute('part').split(/\s+/));
-        const css = [...el.shadowRoot.querySelectorAll('style')].map((s) => s.textContent).join('\n');
+        const css = [
+          ...[...el.shadowRoot.adoptedStyleSheets].flatMap((s) => [...s.cssRules].map((r) => r.cssText)),
+          ...[...el.shadowRoot.querySelectorAll('style')].map((s) => s.textContent),
+        ].join('\n');
         const vars = [...css.matchAll(/var\((--ekf-[\w-]+)/g)].map((m) => m[1]);
         return { observed: cls.observedAttributes, found, own: Object.keys(el), parts: [...new Set(parts)], vars: [...new Set(vars)] };
       }, d.tagName);
@@ -195,6 +198,50 @@ describe('properties', () => {
       assert.equal(await w.page.locator('ekf-nees-chart').getByLabel('Runs M', { exact: true }).inputValue(), '7');
       assert.deepEqual(w.problems, []);
       await w.context.close();
+    } finally {
+      await s.close();
+      rmSync(dir, { recursive: true, force: true });
+    }
+  });
+});
+
+describe('a strict Content-Security-Policy', () => {
+  test('with the policy the README names (no inline styles or scripts), the widgets are styled and run; without worker-src blob: they say so', async () => {
+    const dir = mkdtempSync(join(outDir, 'tmp', 'ekf-csp-'));
+    cpSync(`${root}pkg`, join(dir, 'pkg'), { recursive: true });
+    const page = (workers) => `<!doctype html>
+<meta http-equiv="Content-Security-Policy" content="default-src 'self'; script-src 'self' 'wasm-unsafe-eval'; worker-src ${workers}; style-src 'self'; img-src 'self' data:">
+<link rel="icon" href="data:,"><title>csp</title>
+<script type="module" src="pkg/widgets/index.js"></script>
+<ekf-nees-chart runs="4"></ekf-nees-chart>`;
+    writeFileSync(join(dir, 'index.html'), page('blob:'));
+    writeFileSync(join(dir, 'noworker.html'), page("'self'"));
+    const s = await staticServer(dir);
+    try {
+      const w = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
+      await w.page.goto(s.url);
+      await waitState(w.page, 'ekf-nees-chart', ['ready']);
+      // The stylesheet applies: the frame's border and radius, a button's.
+      const styled = await w.page.$eval('ekf-nees-chart', (e) => {
+        const frame = getComputedStyle(e.shadowRoot.querySelector('.frame'));
+        const button = getComputedStyle(e.shadowRoot.querySelector('button'));
+        return [frame.borderTopStyle, frame.borderTopLeftRadius, button.borderTopLeftRadius];
+      });
+      assert.deepEqual(styled, ['solid', '8px', '4px']);
+      await clickButton(w.page, 'ekf-nees-chart', 'Run Monte Carlo');
+      await waitRun(w.page, 'ekf-nees-chart', 'monte-carlo', ['done'], 60000);
+      assert.deepEqual(w.problems, []);
+      await w.context.close();
+
+      const n = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
+      await n.page.goto(`${s.url}noworker.html`);
+      await waitState(n.page, 'ekf-nees-chart', ['ready']);
+      await clickButton(n.page, 'ekf-nees-chart', 'Run Monte Carlo');
+      await waitState(n.page, 'ekf-nees-chart', ['error']).catch(() => {});
+      const text = await n.page.locator('ekf-nees-chart').locator('.fault').innerText();
+      assert.match(text, /Content-Security-Policy does not allow its background worker/);
+      assert.match(text, /worker-src blob:/);
+      await n.context.close();
     } finally {
       await s.close();
       rmSync(dir, { recursive: true, force: true });

@@ -155,7 +155,7 @@ export const COLOURS: readonly ColourDef[] = [
 
 /** Sizes a page can set, as CSS lengths in px, on the element or an ancestor. */
 export const SIZES = {
-  map: { name: 'map-height', description: 'the height of the map (px); unset, it follows the world’s shape, 160–420 px' },
+  map: { name: 'map-height', description: 'the height of the map (px); unset, it follows the world’s shape (160–420 px, the real run’s 200–520 px)' },
   chart: { name: 'chart-height', description: 'the height of each chart (px); unset, each chart’s own (170–280 px)' },
 } as const;
 

@@ -6,7 +6,7 @@
 //
 // Attributes: FIGURES in attributes.ts.
 import type { FigureRow } from '../../pkg/runs/ekf_slam_runs.js';
-import { FIGURES } from './attributes';
+import { FIGURES, type AttributeValue } from './attributes';
 import { h, checkbox, reducedMotion, seconds } from './ui';
 import { initWasm } from './wasm';
 import { Widget, defineElement } from './widget';
@@ -112,7 +112,10 @@ export class EkfFigures extends Widget<FiguresRuns> {
   }
 
   private startAutorun(): void {
-    if (this.flag('autorun') && !reducedMotion()) this.run();
+    if (!this.flag('autorun')) return;
+    // Under reduced motion the page's autorun waits for the reader, who is told so.
+    if (reducedMotion()) this.ui.status.textContent = 'Not started by itself: your system asks for reduced motion. Press Compute the table.';
+    else this.run();
   }
 
   protected settingChanged(name: string): void {
@@ -120,6 +123,10 @@ export class EkfFigures extends Widget<FiguresRuns> {
       this.ui.quick.input.checked = this.flag('quick');
       if (this.job.running) this.run();
     } else if (name === 'autorun') this.startAutorun();
+  }
+
+  protected inUse(name: string): AttributeValue | undefined {
+    return name === 'quick' ? this.ui.quick.input.checked : undefined;
   }
 
   protected settings(): FiguresSettings {

@@ -12,7 +12,7 @@ import type { Bounds } from '../../pkg/ekf_slam.js';
 import type { ClaimAndError, SeedPoolResult } from '../../pkg/runs/ekf_slam_runs.js';
 import type { LoopLabRuns, LoopLabSettings, LoopLapReadouts } from './api-types';
 import { initWasm, type Ekf } from './wasm';
-import { LOOP_LAB } from './attributes';
+import { LOOP_LAB, type AttributeValue } from './attributes';
 import { LoopLabView, type LoopFrame } from './labs';
 import { h, legend, metres, chartWidth, fitChart, swatch, choice, named, beaconNumber } from './ui';
 import { SteppedLabWidget } from './stepped';
@@ -25,8 +25,8 @@ import { defineElement } from './widget';
 /** The honest filter's colour and the diagonal-only one's (theme.ts). */
 const HONEST: ColourName = 'est';
 const ABLATED: ColourName = 'corr';
-/** The laps play can stop at the end of. */
-const STOP_LAPS = [1, 2] as const;
+/** The most laps whose ends play offers to stop at (the run's `laps` may be more). */
+const MAX_STOP_LAPS = 6;
 
 type Trail = { x: number[]; y: number[] };
 
@@ -54,7 +54,9 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
 
   private ui = {
     ablate: this.flagBox('Diagonal only (cut the correlations)'),
-    stops: STOP_LAPS.map((k) => this.flagBox(`lap ${k}`, `Stop at the end of lap ${k}`, true)),
+    /** A checkbox per lap end play can stop at, one per lap of the run (`laps`). */
+    stops: [] as { wrap: HTMLLabelElement; input: HTMLInputElement; lap: number }[],
+    stopGroup: h('div', { class: 'controls stops', role: 'group', 'aria-label': 'Stop at the end of a lap' }),
     map: h('canvas', { class: 'view', role: 'img', 'aria-label': 'map: true and estimated robot and beacons' }),
     heat: h('canvas', { class: 'view', role: 'img', 'aria-label': 'heatmap of the correlation matrix of Σ, blocks labelled pose and landmark numbers' }),
     bar: h('canvas', { class: 'view bar', 'aria-hidden': 'true' }),
@@ -94,7 +96,7 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
     return [
       this.heading('Loop lab — one Gaussian over robot and map'),
       h('div', { class: 'controls' }, ...transport, u.ablate.wrap),
-      h('div', { class: 'controls stops', role: 'group', 'aria-label': 'Stop at the end of a lap' }, 'Stop at the end of', ...u.stops.map((s) => s.wrap)),
+      u.stopGroup,
       h(
         'div',
         { class: 'panes' },
@@ -150,8 +152,28 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
     return ekf.defaultLoopSeed();
   }
 
+  /** One stop per lap of the run (up to MAX_STOP_LAPS), each on by default: exercise 4
+   * reads its numbers at the end of lap 1 and of lap 2. A box kept keeps its state. */
+  private layoutStops(): void {
+    const u = this.ui;
+    const laps = Math.min(MAX_STOP_LAPS, Math.max(1, Math.floor(this.num('laps'))));
+    const was = new Map(u.stops.map((s) => [s.lap, s.input.checked]));
+    u.stops = Array.from({ length: laps }, (_, i) => {
+      const lap = i + 1;
+      const box = this.flagBox(`lap ${lap}`, `Stop at the end of lap ${lap}`, was.get(lap) ?? true);
+      box.input.addEventListener('change', () => this.setData({ 'pause-steps': this.pauseSteps().join(',') }));
+      return { ...box, lap };
+    });
+    u.stopGroup.replaceChildren('Stop at the end of', ...u.stops.map((s) => s.wrap));
+    this.setData({ 'pause-steps': this.pauseSteps().join(',') });
+  }
+
+  protected lapsChanged(): void {
+    this.layoutStops();
+  }
+
   protected pauseSteps(): number[] {
-    return STOP_LAPS.filter((_, i) => this.ui.stops[i].input.checked).map((k) => k * this.stepsPerLap);
+    return this.ui.stops.filter((s) => s.input.checked).map((s) => s.lap * this.stepsPerLap);
   }
 
   protected async start(): Promise<void> {
@@ -159,7 +181,7 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
     u.poolRun.disabled = true;
     u.poolRun.addEventListener('click', () => this.runPool());
     u.poolLap.addEventListener('change', () => this.plotPool());
-    for (const s of u.stops) s.input.addEventListener('change', () => this.setData({ 'pause-steps': this.pauseSteps().join(',') }));
+    this.layoutStops();
     await super.start();
     const ekf = await initWasm();
     // What the package's pool runs by default (its runs module is fetched only when a
@@ -174,6 +196,10 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
 
   protected createLab(ekf: Ekf): LoopLabView {
     return new LoopLabView(ekf, { seed: this.worldSeed, loopLength: this.straightLength, diagonalOnly: this.ui.ablate.input.checked });
+  }
+
+  protected inUse(name: string): AttributeValue | undefined {
+    return name === 'diagonal-only' ? this.ui.ablate.input.checked : super.inUse(name);
   }
 
   protected settings(): LoopLabSettings {
@@ -311,7 +337,7 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
     const lapEnd = f.step > 0 && f.step % this.stepsPerLap === 0 ? f.step / this.stepsPerLap : 0;
     this.setData({ step: f.step, 'claimed-sigma': f.claimedSigma, 'map-rmse': f.mapRmse, 'pose-sigma': f.poseSigma, ratio, 'lap-end': lapEnd });
     this.ui.readouts.replaceChildren(
-      h('div', {}, 'step ', h('b', {}, `${f.step}`), lapEnd ? ` (end of lap ${lapEnd})` : ` (lap ${f.laps.toFixed(2)})`),
+      h('div', {}, 'step ', h('b', {}, `${f.step}`), lapEnd ? ` (end of lap ${lapEnd})` : ` (lap ${Math.max(0, f.laps).toFixed(2)})`),
       h('div', {}, 'landmarks ', h('b', {}, `${f.landmarkCount}`), ` · dim Σ ${f.dim}`),
       h('div', {}, 'claimed map σ ', h('b', {}, map(f.claimedSigma))),
       h('div', {}, 'actual map RMSE ', h('b', {}, map(f.mapRmse))),

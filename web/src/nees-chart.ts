@@ -13,7 +13,7 @@
 // Attributes: NEES_CHART in attributes.ts.
 import uPlot from 'uplot';
 import type { LoopLengthSweepResult } from '../../pkg/runs/ekf_slam_runs.js';
-import { NEES_CHART, definitionOf, rangeOf } from './attributes';
+import { NEES_CHART, definitionOf, rangeOf, type AttributeValue } from './attributes';
 import { LINEARIZATIONS, type Linearization, type NeesResult } from './labs';
 import { h, slider, checkbox, choice, swatch, chartWidth, fitChart, reducedMotion, named } from './ui';
 import { axis, chartCss, edgeLabels, linearTicks, logTicks, withLogMarks } from './chart';
@@ -99,6 +99,7 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
       .variants table { max-width: 560px; margin: 4px 0 8px; }
       .variants th:first-child, .variants td:first-child { text-align: left; white-space: nowrap; }
       .rule { font-size: 13px; margin: 6px 0; padding: 4px 8px; border-left: 3px solid ${css(MEAN)}; background: var(--_tint); }
+      .rule:empty { display: none; }
       .sweep { margin-top: 14px; border-top: 1px solid var(--_rule); padding-top: 4px; }
       .sweep-readouts div { white-space: normal; }
       .readouts button { min-height: 26px; padding: 1px 8px; margin-left: 6px; }`;
@@ -156,7 +157,10 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
     if (!QUICK_BATCHES.includes(b)) u.sweepBatches.append(h('option', { value: b }, `${b} (the figure table’s)`));
     u.sweepBatches.value = String(b);
     u.run.addEventListener('click', () => this.run());
-    u.length.input.addEventListener('change', () => this.run());
+    u.length.input.addEventListener('change', () => {
+      this.setData({ 'straight-length-m': this.lengthValue });
+      this.run();
+    });
     for (const field of [u.runs, u.seed]) field.addEventListener('change', () => this.fieldChanged(field));
     u.compare.input.addEventListener('change', () => this.run());
     u.mode.addEventListener('change', () => this.plot());
@@ -177,7 +181,10 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
   }
 
   private startAutorun(): void {
-    if (this.flag('autorun') && !reducedMotion()) this.run();
+    if (!this.flag('autorun')) return;
+    // Under reduced motion the page's autorun waits for the reader, who is told so.
+    if (reducedMotion()) this.ui.status.textContent = 'Not started by itself: your system asks for reduced motion. Press Run Monte Carlo.';
+    else this.run();
   }
 
   /** The settings into their controls. */
@@ -232,6 +239,18 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
 
   private get lengthValue(): number {
     return Number(this.ui.length.input.value);
+  }
+
+  protected inUse(name: string): AttributeValue | undefined {
+    const u = this.ui;
+    const values: Record<string, AttributeValue> = {
+      'straight-length-m': this.lengthValue,
+      runs: this.runCount,
+      seed: this.seedValue,
+      mode: u.mode.value,
+      compare: u.compare.input.checked,
+    };
+    return values[name];
   }
 
   protected settings(): NeesChartSettings {

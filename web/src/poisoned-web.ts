@@ -6,7 +6,7 @@
 import type { Bounds, Spread, World } from '../../pkg/ekf_slam.js';
 import type { ClutterSweepResult, GateSweepResult } from '../../pkg/runs/ekf_slam_runs.js';
 import type { Ekf } from './wasm';
-import { POISONED_WEB, definitionOf, rangeOf } from './attributes';
+import { POISONED_WEB, definitionOf, rangeOf, type AttributeValue } from './attributes';
 import { PoisonedView, type PoisonedCounters, type PoisonedFrame, type PoisonedSettings, type WebEventLine } from './labs';
 import { h, slider, checkbox, choice, legend, beaconNumber } from './ui';
 import { SteppedLabWidget } from './stepped';
@@ -554,6 +554,17 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
     return this.ui.association.value as Association;
   }
 
+  protected inUse(name: string): AttributeValue | undefined {
+    const u = this.ui;
+    const values: Record<string, AttributeValue> = {
+      'clutter-rate': Number(u.clutter.input.value),
+      gate: this.labGate,
+      provisional: u.provisional.input.checked,
+      association: this.shownAssociation,
+    };
+    return values[name] ?? super.inUse(name);
+  }
+
   protected settings(): PoisonedWebSettings {
     const u = this.ui;
     return {
@@ -710,7 +721,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
     this.setData(data);
     const item = (label: string, v: number | string) => h('div', {}, `${label} `, h('b', {}, String(v)));
     this.ui.counters.replaceChildren(
-      item('step', `${f.step} (lap ${f.laps.toFixed(2)})`),
+      item('step', `${f.step} (lap ${Math.max(0, f.laps).toFixed(2)})`),
       item('γ_gate / χ²_new', `${f.gate.toFixed(2)} / ${f.newThreshold.toFixed(2)}`),
       item('candidate sightings', this.candidateEvents),
     );

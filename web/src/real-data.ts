@@ -7,7 +7,7 @@
 // widget comes near the viewport; a missing or damaged one is explained over the map.
 import { initRuns, type Runs } from './wasm';
 import type { UtiasReplay, UtiasSnapshot, UtiasSummary } from '../../pkg/runs/ekf_slam_runs.js';
-import { REAL_DATA, stopsOf } from './attributes';
+import { REAL_DATA, stopsOf, type AttributeValue } from './attributes';
 import { FaultError, errorMessage, fetchFile } from './faults';
 import { h, choice, legend, metres, reducedMotion } from './ui';
 import { Widget, defineElement } from './widget';
@@ -47,7 +47,7 @@ export class EkfRealData extends Widget<RealDataRuns> {
   protected managesLoading = true;
 
   /** The package's runs module (the replay is there), loaded with the export. */
-  private runs!: Runs;
+  private runsModule!: Runs;
   private replay: UtiasReplay | null = null;
   private snap: UtiasSnapshot | null = null;
   private truth: { x: number[]; y: number[] } = { x: [], y: [] };
@@ -168,6 +168,12 @@ export class EkfRealData extends Widget<RealDataRuns> {
     this.draw(true);
   }
 
+  protected inUse(name: string): AttributeValue | undefined {
+    if (name === 'mode') return this.ui.mode.value;
+    if (name === 'speed') return this.transport.rate;
+    return undefined;
+  }
+
   protected settings(): RealDataSettings {
     return { mode: this.ui.mode.value as RealDataSettings['mode'], src: this.text('src') || defaultSrc() };
   }
@@ -197,7 +203,7 @@ export class EkfRealData extends Widget<RealDataRuns> {
     exported.catch(() => {});
     let bytes: Uint8Array;
     try {
-      this.runs = await runs;
+      this.runsModule = await runs;
       bytes = await exported;
       if (stale()) return;
       const replay = this.parse(bytes, src);
@@ -225,7 +231,7 @@ export class EkfRealData extends Widget<RealDataRuns> {
   /** The replay of an export's bytes; a file that is not the export is a `data` fault. */
   private parse(bytes: Uint8Array, src: string): UtiasReplay {
     try {
-      return new this.runs.UtiasReplay(bytes, this.ui.mode.value);
+      return new this.runsModule.UtiasReplay(bytes, this.ui.mode.value);
     } catch (e) {
       throw new FaultError(
         {

@@ -83,7 +83,10 @@ export class EkfScalingMeter extends Widget<ScalingMeterRuns> {
   }
 
   private startAutorun(): void {
-    if (this.flag('autorun') && !reducedMotion() && !this.job.running) this.run();
+    if (!this.flag('autorun')) return;
+    // Under reduced motion the page's autorun waits for the reader, who is told so.
+    if (reducedMotion()) this.ui.status.textContent = 'Not started by itself: your system asks for reduced motion. Press Measure.';
+    else if (!this.job.running) this.run();
   }
 
   /** The note above the controls, with the limits the next measurement stops at. */

@@ -9,6 +9,7 @@ import type { Bounds, World } from '../../pkg/ekf_slam.js';
 import { initWasm, type Ekf } from './wasm';
 import { h, reducedMotion } from './ui';
 import { Widget } from './widget';
+import type { AttributeValue } from './attributes';
 import { Chunked } from './chunked';
 import { Transport } from './transport';
 import { mapView, strokeLap, type Viewport } from './draw';
@@ -33,7 +34,7 @@ export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step
   protected readonly transport: Transport;
   private readonly work = this.bind(new Chunked((busy) => this.toggleAttribute('data-busy', busy)));
   /** Empty until the package is loaded: a seed the attribute leaves to the package is the package's. */
-  private readonly seedField = h('input', { type: 'number', min: 0, max: 4294967295, step: 1, 'aria-label': 'seed' });
+  private readonly seedField = h('input', { type: 'number', min: 0, max: 4294967295, step: 1, 'aria-label': 'Seed' });
 
   /** The step play last started from (−1 after a reset to step 0): a pause there is passed. */
   private resumedFrom = -1;
@@ -81,6 +82,16 @@ export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step
   /** The settings the lab runs with and what it shows at frame `f`, said after a replay:
    * a replay changes every readout at once, and the live region must not keep the old ones. */
   protected abstract replaySummary(f: F): string;
+  /** The run's laps changed (the `laps` attribute). */
+  protected lapsChanged(): void {}
+
+  /** At the run's end the controls that step forward are off (Reset starts again). */
+  private showEnd(): void {
+    if (this.fault) return;
+    const end = this.at >= this.maxSteps;
+    for (const b of [this.transport.play, this.transport.step, this.transport.jump]) if (b) b.disabled = end;
+  }
+
   /** Steps before the run's end at which playing pauses (a lap's last step, say). */
   protected pauseSteps(): number[] {
     return [];
@@ -128,7 +139,9 @@ export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step
       else this.transport.setPlaying(false);
     } else if (name === 'laps') {
       this.setData({ 'max-steps': this.maxSteps });
+      this.lapsChanged();
       if (this.at >= this.maxSteps) this.transport.setPlaying(false);
+      this.showEnd();
     } else {
       if (name === 'seed') this.readSeed();
       else this.readSettings();
@@ -154,6 +167,12 @@ export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step
   /** The step of the frame on screen (0 before the first). */
   get step(): number {
     return this.at;
+  }
+
+  protected inUse(name: string): AttributeValue | undefined {
+    if (name === 'seed') return this.worldSeed;
+    if (name === 'speed') return this.transport.rate;
+    return undefined;
   }
 
   protected packageDefault(name: string): number | null {
@@ -298,6 +317,7 @@ export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step
       const callbacks = this.arrived;
       this.arrived = [];
       this.draw(this.fullDraw);
+      this.showEnd();
       for (const f of callbacks) f();
     };
     const slice = (deadline: number) => {

@@ -79,7 +79,9 @@ export function themeOf(el: HTMLElement): Theme {
   const words = style.colorScheme.split(/\s+/);
   const dark = words.includes('dark');
   const light = words.includes('light');
-  const name: ThemeName = dark && !light ? 'dark' : light && !dark ? 'light' : prefersDark() ? 'dark' : 'light';
+  // On paper the light set, whatever the screen shows: a dark page printed with its
+  // backgrounds would be a block of ink (and the widgets print their colours exactly).
+  const name: ThemeName = printing() ? 'light' : dark && !light ? 'dark' : light && !dark ? 'light' : prefersDark() ? 'dark' : 'light';
   // The element's data-theme picks the set its properties hold; the values are read
   // under the set chosen.
   if (el.getAttribute('data-theme') !== name) el.setAttribute('data-theme', name);
@@ -88,6 +90,10 @@ export function themeOf(el: HTMLElement): Theme {
 }
 
 const prefersDark = () => typeof matchMedia === 'function' && matchMedia('(prefers-color-scheme: dark)').matches;
+
+/** Whether the page is being printed (between beforeprint and afterprint, or laid out for print). */
+let printingNow = false;
+const printing = () => printingNow || (typeof matchMedia === 'function' && matchMedia('print').matches);
 
 /** A size the page set (`--ekf-map-height`, `--ekf-chart-height`) in px, or null. */
 export function sizeOf(el: Element, which: keyof typeof SIZES): number | null {
@@ -104,22 +110,37 @@ export const sizeCss = (...which: (keyof typeof SIZES)[]): string =>
 const watchers = new Set<() => void>();
 let watching = false;
 
-/** Calls `f` whenever the page's theme may have changed: a class, style or data attribute
- * of <html> or <body>, or the system's colour preference. One observer for the page,
- * however many widgets. Returns the way to stop. */
+/** Calls `f` whenever the page's theme may have changed: a class or a style changed on any
+ * element (a site's theme switch, a wrapper's, the element's own), a stylesheet added or
+ * removed or rewritten in <head>, the system's colour preference, printing. One observer
+ * for the page, however many widgets, and at most one round of calls per animation frame
+ * (printing calls at once, before the page is laid out for paper). Returns the way to stop. */
 export function watchTheme(f: () => void): () => void {
   watchers.add(f);
   if (!watching && typeof MutationObserver === 'function') {
     watching = true;
     const all = () => watchers.forEach((w) => w());
-    const mo = new MutationObserver(all);
-    const observe = () => {
-      mo.observe(document.documentElement, { attributes: true, attributeFilter: ['class', 'style', 'data-theme', 'data-color-scheme'] });
-      if (document.body) mo.observe(document.body, { attributes: true, attributeFilter: ['class', 'style', 'data-theme'] });
+    let pending = false;
+    const soon = () => {
+      if (pending) return;
+      pending = true;
+      requestAnimationFrame(() => {
+        pending = false;
+        all();
+      });
     };
-    if (document.body) observe();
-    else document.addEventListener('DOMContentLoaded', observe, { once: true });
-    matchMedia('(prefers-color-scheme: dark)').addEventListener('change', all);
+    const mo = new MutationObserver(soon);
+    mo.observe(document.documentElement, { subtree: true, attributes: true, attributeFilter: ['class', 'style', 'data-theme', 'data-color-scheme', 'media', 'disabled'] });
+    // A stylesheet added, removed or rewritten in <head> (a theme's own <style> or <link>).
+    mo.observe(document.head ?? document.documentElement, { childList: true, subtree: true, characterData: true });
+    matchMedia('(prefers-color-scheme: dark)').addEventListener('change', soon);
+    const print = (on: boolean) => () => {
+      printingNow = on;
+      all();
+    };
+    addEventListener('beforeprint', print(true));
+    addEventListener('afterprint', print(false));
+    matchMedia('print').addEventListener('change', all);
   }
   return () => watchers.delete(f);
 }

@@ -13,7 +13,7 @@ export const reducedMotion = (): boolean =>
  * drawings, readouts and legends at the page's width and drops its controls. */
 export const baseCss = `
 ${paletteCss()}
-:host { display: block; font: 14px/1.4 system-ui, -apple-system, "Segoe UI", Roboto, sans-serif;
+:host { display: block; margin: 1em 0; font: 14px/1.4 system-ui, -apple-system, "Segoe UI", Roboto, sans-serif;
   color: var(--_fg); max-width: 100%; box-sizing: border-box; contain: content; }
 .frame { border: 1px solid var(--_border); border-radius: 8px; padding: 12px; background: var(--_bg); color: var(--_fg); }
 * { box-sizing: border-box; }
@@ -60,6 +60,10 @@ ${uplotCss}
   .uplot canvas { width: 100% !important; height: auto !important; position: static !important; }
   .u-over, .u-under, .u-cursor-x, .u-cursor-y, .u-select { display: none !important; }
   .scroll { overflow: visible; }
+  .log { height: auto; overflow: visible; white-space: pre-wrap; }
+  tr { break-inside: avoid; }
+  /* The section of a run never run has nothing to print but its heading. */
+  .pool:not(:has(.uplot)), .sweep:not(:has(.uplot)) { display: none !important; }
 }
 @media (prefers-reduced-motion: reduce) {
   *, *::before, *::after { transition: none !important; animation: none !important; scroll-behavior: auto !important; }
@@ -77,7 +81,10 @@ export function h<K extends keyof HTMLElementTagNameMap>(
   const e = document.createElement(tag);
   for (const [k, v] of Object.entries(attrs)) {
     if (v === undefined || v === false) continue;
-    e.setAttribute(k, v === true ? '' : String(v));
+    // Inline styles through the CSSOM, which a page's Content-Security-Policy allows
+    // where it forbids style attributes (no 'unsafe-inline').
+    if (k === 'style') e.style.cssText = String(v);
+    else e.setAttribute(k, v === true ? '' : String(v));
   }
   e.append(...children);
   return e;

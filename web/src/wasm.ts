@@ -78,15 +78,13 @@ export function initRuns(): Promise<Runs> {
 function wasmFault(name: keyof Modules, detail: string, cause?: unknown): FaultError {
   const url = URLS[name]();
   const file = url.pathname.split('/').pop();
-  return new FaultError(
-    {
-      kind: 'wasm',
-      what: WHAT[name],
-      todo: `Reload the page. If this keeps happening, tell the page’s author that the widgets’ WebAssembly file (${file}) is missing or not served.`,
-      detail: `${url.href}: ${detail}`,
-    },
-    cause,
-  );
+  // A dev server that pre-bundled the package (Vite's optimizeDeps) serves its modules
+  // from a cache folder without the files beside them: say what the page's author can do.
+  const prebundled = /\/(\.vite\/deps|\.vitepress\/cache|node_modules\/\.vite)\//.test(url.pathname);
+  const todo = prebundled
+    ? 'The page’s dev server bundled the ekf-slam package away from its WebAssembly file: its author should add `optimizeDeps: { exclude: [\'ekf-slam\'] }` to the Vite (or VitePress `vite`) config.'
+    : `Reload the page. If this keeps happening, tell the page’s author that the widgets’ WebAssembly file (${file}) is missing or not served.`;
+  return new FaultError({ kind: 'wasm', what: WHAT[name], todo, detail: `${url.href}: ${detail}` }, cause);
 }
 
 async function compile(name: keyof Modules): Promise<WebAssembly.Module> {

@@ -149,10 +149,23 @@ export abstract class Widget<Runs extends object = Record<string, unknown>> exte
   constructor() {
     super();
     this.root = this.attachShadow({ mode: 'open' });
-    const style = h('style');
-    style.textContent = baseCss + widgetCss + this.css();
     this.box = h('div', { class: 'frame', part: 'frame' }, this.warningBox, this.live);
-    this.root.append(style, this.box);
+    const css = baseCss + widgetCss + this.css();
+    // One constructed stylesheet per element class, shared by its instances and allowed by
+    // a Content-Security-Policy without 'unsafe-inline' (a <style> element is not).
+    if ('adoptedStyleSheets' in ShadowRoot.prototype) {
+      const cls = this.constructor as typeof Widget;
+      if (!Object.prototype.hasOwnProperty.call(cls, 'sheet')) {
+        cls.sheet = new CSSStyleSheet();
+        cls.sheet.replaceSync(css);
+      }
+      this.root.adoptedStyleSheets = [cls.sheet!];
+      this.root.append(this.box);
+    } else {
+      const style = h('style');
+      style.textContent = css;
+      this.root.append(style, this.box);
+    }
   }
 
   protected get spec(): ElementDef {
@@ -276,10 +289,17 @@ export abstract class Widget<Runs extends object = Record<string, unknown>> exte
     this.installed = names;
   }
 
-  /** Attribute `name`'s value in use: its own when valid, else its default (the package's
-   * once loaded, for a default the package gives). */
+  /** Attribute `name`'s value in use: what the widget's control for it holds (a reader may
+   * have moved it), else the attribute's own value when valid, else its default (the
+   * package's once loaded, for a default the package gives). */
   private attributeValue(name: string): AttributeValue | null {
-    return this.setting(name) ?? this.packageDefault(name);
+    return (this.ready ? this.inUse(name) : undefined) ?? this.setting(name) ?? this.packageDefault(name);
+  }
+
+  /** The value the widget's own control for attribute `name` (canonical) holds, if it has
+   * one: the seed field, a slider, a checkbox. */
+  protected inUse(_name: string): AttributeValue | undefined {
+    return undefined;
   }
 
   // ---------------------------------------------------------------- life cycle
@@ -358,6 +378,9 @@ export abstract class Widget<Runs extends object = Record<string, unknown>> exte
       (this as unknown as Record<string, unknown>)[name] = value;
     }
   }
+
+  /** The element class's stylesheet, once its first instance is made. */
+  static sheet: CSSStyleSheet | undefined;
 
   /** The names of the properties `defineElement` installed on the class. */
   static installed: readonly string[] = [];

@@ -19,6 +19,19 @@ export interface JobHandlers<P extends Jobs[keyof Jobs]> {
 
 let scriptUrl: Promise<string> | null = null;
 
+/** The last time the page's Content-Security-Policy refused a worker from a Blob URL (the
+ * widgets' workers start from one): such a worker dies as it starts, and the reader is
+ * told why rather than to try again. */
+let refusedAt = -Infinity;
+let listening = false;
+function listenForRefusals(): void {
+  if (listening || typeof document === 'undefined') return;
+  listening = true;
+  document.addEventListener('securitypolicyviolation', (e) => {
+    if (e.blockedURI.startsWith('blob') && /^(worker-src|script-src|child-src|default-src)/.test(e.effectiveDirective)) refusedAt = performance.now();
+  });
+}
+
 /** The Blob URL of the worker's script: loaded with the first job, then kept, and every
  * worker of the page starts from it. */
 function workerScript(): Promise<string> {
@@ -57,10 +70,21 @@ export class WorkerJob<K extends keyof Jobs> {
     this.stop();
     const token = {};
     this.current = token;
+    listenForRefusals();
+    const started = performance.now();
     const fail = (what: string, detail: string) => {
       if (this.current !== token) return;
       this.stop();
-      on.error(new FaultError({ kind: 'worker', what, todo: this.words.retry, detail }));
+      if (refusedAt >= started)
+        on.error(
+          new FaultError({
+            kind: 'worker',
+            what: `${this.words.name} cannot run: this page’s Content-Security-Policy does not allow its background worker.`,
+            todo: 'Tell the page’s author to allow `worker-src blob:` in the page’s Content-Security-Policy.',
+            detail: `${detail} (Content-Security-Policy: a worker from a blob: URL was refused)`,
+          }),
+        );
+      else on.error(new FaultError({ kind: 'worker', what, todo: this.words.retry, detail }));
     };
     wasmModule(JOB_MODULES[this.job]).then(
       async (module) => {
