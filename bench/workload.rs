@@ -1,11 +1,10 @@
 //! The benchmark of the filter's kernels, shared word for word by the native binary
-//! (`examples/bench_native.rs`) and the wasm exports (`src/wasm/bench.rs`): both include
+//! (`examples/bench_native.rs`) and the wasm exports (`bench/src/lib.rs`): both include
 //! this file with `#[path]`, so the two platforms time the same code with the same
 //! method, and only the clock differs (`std::time::Instant` natively, the JS-supplied
 //! `performance.now()` in wasm).
 //!
-//! The includer provides `slam`, the crate itself (`use ekf_slam as slam` natively,
-//! `use crate as slam` inside the crate).
+//! The includer provides `slam`, the core crate (`use ekf_slam as slam`, in both).
 //!
 //! Quantities, per map size N (dimension n = 3 + 2N), each in milliseconds per operation:
 //! - `update`: one observation of one known landmark through [`EkfSlam::observe`], the

@@ -18,11 +18,11 @@ if [ "${1:-}" = "--sizes" ]; then sizes=(--sizes "$2"); fi
 mkdir -p bench-output
 echo "[bench] native (cargo run --release --example bench_native)" >&2
 cargo run --quiet --release --example bench_native -- --out bench-output/bench-native.json "${sizes[@]}"
-echo "[bench] wasm (wasm-pack build --release --target web, feature bench)" >&2
-# The `bench` feature adds the benchmark's exports (src/wasm/bench.rs); the npm package
-# (scripts/build-pkg.sh) is built without it. One module, --target web, serves Node
+echo "[bench] wasm (wasm-pack build --release --target web of the crate ekf-slam-bench, bench/)" >&2
+# The benchmark's exports are a crate of their own (bench/src/lib.rs), which the npm
+# package (scripts/build-pkg.sh) does not link. One module, --target web, serves Node
 # (initSync) and the browser (init) alike.
-wasm-pack --quiet build --release --target web --out-dir bench-output/pkg --out-name ekf_slam_bench -- --features bench >&2
+wasm-pack --quiet build --release --target web --out-dir "$PWD/bench-output/pkg" --out-name ekf_slam_bench bench >&2
 echo "[bench] wasm under Node" >&2
 node bench/run.mjs "${sizes[@]}"
 echo "[bench] wasm in headless Chromium" >&2

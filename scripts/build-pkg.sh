@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds the npm package in pkg/: wasm-pack (release, --target web, wasm-opt from the npm
-# `binaryen` package) twice — the main module into pkg/, the runs module into pkg/runs/ —
+# `binaryen` package) once per binding crate — the main module (`wasm/`) into pkg/, the
+# runs module (`wasm-runs/`) into pkg/runs/ —
 # then the package metadata of pkg-template/package.json merged into the generated
 # package.json and pkg-template/README.md as the package's README, then the
 # widgets (web/src) into pkg/widgets/ (web/vite.widgets.config.ts).
@@ -33,13 +34,14 @@ wasm_opt_ran() {
     && grep -q "Optimizing wasm binaries with \`wasm-opt\`" "$log" \
     && ! grep -qi "wasm-opt.*\(not found\|failed\|error\)" "$log"
 }
-# The package's main module (Cargo feature `filter`, the default): the filter and the labs.
-wasm-pack build --release --target web --out-dir pkg 2>&1 | tee "$log"
+# The package's main module (the crate `ekf-slam-wasm`, wasm/): the filter and the labs.
+wasm-pack build --release --target web --out-dir "$PWD/pkg" --out-name ekf_slam wasm 2>&1 | tee "$log"
 wasm_opt_ran || { echo "build-pkg: wasm-pack did not run node_modules/.bin/wasm-opt" >&2; exit 1; }
-# Its second module, pkg/runs/ (feature `runs` alone): the exercises' long runs and the
-# real-data replay, which a page fetches only when one of them is asked for. Built apart
-# and moved in, since wasm-pack writes a whole package (package.json, README) per build.
-wasm-pack build --release --target web --out-dir "$runs" --out-name ekf_slam_runs -- --no-default-features --features runs 2>&1 | tee "$log"
+# Its second module, pkg/runs/ (the crate `ekf-slam-runs`, wasm-runs/): the exercises'
+# long runs and the real-data replay, which a page fetches only when one of them is asked
+# for. Built apart and moved in, since wasm-pack writes a whole package (package.json,
+# README) per build.
+wasm-pack build --release --target web --out-dir "$runs" --out-name ekf_slam_runs wasm-runs 2>&1 | tee "$log"
 wasm_opt_ran || { echo "build-pkg: wasm-pack did not run node_modules/.bin/wasm-opt (runs module)" >&2; exit 1; }
 rm -rf pkg/runs
 mkdir -p pkg/runs

@@ -97,7 +97,5 @@ pub mod math;
 pub mod sim;
 pub mod stats;
 pub mod utias;
-#[cfg(target_arch = "wasm32")]
-pub mod wasm;
 
 pub use filter::{Candidate, Config, EkfSlam, Event, Feature, SlamError};

@@ -4,8 +4,6 @@
 //! relative — for every gate and band the filter, the labs and the figures print. Plus the
 //! closed form at 2 degrees of freedom and the edge values.
 
-#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
-
 use ekf_slam::filter::consistency::mean_chi2_band;
 use ekf_slam::filter::AssociationConfig;
 use ekf_slam::labs::chi2_2_probability;

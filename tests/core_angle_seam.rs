@@ -1,8 +1,6 @@
 //! The ±π seam: bearings and headings that cross it must give small innovations, and
 //! unknown-correspondence association across it must not duplicate landmarks.
 
-#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
-
 mod common;
 
 use common::{gauss, max_abs_diff, Rng};

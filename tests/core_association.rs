@@ -2,8 +2,6 @@
 //! them, maximum likelihood with and without log det S, the provisional list, and
 //! existence-driven retirement.
 
-#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
-
 mod common;
 
 use common::{bits, expected_sighting, gauss, imported, uniform, Rng};

@@ -2,8 +2,6 @@
 //! mean pose NEES of 40 Monte-Carlo runs stays inside the two-sided 95% χ² band, and the
 //! NIS averages its 2 degrees of freedom.
 
-#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
-
 mod common;
 
 use common::gauss;

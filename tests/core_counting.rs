@@ -1,8 +1,6 @@
 //! The `entries_touched` counter: (3+2N)² per observation update, 9 + 12N per
 //! prediction, 4n + 4 per birth — and that the counter matches what actually changes.
 
-#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
-
 mod common;
 
 use common::{filter_with, sighting};

@@ -2,8 +2,6 @@
 //! the problem, and the filter — μ, Σ, ids, candidates, counters — is bit-identical to
 //! before the call.
 
-#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
-
 mod common;
 
 use common::bare_sighting;

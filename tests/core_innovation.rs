@@ -3,8 +3,6 @@
 //! under each linearization — it honours the configured linearization, and it refuses
 //! bad input with the error `observe` would give, leaving the filter as it was.
 
-#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
-
 use core::f64::consts::PI;
 
 use ekf_slam::filter::linearization::invariant_measurement_jacobian;

@@ -16,8 +16,6 @@
 //! runs more. A failure names its seed and call. The Node fuzz (`tests/node/fuzz.test.mjs`)
 //! drives the npm package the same way.
 
-#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
-
 mod common;
 
 use core::f64::consts::PI;

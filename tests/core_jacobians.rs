@@ -1,8 +1,6 @@
 //! Every Jacobian of the chapter's models against a central difference, relative error
 //! < 1e-6, at seeded random states — and the filter's use of them.
 
-#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
-
 mod common;
 
 use common::uniform;

@@ -8,8 +8,6 @@
 //! that by the order), and rejected beside its own unclaimed landmark when the joint
 //! gate left it out.
 
-#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
-
 mod common;
 
 use common::{bits, gauss, Rng};

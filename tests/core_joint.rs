@@ -1,8 +1,6 @@
 //! `UpdateMode::Joint`: one stacked update per frame. It is the textbook stacked EKF
 //! update to rounding, and over a run it gives the same map as the sequential fold.
 
-#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
-
 mod common;
 
 use common::{assert_frame_removed_information, bits, gauss, imported, min_eigenvalue, Rng, PSD_TOLERANCE};

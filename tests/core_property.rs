@@ -2,8 +2,6 @@
 //! random predict / observe / retire steps, and every observation frame only removes
 //! information (Σ⁻ − Σ⁺ ⪰ 0 on what both share); a refused frame leaves the filter as it was.
 
-#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
-
 mod common;
 
 use common::{assert_frame_removed_information, bits, gauss, min_eigenvalue, uniform, Rng, PSD_TOLERANCE};

@@ -1,7 +1,5 @@
 //! export_state / from_state: an exact round trip, and refusal of inconsistent states.
 
-#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
-
 mod common;
 
 use common::expected_sighting;

@@ -1,7 +1,5 @@
 //! The chapter's hand-checkable numbers: the worked example of D2/D3 and the D4 floor.
 
-#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
-
 use ekf_slam::filter::landmark_index;
 use ekf_slam::{Config, EkfSlam, Event, Feature};
 use nalgebra::{Matrix2, Matrix3, Vector3};

@@ -2,8 +2,6 @@
 //! bit-identical run after run, however the run is chunked. The recorded hashes that the
 //! wasm build must reproduce are checked by `tests/lab_state_hashes.rs`.
 
-#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
-
 mod common;
 
 use common::bits;

@@ -8,8 +8,6 @@
 //! disagree. The README's section must be what these figures render to. The other
 //! tests check the mechanisms behind the numbers, which the table does not show.
 
-#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
-
 use std::sync::OnceLock;
 
 use ekf_slam::filter::Linearization;

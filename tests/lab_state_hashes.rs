@@ -14,8 +14,6 @@
 //!
 //! and commit it with the change that moved the hashes.
 
-#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
-
 use ekf_slam::filter::Association;
 use ekf_slam::labs::{self, LoopConfig, LoopLab, PoisonedConfig, PoisonedWeb};
 

@@ -1,8 +1,6 @@
 //! The labs' public API: validation before construction, snapshots that agree with the
 //! filter they describe, and the bookkeeping each widget shows.
 
-#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
-
 use ekf_slam::filter::consistency::mean_chi2_band;
 use ekf_slam::filter::landmark_index;
 use ekf_slam::labs::{

@@ -5,8 +5,6 @@
 //! stepping them in chunks changes no bit. Run in release mode:
 //! `cargo test --release --test labs_sweeps`.
 
-#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
-
 use ekf_slam::filter::consistency::mean_chi2_band;
 use ekf_slam::labs::{
     self, default_loop_seed, first_seed_showing_the_ablation, nees_band, runs_for_band_fraction, ClutterSweep,

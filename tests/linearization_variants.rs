@@ -1,8 +1,6 @@
 //! The chapter's first exit: first-estimates Jacobians and the right-invariant EKF,
 //! checked against the standard filter and against the observability argument of D6.
 
-#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
-
 mod common;
 
 use common::{assert_frame_removed_information, max_abs_diff, min_eigenvalue, Rng, PSD_TOLERANCE};

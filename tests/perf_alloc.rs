@@ -5,8 +5,6 @@
 //!
 //! The counters are per thread, so the tests of this binary may run in parallel.
 
-#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
-
 mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};

@@ -2,8 +2,6 @@
 //! reference, the joint update against sequential updates at a fixed linearization, and
 //! Σ's growth (amortised births, capped capacity, the landmark cap checked first).
 
-#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
-
 mod common;
 
 use common::{filter_with, max_abs_diff, sighting};

@@ -2,7 +2,6 @@
 //! filter's R_t, its sensor noise exactly Q, its prior exactly Σxx,0, its clutter
 //! Poisson over the footprint, its corridor blind.
 
-#![cfg(not(target_arch = "wasm32"))]
 // native only: `wasm-pack test` builds every test target for wasm32
 
 // Statistics accumulate per component; indexing by the component reads like the math.

@@ -3,8 +3,6 @@
 //! passed, exactly as deleting its rows and columns would; one matched often enough is
 //! confirmed and stays.
 
-#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
-
 use ekf_slam::filter::{AssociationConfig, Config, Event};
 use ekf_slam::utias::data::{LandmarkTruth, TruthPose};
 use ekf_slam::utias::fit::SensorBias;

@@ -1,8 +1,6 @@
 //! The MRCLAM loader: column mapping, the barcode trap, row counts, and clear errors on
 //! malformed files.
 
-#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
-
 mod common;
 
 use common::{utias_files, utias_texts};

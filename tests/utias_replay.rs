@@ -5,8 +5,6 @@
 //! full run reaches (the results table of docs/utias.md), with a margin of about half
 //! again for this shorter slice.
 
-#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
-
 mod common;
 
 use std::sync::OnceLock;

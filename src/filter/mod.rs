@@ -53,6 +53,7 @@ pub use covariance::{packed_len, row_offset, PackedSymmetric};
 pub use error::{Result, SlamError};
 pub use jcbb::{FramePairing, JcbbStats, JointInnovation};
 pub use observe::{Event, Feature};
+pub use serde_form::Metric;
 pub use state::{FilterState, LandmarkState};
 
 use crate::math::wrap_angle;

@@ -45,7 +45,7 @@ pub(crate) mod row_major {
 /// which is [`AssociationConfig::use_log_det`](super::AssociationConfig::use_log_det).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
-pub(crate) enum Metric {
+pub enum Metric {
     /// π_k alone: the nearest neighbour in Mahalanobis distance (`use_log_det = false`).
     Mahalanobis,
     /// π_k + log det S_k: the full negative log-likelihood (`use_log_det = true`).

@@ -1,6 +1,6 @@
 //! `EkfSlam` for JavaScript: the core filter behind a class of camelCase methods.
 //!
-//! Every method is a conversion: JS values in, one call into [`crate::EkfSlam`], typed
+//! Every method is a conversion: JS values in, one call into [`ekf_slam::EkfSlam`], typed
 //! arrays or plain objects out. Matrices leave as row-major `Float64Array`s.
 
 use serde::de::{DeserializeSeed, Deserializer, IntoDeserializer, MapAccess, Visitor};
@@ -9,11 +9,13 @@ use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 
 use super::config::config_from_js;
-use super::convert::{array_from_js_strict, error, serde_message, slam_error, struct_fields, to_js, unknown_key};
 use super::reads::filter_reads;
-use super::types::{EventArray, FeatureArray, SlamConfigArg, SlamConfigObject};
-use crate::filter::{Candidate, Config, Feature, FilterState, LandmarkState};
-use crate::EkfSlam;
+use ekf_slam::filter::{Candidate, Config, Feature, FilterState, LandmarkState};
+use ekf_slam::EkfSlam;
+use ekf_slam_wasm_shared::convert::{
+    array_from_js_strict, error, serde_message, slam_error, struct_fields, to_js, unknown_key,
+};
+use ekf_slam_wasm_shared::types::{EventArray, FeatureArray, SlamConfigArg, SlamConfigObject};
 
 /// Reads `[{ r, phi, id? }]` strictly; a JS `Error` names the feature and its missing,
 /// unknown or mistyped key.

@@ -1,4 +1,4 @@
-//! The wasm half of the benchmark (built only with the `bench` feature, by
+//! The wasm half of the benchmark, a crate of its own (`ekf-slam-bench`, built by
 //! `scripts/bench.sh`; the npm package leaves it out): `bench/workload.rs` (the same file
 //! the native binary includes) exported to JS, timed with a JS-supplied clock
 //! (`performance.now()`), with peak memory read off the wasm memory's size.
@@ -19,10 +19,18 @@ use js_sys::{Array, Float64Array, Function, Object, Reflect};
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 
-use crate as slam;
+use ekf_slam as slam;
 
-#[path = "../../bench/workload.rs"]
+#[path = "../workload.rs"]
 mod workload;
+
+/// Installs the panic hook once, when the module is instantiated, so that a Rust panic
+/// (should one ever happen) is printed to the console with its message instead of a bare
+/// `unreachable`.
+#[wasm_bindgen(start)]
+pub fn start() {
+    console_error_panic_hook::set_once();
+}
 
 struct JsClock(Function);
 

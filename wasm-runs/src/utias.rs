@@ -1,15 +1,15 @@
 //! `UtiasReplay`: the real-data run (UTIAS MRCLAM) replayed from its compact export, for
 //! `<ekf-real-data>`. Conversions only: every number comes from
-//! [`crate::utias::UtiasReplay`]. The shapes of the objects it returns are the `.d.ts`
-//! interfaces `UtiasSnapshot` and `UtiasSummary` (in [`super::types`]).
+//! [`ekf_slam::utias::UtiasReplay`]. The shapes of the objects it returns are the `.d.ts`
+//! interfaces `UtiasSnapshot` and `UtiasSummary` (in [`crate::types`]).
 
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
-use super::convert::{error, to_js};
-use super::types::{UtiasSnapshotObject, UtiasSummaryObject};
-use crate::utias::{self, Mode, Subject};
-use crate::Event;
+use ekf_slam::utias::{self, Mode, Subject};
+use ekf_slam::Event;
+use ekf_slam_wasm_shared::convert::{error, to_js};
+use ekf_slam_wasm_shared::types::{UtiasSnapshotObject, UtiasSummaryObject};
 
 fn mode(name: &str) -> Result<Mode, JsError> {
     match name {

@@ -1,13 +1,12 @@
 //! The wasm half of the native/wasm parity check: the fixed-seed lab runs of
 //! `tests/fixtures/lab_state_hashes.txt` (recorded by the native `tests/lab_state_hashes.rs`)
 //! rerun through the JS classes compiled to wasm32 must hash to the same bits.
-#![cfg(target_arch = "wasm32")]
 
-use ekf_slam::wasm::labs::{LoopLabJs, PoisonedWebJs};
+use ekf_slam_wasm::labs::{LoopLabJs, PoisonedWebJs};
 use wasm_bindgen::JsCast;
 use wasm_bindgen_test::*;
 
-const FIXTURE: &str = include_str!("fixtures/lab_state_hashes.txt");
+const FIXTURE: &str = include_str!("../../tests/fixtures/lab_state_hashes.txt");
 
 fn runs() -> Vec<(String, u64, u32, String)> {
     FIXTURE

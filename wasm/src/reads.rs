@@ -7,8 +7,8 @@
 
 use wasm_bindgen::prelude::*;
 
-use super::convert::{error, row_major, slam_error};
-use crate::EkfSlam;
+use ekf_slam::EkfSlam;
+use ekf_slam_wasm_shared::convert::{error, row_major, slam_error};
 
 /// Σ in ordinary coordinates (the core converts an invariant filter's storage),
 /// row-major; symmetric, so nalgebra's column-major storage is the same sequence.
@@ -54,7 +54,7 @@ pub fn pose3(p: &[f64], what: &str) -> Result<nalgebra::Vector3<f64>, JsError> {
 /// [`EkfSlam::check_covariance`] as JS's `CovarianceCheck`: `{ ok: true, tolerance }` or
 /// `{ ok: false, tolerance, kind, row, message }`.
 pub fn covariance_check(f: &EkfSlam) -> wasm_bindgen::JsValue {
-    use crate::filter::psd::{Defect, TOLERANCE};
+    use ekf_slam::filter::psd::{Defect, TOLERANCE};
     #[derive(serde::Serialize)]
     struct Check {
         ok: bool,
@@ -79,12 +79,12 @@ pub fn covariance_check(f: &EkfSlam) -> wasm_bindgen::JsValue {
             Check { ok: false, tolerance: TOLERANCE, kind: Some(kind), row: Some(row), message: Some(d.to_string()) }
         }
     };
-    super::convert::to_js(&check)
+    ekf_slam_wasm_shared::convert::to_js(&check)
 }
 
-/// [`crate::labs::state_hash`] as 16 hex digits (a u64 does not fit a JS number).
+/// [`ekf_slam::labs::state_hash`] as 16 hex digits (a u64 does not fit a JS number).
 pub fn hash_hex(f: &EkfSlam) -> String {
-    format!("{:016x}", crate::labs::state_hash(f))
+    format!("{:016x}", ekf_slam::labs::state_hash(f))
 }
 
 /// One `#[wasm_bindgen] impl` block of the filter reads for a class `$ty` (JS name
@@ -109,7 +109,7 @@ macro_rules! filter_reads {
             #[doc = concat!("Σ of ", $what, ", dim × dim, row-major: entry (i, j) at `i * dim + j`")]
             /// (a copy, dim² numbers), in ordinary coordinates whatever the linearization.
             pub fn covariance(&self) -> Vec<f64> {
-                $crate::wasm::reads::covariance_dense(self.filter())
+                $crate::reads::covariance_dense(self.filter())
             }
 
             #[doc = concat!("Σ's storage in ", $what, ", zero-copy: the packed lower triangle, row by")]
@@ -133,33 +133,33 @@ macro_rules! filter_reads {
             #[doc = concat!("Σxx of ", $what, ", 3 × 3 row-major.")]
             #[wasm_bindgen(js_name = poseCovariance)]
             pub fn pose_covariance(&self) -> Vec<f64> {
-                $crate::wasm::reads::pose_covariance(self.filter())
+                $crate::reads::pose_covariance(self.filter())
             }
 
             /// m_j = (x, y) of landmark slot j (0 ≤ j < landmarkCount). Throws when j is out
             /// of range.
             #[wasm_bindgen(js_name = landmarkMean)]
             pub fn landmark_mean(&self, j: u32) -> Result<Vec<f64>, JsError> {
-                $crate::wasm::reads::landmark_mean(self.filter(), j)
+                $crate::reads::landmark_mean(self.filter(), j)
             }
 
             /// Σ_jj, 2 × 2 row-major. Throws when j is out of range.
             #[wasm_bindgen(js_name = landmarkCovariance)]
             pub fn landmark_covariance(&self, j: u32) -> Result<Vec<f64>, JsError> {
-                $crate::wasm::reads::landmark_covariance(self.filter(), j)
+                $crate::reads::landmark_covariance(self.filter(), j)
             }
 
             /// Σ_xj, the pose–landmark cross block, 3 × 2 row-major: entry (r, c) at
             /// `2r + c`, r over (x, y, θ), c over (mₓ, mᵧ). Throws when j is out of range.
             #[wasm_bindgen(js_name = crossCovariance)]
             pub fn cross_covariance(&self, j: u32) -> Result<Vec<f64>, JsError> {
-                $crate::wasm::reads::cross_covariance(self.filter(), j)
+                $crate::reads::cross_covariance(self.filter(), j)
             }
 
             /// The correlation matrix ρ_ab = Σ_ab / √(Σ_aa Σ_bb), dim × dim row-major (0
             /// where a variance is 0).
             pub fn correlation(&self) -> Vec<f64> {
-                $crate::wasm::reads::correlation(self.filter())
+                $crate::reads::correlation(self.filter())
             }
 
             /// Landmark ids by slot, length landmarkCount.
@@ -176,20 +176,20 @@ macro_rules! filter_reads {
 
             /// Landmark slot j's existence log-odds. Throws when j is out of range.
             pub fn existence(&self, j: u32) -> Result<f64, JsError> {
-                self.filter().existence(j as usize).map_err($crate::wasm::convert::slam_error)
+                self.filter().existence(j as usize).map_err(::ekf_slam_wasm_shared::convert::slam_error)
             }
 
             #[doc = concat!("The provisional list of ", $what, ".")]
-            pub fn candidates(&self) -> $crate::wasm::types::CandidateArray {
-                $crate::wasm::convert::to_js(self.filter().candidates()).into()
+            pub fn candidates(&self) -> ::ekf_slam_wasm_shared::types::CandidateArray {
+                ::ekf_slam_wasm_shared::convert::to_js(self.filter().candidates()).into()
             }
 
             /// The pose NEES ε = eᵀ Σxx⁻¹ e against a true pose [x, y, θ] (heading error
             /// wrapped). Throws unless `truePose` has 3 finite entries, or when Σxx is not
             /// positive definite.
             pub fn nees(&self, #[wasm_bindgen(js_name = truePose)] true_pose: &[f64]) -> Result<f64, JsError> {
-                let p = $crate::wasm::reads::pose3(true_pose, "truePose")?;
-                self.filter().nees(&p).map_err($crate::wasm::convert::slam_error)
+                let p = $crate::reads::pose3(true_pose, "truePose")?;
+                self.filter().nees(&p).map_err(::ekf_slam_wasm_shared::convert::slam_error)
             }
 
             /// The innovation of a hypothetical observation (r, φ) of landmark slot j in
@@ -204,10 +204,11 @@ macro_rules! filter_reads {
                 j: u32,
                 r: f64,
                 phi: f64,
-            ) -> Result<$crate::wasm::types::InnovationObject, JsError> {
+            ) -> Result<::ekf_slam_wasm_shared::types::InnovationObject, JsError> {
                 let z = nalgebra::Vector2::new(r, phi);
-                let i = self.filter().innovation(j as usize, &z).map_err($crate::wasm::convert::slam_error)?;
-                Ok($crate::wasm::convert::to_js(&i).into())
+                let i =
+                    self.filter().innovation(j as usize, &z).map_err(::ekf_slam_wasm_shared::convert::slam_error)?;
+                Ok(::ekf_slam_wasm_shared::convert::to_js(&i).into())
             }
 
             /// 3 + 2N.
@@ -255,15 +256,15 @@ macro_rules! filter_reads {
             /// at N = 2000). Returns `{ ok: true, tolerance }` or `{ ok: false, tolerance, kind,
             /// row, message }` naming the first failing row.
             #[wasm_bindgen(js_name = checkCovariance)]
-            pub fn check_covariance(&self) -> $crate::wasm::types::CovarianceCheckObject {
-                $crate::wasm::reads::covariance_check(self.filter()).into()
+            pub fn check_covariance(&self) -> ::ekf_slam_wasm_shared::types::CovarianceCheckObject {
+                $crate::reads::covariance_check(self.filter()).into()
             }
 
             /// FNV-1a over the bits of μ and packed Σ, as 16 hex digits: two filters hash
             /// equal only if their states are bit-identical, on any platform.
             #[wasm_bindgen(js_name = stateHash)]
             pub fn state_hash(&self) -> String {
-                $crate::wasm::reads::hash_hex(self.filter())
+                $crate::reads::hash_hex(self.filter())
             }
         }
     };

@@ -1,9 +1,8 @@
 //! The filter through the wasm layer, run by `wasm-pack test --node`: the chapter's worked
 //! example, bad inputs (each throws and leaves the state bit-identical), strict configs,
 //! the exact state round trip, and the covariance view's lifetime across memory growth.
-#![cfg(target_arch = "wasm32")]
 
-use ekf_slam::wasm::slam::WasmEkfSlam;
+use ekf_slam_wasm::slam::WasmEkfSlam;
 use wasm_bindgen::{JsCast, JsValue};
 use wasm_bindgen_test::*;
 
@@ -185,7 +184,7 @@ fn configs_are_strict_and_name_the_field() {
     assert_eq!(get(&c, "metric").as_string().as_deref(), Some("mahalanobis"));
     assert_eq!(get(&c, "updateMode").as_string().as_deref(), Some("joint"));
     // config() returns every field the constructor accepts, so it can be fed back.
-    let fields = ekf_slam::wasm::convert::struct_fields::<ekf_slam::Config>();
+    let fields = ekf_slam_wasm_shared::convert::struct_fields::<ekf_slam::Config>();
     let mut fields: Vec<String> = fields.iter().map(|s| s.to_string()).collect();
     fields.sort();
     assert_eq!(keys(&c), fields);

@@ -2,23 +2,23 @@
 //! lab's own), the poisoned web's config that the gate and clutter sweeps take as their
 //! base, the strict reader of an optional config object, and the JS clock.
 
-use serde::Deserialize;
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 
-use super::convert::from_js_strict;
-use crate::filter::serde_form::Metric;
-use crate::filter::Association;
-use crate::labs::{PoisonedConfig, WorldConfig};
+use crate::convert::from_js_strict;
+use ekf_slam::filter::Association;
+use ekf_slam::filter::Metric;
+use ekf_slam::labs::PoisonedConfig;
 
 /// Declares a lab config struct: the world's fields, then the lab's own.
+#[macro_export]
 macro_rules! lab_config {
     ($(#[$meta:meta])* $name:ident { $($(#[$fm:meta])* $field:ident : $ty:ty,)* }) => {
         $(#[$meta])*
         ///
         /// Every field is optional (a missing one is the lab's default); the world's
         /// fields are `WorldConfig`'s, flat (`sigmaR`, not `noise.sigmaR`).
-        #[derive(Debug, Clone, Default, Deserialize)]
+        #[derive(Debug, Clone, Default, ::serde::Deserialize)]
         #[serde(deny_unknown_fields, rename_all = "camelCase")]
         pub struct $name {
             beacons: Option<Vec<[f64; 2]>>,
@@ -43,7 +43,7 @@ macro_rules! lab_config {
 
         impl $name {
             /// `base` with every world field given here overridden.
-            fn world(&self, base: WorldConfig) -> WorldConfig {
+            fn world(&self, base: $crate::__private::WorldConfig) -> $crate::__private::WorldConfig {
                 let mut w = base;
                 macro_rules! set {
                     ($dst:expr, $src:expr) => {
@@ -75,7 +75,7 @@ macro_rules! lab_config {
     };
 }
 
-pub(crate) use lab_config;
+pub use lab_config;
 
 lab_config!(
     /// The poisoned web's config as JS passes it (`PoisonedWebConfig`); also the `base`
@@ -92,7 +92,7 @@ lab_config!(
 impl PoisonedConfigJs {
     /// `base` with every field given here overridden: one place that turns the JS form
     /// into the core's, for the poisoned web and the sweeps built on it.
-    pub(crate) fn over(&self, base: PoisonedConfig) -> PoisonedConfig {
+    pub fn over(&self, base: PoisonedConfig) -> PoisonedConfig {
         // A core field without a JS key keeps the base's value.
         #[allow(clippy::needless_update)]
         PoisonedConfig {
@@ -108,8 +108,7 @@ impl PoisonedConfigJs {
     }
 
     /// The first of `fields` (Rust names) given here, for a sweep that sets them itself.
-    #[cfg(feature = "runs")]
-    pub(crate) fn given(&self, fields: &[&'static str]) -> Option<&'static str> {
+    pub fn given(&self, fields: &[&'static str]) -> Option<&'static str> {
         fields.iter().copied().find(|&f| match f {
             "seed" => self.seed.is_some(),
             "gate" => self.gate.is_some(),
@@ -122,7 +121,7 @@ impl PoisonedConfigJs {
 }
 
 /// Reads an optional config object strictly (`undefined`/`null` → all defaults).
-pub(crate) fn read<T: serde::de::DeserializeOwned + Default>(v: Option<JsValue>, what: &str) -> Result<T, JsError> {
+pub fn read<T: serde::de::DeserializeOwned + Default>(v: Option<JsValue>, what: &str) -> Result<T, JsError> {
     match v {
         Some(v) if !v.is_undefined() && !v.is_null() => from_js_strict(&v, what),
         _ => Ok(T::default()),
@@ -130,7 +129,7 @@ pub(crate) fn read<T: serde::de::DeserializeOwned + Default>(v: Option<JsValue>,
 }
 
 /// Calls a JS clock, or `performance.now()`; NaN if neither is callable.
-pub(crate) fn js_clock(clock: &Option<js_sys::Function>) -> impl FnMut() -> f64 + '_ {
+pub fn js_clock(clock: &Option<js_sys::Function>) -> impl FnMut() -> f64 + '_ {
     let perf = js_sys::Reflect::get(&js_sys::global(), &"performance".into()).ok();
     move || {
         let r = match clock {

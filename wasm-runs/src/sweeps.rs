@@ -1,5 +1,5 @@
 //! The exercises' long computations and the figure table for JavaScript, one class per
-//! Rust runner in [`crate::labs`]: `SeedPool`, `LoopLengthSweep`, `GateSweep`,
+//! Rust runner in [`ekf_slam::labs`]: `SeedPool`, `LoopLengthSweep`, `GateSweep`,
 //! `ClutterSweep`, `FigureTable`; and `defaultLoopSeed()`.
 //!
 //! Every class is built from a config object (every field optional, strict), advances by
@@ -14,17 +14,18 @@
 use serde::Deserialize;
 use wasm_bindgen::prelude::*;
 
-use super::convert::{error, from_js_strict, slam_error, to_js};
-use super::lab_config::{js_clock, lab_config, read, PoisonedConfigJs};
-use super::types::*;
-use crate::filter::Linearization;
-use crate::labs::figures::{table::Row, FigureSetup, FigureTable};
-use crate::labs::{
+use ekf_slam::filter::Linearization;
+use ekf_slam::labs::figures::{table::Row, FigureSetup, FigureTable};
+use ekf_slam::labs::{
     self, ClutterSweepConfig, GateSweepConfig, LoopLengthSweepConfig, LoopSweep, SeedPoolConfig, SweepStop, WorldConfig,
 };
+use ekf_slam_wasm_shared::convert::{error, from_js_strict, slam_error, to_js};
+use ekf_slam_wasm_shared::lab_config;
+use ekf_slam_wasm_shared::lab_config::{js_clock, read, PoisonedConfigJs};
+use ekf_slam_wasm_shared::types::*;
 
 /// `advance`, `progress`, `isDone` and `result` of a JS class over one of the chunked
-/// runners of [`crate::labs`] (its field `inner`), with the runner's docs for JS.
+/// runners of [`ekf_slam::labs`] (its field `inner`), with the runner's docs for JS.
 macro_rules! chunked_class {
     ($js:ident, $class:tt, $result:tt; advance: $advance:tt; progress: $progress:tt; result: $result_doc:tt;) => {
         #[wasm_bindgen(js_class = $class)]
@@ -181,7 +182,7 @@ fn base(
     if let Some(f) = c.given(set_by_sweep) {
         return Err(error(format!(
             "config.base field `{}`: the sweep sets it for every run",
-            super::convert::camel_case(f)
+            ekf_slam_wasm_shared::convert::camel_case(f)
         )));
     }
     Ok(c.over(default))

@@ -5,8 +5,8 @@
 
 use wasm_bindgen::prelude::*;
 
-use super::convert::{from_js_strict, slam_error};
-use crate::filter::Config;
+use ekf_slam::filter::Config;
+use ekf_slam_wasm_shared::convert::{from_js_strict, slam_error};
 
 /// A validated core config from an optional JS config object (`undefined` or `null`
 /// means all defaults). `what` names the object in messages.

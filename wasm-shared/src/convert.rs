@@ -11,7 +11,7 @@ use serde::de::{self, DeserializeOwned, Visitor};
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 
-use crate::filter::SlamError;
+use ekf_slam::filter::SlamError;
 
 /// `lower_snake` → `lowerCamel`: the core names config fields the Rust way, JS callers
 /// know them by their camelCase keys.

@@ -1,5 +1,5 @@
 //! The four labs of the chapter's widgets for JavaScript, one class per Rust driver in
-//! [`crate::labs`]: `LoopLab`, `NeesLab`, `ScalingMeter`, `PoisonedWeb`.
+//! [`ekf_slam::labs`]: `LoopLab`, `NeesLab`, `ScalingMeter`, `PoisonedWeb`.
 //!
 //! Each takes a flat config object (the world's fields and the lab's own, every one
 //! optional, camelCase of the Rust field names so that a domain error names the JS key),
@@ -9,18 +9,19 @@
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
-use super::convert::{array_from_js_strict, error, from_js_strict, slam_error, to_js};
-use super::lab_config::{js_clock, lab_config, read, PoisonedConfigJs};
 use super::reads::{self, filter_reads};
 use super::slam::WasmEkfSlam;
-use super::types::*;
-use crate::filter::Linearization;
-use crate::labs::{
+use ekf_slam::filter::Linearization;
+use ekf_slam::labs::{
     self, LoopConfig, NeesConfig, PoisonedConfig, ScalingConfig, ScalingFit, ScalingPoint, WorldConfig,
     MAX_SCALING_LANDMARKS,
 };
-use crate::sim::Bounds;
-use crate::EkfSlam;
+use ekf_slam::sim::Bounds;
+use ekf_slam::EkfSlam;
+use ekf_slam_wasm_shared::convert::{array_from_js_strict, error, from_js_strict, slam_error, to_js};
+use ekf_slam_wasm_shared::lab_config;
+use ekf_slam_wasm_shared::lab_config::{js_clock, read, PoisonedConfigJs};
+use ekf_slam_wasm_shared::types::*;
 
 lab_config!(
     /// The loop lab's config as JS passes it (`LoopLabConfig` in the `.d.ts`).
@@ -396,7 +397,7 @@ impl ScalingMeterJs {
             updates_per_point: c.updates_per_point.map_or(d.updates_per_point, |u| u as usize),
             seed: c.seed.unwrap_or(d.seed),
         };
-        let empty = EkfSlam::new(crate::filter::Config::default()).map_err(slam_error)?;
+        let empty = EkfSlam::new(ekf_slam::filter::Config::default()).map_err(slam_error)?;
         Ok(ScalingMeterJs { inner: labs::ScalingMeter::new(config).map_err(slam_error)?, empty })
     }
 

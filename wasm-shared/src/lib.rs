@@ -1,0 +1,23 @@
+//! What the package's two wasm modules share (`wasm/`, the main module, and `wasm-runs/`,
+//! the runs module): conversions between JS values and the core's types, the errors,
+//! the lab configs' JS forms and the `.d.ts` shapes both hold. Nothing here is a
+//! `#[wasm_bindgen]` export: an export in this rlib would land in every module that links
+//! it.
+//!
+//! | module | what |
+//! | --- | --- |
+//! | [`convert`] | the strict reader of JS objects, errors, conversions |
+//! | [`lab_config`] | the flat lab configs the labs and the runs read, and the JS clock |
+//! | [`types`] | the `.d.ts` interfaces both modules hold, and the opaque JS types that carry every shape's name |
+
+#![warn(missing_docs)]
+
+pub mod convert;
+pub mod lab_config;
+pub mod types;
+
+/// What the crate's macros name from the crate's callers.
+#[doc(hidden)]
+pub mod __private {
+    pub use ekf_slam::labs::WorldConfig;
+}
