@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Formatting, clippy (the core natively, the binding crates for wasm32), the docs' links, and
-# that the repository is self-contained.
+# Formatting, clippy (the core natively, the binding crates for wasm32), the docs' links, no
+# import cycle between a crate's modules, and that the repository is self-contained.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 cargo fmt --all --check
@@ -14,6 +14,11 @@ cargo clippy --target wasm32-unknown-unknown --all-targets \
 RUSTDOCFLAGS='-D warnings' cargo doc --no-deps --lib --quiet
 RUSTDOCFLAGS='-D warnings' cargo doc --no-deps --lib --quiet --target wasm32-unknown-unknown \
   -p ekf-slam-wasm -p ekf-slam-runs -p ekf-slam-wasm-shared -p ekf-slam-bench
+
+# No two modules of a crate import each other, directly or around a cycle.
+for crate_src in src wasm/src wasm-runs/src wasm-shared/src bench/src; do
+  node scripts/module-cycles.mjs "$crate_src"
+done
 
 # A clone has no siblings: nothing may reach the `shared` folder that sits beside our own
 # checkouts (data the project needs is committed, e.g. data/utias-mrclam/). The patterns

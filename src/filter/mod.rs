@@ -13,7 +13,8 @@
 //! | D5 | gating and ranking, the provisional list, expected-in-view, existence log-odds and retirement | `associate.rs` |
 //! | D5 | joint compatibility branch and bound, the alternative to individual ML | `jcbb.rs` |
 //! | D6 | NEES, NIS and χ² bands | `consistency.rs` (the filter's read: `EkfSlam::nees` in `access.rs`) |
-//! | — | one frame: the [`Feature`]s `observe` takes, its validation, the sequential and joint folds, the [`Event`]s it returns | `observe.rs` |
+//! | — | one frame: its validation, the sequential and joint folds | `observe.rs` |
+//! | — | a frame's vocabulary: the [`Feature`]s `observe` takes, the [`Event`]s it returns | `frame.rs` |
 //! | — | the reads: μ, Σ and its blocks, correlation, ids, existence, NEES | `access.rs` |
 //! | — | the "diagonal only" ablation of w14.1 (`cut_correlations`) | `ablation.rs` |
 //! | — | the models and their Jacobians (motion, measurement, inverse measurement) | `models.rs` |
@@ -31,6 +32,7 @@ pub mod consistency;
 mod correct;
 mod covariance;
 mod error;
+mod frame;
 mod jcbb;
 pub mod linearization;
 pub mod models;
@@ -51,8 +53,8 @@ pub use config::{
 pub use correct::{CorrectionPolicy, COMFORT, JOSEPH_BUDGET, SHORT_FORM_BUDGET, VERIFY_MAX_DIM};
 pub use covariance::{packed_len, row_offset, PackedSymmetric};
 pub use error::{Result, SlamError};
+pub use frame::{Event, Feature};
 pub use jcbb::{FramePairing, JcbbStats, JointInnovation};
-pub use observe::{Event, Feature};
 pub use serde_form::Metric;
 pub use state::{FilterState, LandmarkState};
 

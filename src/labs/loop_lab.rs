@@ -10,7 +10,8 @@ use crate::{EkfSlam, Event};
 
 /// The loop lab's setup. `Default` is the chapter's: the apartment, the full covariance,
 /// and the seed [`default_loop_seed`](crate::labs::default_loop_seed) (the smallest whose
-/// one lap shows exercise 4's lesson plainly).
+/// one lap shows exercise 4's lesson plainly; the `Default` impl lives beside that rule in
+/// `seed_pool.rs`, which runs loop labs to find it).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoopConfig {
     /// The world the robot drives in; its `straight_length_m` is the loop length.
@@ -20,12 +21,6 @@ pub struct LoopConfig {
     /// The ablation: cut every off-diagonal block of Σ (pose–map and map–map) after
     /// every single observation update.
     pub diagonal_only: bool,
-}
-
-impl Default for LoopConfig {
-    fn default() -> Self {
-        LoopConfig { world: WorldConfig::default(), seed: crate::labs::default_loop_seed(), diagonal_only: false }
-    }
 }
 
 /// The lab after a call to [`LoopLab::step`]. Serialized camelCase.

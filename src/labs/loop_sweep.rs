@@ -12,7 +12,6 @@ use serde::{Deserialize, Serialize};
 use crate::filter::consistency::mean_chi2_band;
 use crate::filter::Linearization;
 use crate::labs::chunked::{chunked_runner, NeesCell, Plan, Stepper};
-use crate::labs::figures::F4Setup;
 use crate::labs::{NeesConfig, NeesLab, NeesStats};
 use crate::sim::WorldConfig;
 use crate::stats::median_in_place;
@@ -176,7 +175,8 @@ pub enum SweepStop {
 
 /// A loop-length sweep's setup. `Default`: the figure table's F4 sweep — 2 … 30 m in 2 m
 /// steps, 40 runs of 2 laps, 9 batches (base seeds 1 … 9), 95 % bands, the standard EKF —
-/// run at every length.
+/// run at every length (the impl lives beside F4's setup, `figures/f4_nees.rs`, which
+/// this module's sweeps serve).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoopLengthSweepConfig {
     /// The world of every run; its `straight_length_m` is replaced by each swept length.
@@ -195,22 +195,6 @@ pub struct LoopLengthSweepConfig {
     pub linearization: Linearization,
     /// When the sweep stops early.
     pub stop: SweepStop,
-}
-
-impl Default for LoopLengthSweepConfig {
-    fn default() -> Self {
-        let f4 = F4Setup::default();
-        LoopLengthSweepConfig {
-            world: WorldConfig::default(),
-            sweep: f4.sweep,
-            runs: f4.runs,
-            laps: f4.laps,
-            batches: f4.sweep_batches,
-            first_seed: 1,
-            linearization: Linearization::Standard,
-            stop: SweepStop::Never,
-        }
-    }
 }
 
 impl LoopLengthSweepConfig {

@@ -295,6 +295,15 @@ pub fn first_seed_showing_the_ablation(world: &WorldConfig, limit: u64) -> Resul
     Ok(None)
 }
 
+/// The chapter's loop lab: the apartment, the full covariance and [`default_loop_seed`].
+/// Here, beside the rule that picks the seed by running loop labs, so that `loop_lab.rs`
+/// depends on nothing that depends on it.
+impl Default for LoopConfig {
+    fn default() -> Self {
+        LoopConfig { world: WorldConfig::default(), seed: default_loop_seed(), diagonal_only: false }
+    }
+}
+
 /// The loop lab's default seed ([`LoopConfig::default`]): the smallest seed whose one
 /// lap of the chapter's apartment shows exercise 4's lesson plainly, by the rule of
 /// [`first_seed_showing_the_ablation`] (searched up to [`DEFAULT_SEED_SEARCH_LIMIT`];

@@ -8,6 +8,7 @@ pub mod compact;
 pub mod data;
 pub mod diagnose;
 pub mod fit;
+pub mod mode;
 pub mod player;
 pub mod replay;
 pub mod score;
@@ -17,8 +18,9 @@ pub mod timeline;
 pub use compact::{read_compact, write_compact};
 pub use data::{Dataset, Files, Legend, Subject, UtiasError};
 pub use fit::{fit_noise, FitSplit, NoiseFit, RangeBearing};
+pub use mode::Mode;
 pub use player::{LandmarkSnapshot, Snapshot, UtiasReplay};
-pub use replay::{Confirmation, Mode, ReplayConfig, Replayer};
+pub use replay::{Confirmation, ReplayConfig, Replayer};
 pub use score::{Owner, Summary};
 pub use setup::{
     confirmation_candidates, replay_config, replay_summary, select_choices, select_confirmation, select_outlier_gate,

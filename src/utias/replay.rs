@@ -13,30 +13,11 @@ use serde::{Deserialize, Serialize};
 
 use super::data::{Legend, Result, Subject, UtiasError};
 use super::fit::SensorBias;
+pub use super::mode::Mode;
 use super::score::{Owner, Scorer, Summary};
 use super::timeline::{Frame, Reading, Timeline};
 use crate::filter::models::motion;
 use crate::filter::{Config, EkfSlam, Event, Feature};
-
-/// Correspondences known (the barcode names the landmark; robots dropped) or unknown
-/// (every reading bare, the robots left in as clutter).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Mode {
-    /// Every reading names its landmark; robot readings are dropped.
-    Known,
-    /// Every reading is bare; robot readings stay in, as clutter.
-    Unknown,
-}
-
-impl Mode {
-    /// `"known"` or `"unknown"`.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Mode::Known => "known",
-            Mode::Unknown => "unknown",
-        }
-    }
-}
 
 /// Everything a replay is configured by.
 ///

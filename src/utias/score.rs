@@ -5,7 +5,7 @@
 use nalgebra::Vector3;
 
 use super::data::Subject;
-use super::replay::Mode;
+use super::mode::Mode;
 use super::timeline::Timeline;
 use crate::filter::consistency::mean_chi2_band;
 use crate::filter::{EkfSlam, Event};

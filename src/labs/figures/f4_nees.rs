@@ -88,6 +88,25 @@ impl Default for F4Setup {
     }
 }
 
+/// Exercise 5's sweep as F4 runs it: F4's lengths, runs, laps and sweep batches, base seeds
+/// from 1, the standard EKF, every length. Here rather than in `loop_sweep.rs`, which F4
+/// builds on.
+impl Default for LoopLengthSweepConfig {
+    fn default() -> Self {
+        let f4 = F4Setup::default();
+        LoopLengthSweepConfig {
+            world: WorldConfig::default(),
+            sweep: f4.sweep,
+            runs: f4.runs,
+            laps: f4.laps,
+            batches: f4.sweep_batches,
+            first_seed: 1,
+            linearization: Linearization::Standard,
+            stop: SweepStop::Never,
+        }
+    }
+}
+
 /// F4: the band, a short and a long loop, and exercise 5's shortest leaving loop.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct F4 {
