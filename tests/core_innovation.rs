@@ -106,6 +106,7 @@ fn rebuilt(f: &EkfSlam, j: usize, z: &Vector2<f64>) -> (Vector2<f64>, Matrix2<f6
             let get = |a: usize, b: usize| if a >= b { packed[row_offset(a) + b] } else { packed[row_offset(b) + a] };
             (invariant_measurement_jacobian(&pose, &m).unwrap(), Matrix5::from_fn(|r, c| get(idx[r], idx[c])))
         }
+        other => panic!("no reference for linearization {other:?}"),
     };
     let s = h * block * h.transpose() + f.config().noise.measurement_covariance();
     let nu = innovation(z, &em.z_hat);

@@ -166,6 +166,7 @@ fn joint_and_sequential_build_the_same_map() {
                     Event::Retired { landmark } => (4, *landmark),
                     Event::MapFull => (5, 0),
                     Event::AssociationCapped { nodes, .. } => (6, *nodes),
+                    other => panic!("an event this test does not know: {other:?}"),
                 })
                 .collect::<Vec<_>>()
         };

@@ -126,7 +126,8 @@ impl EkfSlam {
     }
     /// m_j, landmark j's position (j is a slot, 0 ≤ j < N, not an id: see [`index_of`](Self::index_of)).
     ///
-    /// Errors: [`SlamError::LandmarkIndexOutOfRange`] if j ≥ N.
+    /// # Errors
+    /// [`SlamError::LandmarkIndexOutOfRange`] if j ≥ N.
     pub fn landmark_mean(&self, j: usize) -> Result<Vector2<f64>> {
         self.check_index(j)?;
         let l = landmark_index(j);
@@ -134,13 +135,15 @@ impl EkfSlam {
     }
     /// Σ_jj, landmark j's 2×2 block.
     ///
-    /// Errors: [`SlamError::LandmarkIndexOutOfRange`] if j ≥ N.
+    /// # Errors
+    /// [`SlamError::LandmarkIndexOutOfRange`] if j ≥ N.
     pub fn landmark_covariance(&self, j: usize) -> Result<Matrix2<f64>> {
         self.landmark_landmark_covariance(j, j)
     }
     /// Σ_xj, the 3×2 pose–landmark cross block.
     ///
-    /// Errors: [`SlamError::LandmarkIndexOutOfRange`] if j ≥ N.
+    /// # Errors
+    /// [`SlamError::LandmarkIndexOutOfRange`] if j ≥ N.
     pub fn pose_landmark_covariance(&self, j: usize) -> Result<Matrix3x2<f64>> {
         self.check_index(j)?;
         let l = landmark_index(j);
@@ -148,7 +151,8 @@ impl EkfSlam {
     }
     /// Σ_jk, the 2×2 landmark–landmark cross block.
     ///
-    /// Errors: [`SlamError::LandmarkIndexOutOfRange`] if j or k ≥ N.
+    /// # Errors
+    /// [`SlamError::LandmarkIndexOutOfRange`] if j or k ≥ N.
     pub fn landmark_landmark_covariance(&self, j: usize, k: usize) -> Result<Matrix2<f64>> {
         self.check_index(j)?;
         self.check_index(k)?;
@@ -184,14 +188,16 @@ impl EkfSlam {
     }
     /// Landmark j's existence log-odds o_j.
     ///
-    /// Errors: [`SlamError::LandmarkIndexOutOfRange`] if j ≥ N.
+    /// # Errors
+    /// [`SlamError::LandmarkIndexOutOfRange`] if j ≥ N.
     pub fn existence(&self, j: usize) -> Result<f64> {
         self.check_index(j)?;
         Ok(self.landmarks[j].existence)
     }
     /// Landmark j's first estimate (its mean at birth).
     ///
-    /// Errors: [`SlamError::LandmarkIndexOutOfRange`] if j ≥ N.
+    /// # Errors
+    /// [`SlamError::LandmarkIndexOutOfRange`] if j ≥ N.
     pub fn first_estimate(&self, j: usize) -> Result<Vector2<f64>> {
         self.check_index(j)?;
         Ok(self.landmarks[j].first_estimate)
@@ -233,7 +239,8 @@ impl EkfSlam {
 
     /// The pose NEES ε = eᵀ Σxx⁻¹ e against a true pose, e's heading wrapped.
     ///
-    /// Errors: [`SlamError::NonFinite`] for a non-finite `true_pose`,
+    /// # Errors
+    /// [`SlamError::NonFinite`] for a non-finite `true_pose`,
     /// [`SlamError::NotPositiveDefinite`] if Σxx is not. The filter is only read.
     pub fn nees(&self, true_pose: &Vector3<f64>) -> Result<f64> {
         for v in true_pose.iter() {

@@ -64,7 +64,8 @@ impl EkfSlam {
     /// Deletes the landmark with this id: its entries of μ and its rows and columns of
     /// Σ. Later landmarks move down one slot; ids are unchanged.
     ///
-    /// Errors: [`SlamError::UnknownLandmark`] if no landmark has this id (filter unchanged).
+    /// # Errors
+    /// [`SlamError::UnknownLandmark`] if no landmark has this id (filter unchanged).
     pub fn retire_landmark(&mut self, id: u32) -> Result<()> {
         let slot = self.index_of(id).ok_or(SlamError::UnknownLandmark { id })?;
         self.retire_slot(slot);

@@ -10,6 +10,7 @@ pub use super::models::NoiseConfig;
 /// ("better linearization") plugs into.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase")]
+#[non_exhaustive]
 pub enum Linearization {
     /// Jacobians at the current estimate: the textbook EKF.
     #[default]
@@ -25,6 +26,7 @@ pub enum Linearization {
 /// How the observations of one frame are folded in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
+#[non_exhaustive]
 pub enum UpdateMode {
     /// One after another, each against the Σ the previous one produced (the chapter's
     /// Table 10.1, re-linearizing between observations).
@@ -40,6 +42,7 @@ pub enum UpdateMode {
 /// Serde form (the flat config's `association`): `"individual"` or `"jcbb"`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
+#[non_exhaustive]
 pub enum Association {
     /// The chapter's rule: each feature on its own, the gated landmark of smallest π_k
     /// (+ log det S_k), one after another in the frame's order.
@@ -247,7 +250,8 @@ fn probability(field: &'static str, p: f64) -> Result<()> {
 impl Config {
     /// Checks every field; the filter refuses to exist with an invalid config.
     ///
-    /// Errors: [`SlamError::InvalidConfig`] naming the first field out of its domain
+    /// # Errors
+    /// [`SlamError::InvalidConfig`] naming the first field out of its domain
     /// (noise and ranges positive or non-negative and finite, σ_r and σ_φ at least
     /// [`MIN_SENSOR_SIGMA`], probabilities in (0, 1)
     /// with gate below new, `jcbb_max_nodes` at least 1, existence_floor < existence_initial ≤ existence_max, Σxx,0

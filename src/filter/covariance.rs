@@ -222,7 +222,8 @@ impl PackedSymmetric {
     /// N = 2000: wasm memory after the benchmark's filter phase 126 MB with 1.5 against
     /// 192 MB with 2 (Σ itself is 64 MB).
     ///
-    /// Errors: the allocator's [`TryReserveError`](std::collections::TryReserveError); the
+    /// # Errors
+    /// the allocator's [`TryReserveError`](std::collections::TryReserveError); the
     /// matrix is unchanged (only its capacity is reserved on success).
     pub(crate) fn try_reserve_rows_capped(
         &mut self,

@@ -3,6 +3,7 @@ use core::fmt;
 /// Everything that can go wrong in a filter call. A call that returns an error has left
 /// the filter exactly as it was: inputs are validated before anything is written.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum SlamError {
     /// An input that must be a finite number was NaN or ±∞, or a finite input would make
     /// a result overflow.

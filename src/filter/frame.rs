@@ -45,6 +45,7 @@ impl Feature {
 /// `{ kind, …fields }` with the variant's name camelCase in `kind` (`"mapFull"`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "camelCase")]
+#[non_exhaustive]
 pub enum Event {
     /// The feature updated a landmark.
     Matched {

@@ -235,7 +235,8 @@ impl EkfSlam {
     /// is allowed here (the search never forms such a hypothesis); no pairing gives all
     /// zeros.
     ///
-    /// Errors: [`SlamError::LandmarkIndexOutOfRange`] for a slot ≥ N;
+    /// # Errors
+    /// [`SlamError::LandmarkIndexOutOfRange`] for a slot ≥ N;
     /// [`SlamError::NonFinite`] for a non-finite range or bearing;
     /// [`SlamError::NotPositiveDefinite`] if an individual S or the joint S_H is not
     /// positive definite (or a landmark sits on the robot).
@@ -369,7 +370,8 @@ impl EkfSlam {
     /// updates, which a read cannot. The filter is only read (the JCBB work counters
     /// included).
     ///
-    /// Errors: [`SlamError::NonFinite`] for a non-finite range or bearing,
+    /// # Errors
+    /// [`SlamError::NonFinite`] for a non-finite range or bearing,
     /// [`SlamError::InvalidRange`] for a range ≤ 0.
     pub fn pair_features(&self, features: &[Feature]) -> Result<FramePairing> {
         for f in features {

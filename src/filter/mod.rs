@@ -167,7 +167,8 @@ impl PartialEq for EkfSlam {
 impl EkfSlam {
     /// A filter at `config.initial_pose` (heading wrapped) with Σ = Σxx,0 and an empty map.
     ///
-    /// Errors: [`SlamError::InvalidConfig`] naming the first field out of its domain
+    /// # Errors
+    /// [`SlamError::InvalidConfig`] naming the first field out of its domain
     /// (see [`Config::validate`]).
     pub fn new(config: Config) -> Result<Self> {
         config.validate()?;

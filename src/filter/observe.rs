@@ -48,7 +48,9 @@ impl EkfSlam {
     ///
     /// Validation comes first; on error nothing has changed (not even the frame count).
     /// A bare feature that would create a landmark in a full map is no error: its event
-    /// is [`Event::MapFull`]. Errors:
+    /// is [`Event::MapFull`].
+    ///
+    /// # Errors
     /// - [`SlamError::NonFinite`]: a non-finite range or bearing, or a feature that would
     ///   create a landmark whose mean or covariance overflows (an absurd range);
     /// - [`SlamError::InvalidRange`]: a range ≤ 0;

@@ -46,6 +46,7 @@ pub const TOLERANCE: f64 = 1e-9;
 /// Why a packed Σ failed [`check`]: the first failing row (and column) of the first
 /// failing condition, in the order the module docs list them.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum Defect {
     /// The buffer does not hold `packed_len(dim)` entries.
     Length {
@@ -92,6 +93,32 @@ pub enum Defect {
     },
 }
 
+impl Defect {
+    /// The first failing row (0 for a buffer of the wrong length).
+    pub fn row(&self) -> usize {
+        match *self {
+            Defect::Length { .. } => 0,
+            Defect::NonFinite { row, .. }
+            | Defect::NegativeVariance { row, .. }
+            | Defect::ZeroVarianceCovaries { row, .. }
+            | Defect::Indefinite { row, .. } => row,
+        }
+    }
+
+    /// The failing condition's name, camelCase: `"length"`, `"nonFinite"`,
+    /// `"negativeVariance"`, `"zeroVarianceCovaries"` or `"indefinite"` (the `kind` of
+    /// the JS `checkCovariance()`).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Defect::Length { .. } => "length",
+            Defect::NonFinite { .. } => "nonFinite",
+            Defect::NegativeVariance { .. } => "negativeVariance",
+            Defect::ZeroVarianceCovaries { .. } => "zeroVarianceCovaries",
+            Defect::Indefinite { .. } => "indefinite",
+        }
+    }
+}
+
 impl fmt::Display for Defect {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
@@ -124,7 +151,8 @@ impl std::error::Error for Defect {}
 ///
 /// Cost: n³/6 multiply–adds and one allocation of `packed_len(dim)` f64.
 ///
-/// Errors: the first [`Defect`] found, naming its row.
+/// # Errors
+/// the first [`Defect`] found, naming its row.
 pub fn check(packed: &[f64], dim: usize, tolerance: f64) -> Result<(), Defect> {
     let expected = packed_len(dim);
     if packed.len() != expected {
@@ -172,7 +200,8 @@ impl EkfSlam {
     ///
     /// Cost: n³/6 multiply–adds and one packed copy of Σ (n = 3 + 2N); reads only.
     ///
-    /// Errors: the first [`Defect`], naming its row.
+    /// # Errors
+    /// the first [`Defect`], naming its row.
     pub fn check_covariance(&self) -> Result<(), Defect> {
         check(self.sigma.as_packed(), self.dim(), TOLERANCE)
     }
@@ -188,7 +217,8 @@ const BLOCK: usize = 16;
 /// takes its dot product with row j while row j is in cache, so the n³/6 operations read
 /// the earlier rows n/BLOCK times instead of n times.
 ///
-/// Errors: `(row, pivot)` at the first pivot A_jj − ‖L_j[..j]‖² that is not > 0 (or NaN).
+/// # Errors
+/// `(row, pivot)` at the first pivot A_jj − ‖L_j[..j]‖² that is not > 0 (or NaN).
 fn cholesky_in_place(a: &mut [f64], n: usize) -> Result<(), (usize, f64)> {
     let mut i0 = 0;
     while i0 < n {

@@ -138,7 +138,8 @@ impl EkfSlam {
     /// its 2×2 covariance symmetric and positive semi-definite; and Σ the covariance
     /// invariant of [`psd`] (cost: the n³/6 of that check).
     ///
-    /// Errors: [`SlamError::InvalidConfig`] for an invalid config,
+    /// # Errors
+    /// [`SlamError::InvalidConfig`] for an invalid config,
     /// [`SlamError::CapacityExceeded`] for more landmarks than `max_landmarks`, and
     /// [`SlamError::InvalidState`] naming the first other inconsistency ("Σ is not
     /// positive semi-definite …: row 17: …"). Nothing is built on error.

@@ -31,10 +31,12 @@ pub(crate) trait Cell: core::fmt::Debug + Clone {
 pub(crate) trait Plan {
     /// The kind of cell the plan runs.
     type Cell: Cell;
-    /// The next cell, or `None` once the plan is complete. [`Stepper`] calls it only
-    /// after it handed the previous cell back through [`Plan::take`]. Returns the lab's
-    /// [`SlamError`] if a cell cannot be built (plans validate their setup up front, so
-    /// this does not happen for a plan that was built).
+    /// The next cell, or `None` once the plan is complete. [`Stepper`] calls it only after
+    /// it handed the previous cell back through [`Plan::take`].
+    ///
+    /// # Errors
+    /// Returns the lab's [`SlamError`] if a cell cannot be built (plans validate their
+    /// setup up front, so this does not happen for a plan that was built).
     fn next_cell(&mut self) -> Result<Option<Self::Cell>, SlamError>;
     /// Records what a finished cell gives.
     fn take(&mut self, cell: Self::Cell);
@@ -61,8 +63,10 @@ impl<P: Plan> Stepper<P> {
     }
 
     /// Does about `budget` work units (a poisoned web's last frame may overshoot it;
-    /// `budget = 0` only hands finished cells to the plan) and returns the progress in
-    /// [0, 1]: 1 exactly when the plan is complete.
+    /// `budget = 0` only hands finished cells to the plan) and returns the progress in [0,
+    /// 1]: 1 exactly when the plan is complete.
+    ///
+    /// # Errors
     /// Returns the plan's [`SlamError`] if a cell cannot be built.
     pub fn advance(&mut self, budget: usize) -> Result<f64, SlamError> {
         let mut left = budget;

@@ -110,8 +110,10 @@ pub fn nees_run(
     nees_run_with(world, loop_length_m, runs, laps, seed, Linearization::Standard)
 }
 
-/// One batch ([`nees_batch_config`]) run to its end. Returns the NEES lab's
-/// [`SlamError`] for an invalid world, run count or lap count.
+/// One batch ([`nees_batch_config`]) run to its end.
+///
+/// # Errors
+/// Returns the NEES lab's [`SlamError`] for an invalid world, run count or lap count.
 pub fn nees_run_with(
     world: &WorldConfig,
     loop_length_m: f64,
@@ -162,6 +164,7 @@ impl Plan for NeesListPlan {
 /// When a sweep stops before its last loop length.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase")]
+#[non_exhaustive]
 pub enum SweepStop {
     /// Every batch at every loop length (what a reader plots).
     Never,

@@ -278,11 +278,13 @@ pub const DEFAULT_SEED_MIN_ABLATED_RATIO: f64 = 10.0;
 pub const DEFAULT_SEED_SEARCH_LIMIT: u64 = 1000;
 
 /// The smallest seed in 1..=`limit` whose one lap on `world` shows exercise 4's lesson
-/// plainly: the honest filter's RMSE / claimed σ at least
-/// [`DEFAULT_SEED_MIN_HONEST_RATIO`] (it does not look pessimistic) and the ablated
-/// filter's at least [`DEFAULT_SEED_MIN_ABLATED_RATIO`] (it overstates its certainty
-/// tenfold or more). `None` if no seed up to `limit` does. Returns the loop lab's
-/// [`SlamError`] for an invalid world.
+/// plainly: the honest filter's RMSE / claimed σ at least [`DEFAULT_SEED_MIN_HONEST_RATIO`]
+/// (it does not look pessimistic) and the ablated filter's at least
+/// [`DEFAULT_SEED_MIN_ABLATED_RATIO`] (it overstates its certainty tenfold or more). `None`
+/// if no seed up to `limit` does.
+///
+/// # Errors
+/// Returns the loop lab's [`SlamError`] for an invalid world.
 pub fn first_seed_showing_the_ablation(world: &WorldConfig, limit: u64) -> Result<Option<u64>, SlamError> {
     for seed in 1..=limit {
         let config = SeedPoolConfig { world: world.clone(), first_seed: seed, seeds: 1, laps: 1 };

@@ -163,9 +163,11 @@ fn filter_error(e: crate::filter::SlamError, t: f64) -> UtiasError {
 }
 
 impl Replayer {
-    /// A filter at the timeline's initial pose, before the first event. Returns an
-    /// error for a prediction step that is not positive, or the filter's refusal of
-    /// the configuration.
+    /// A filter at the timeline's initial pose, before the first event.
+    ///
+    /// # Errors
+    /// Returns an error for a prediction step that is not positive, or the filter's refusal
+    /// of the configuration.
     pub fn new(timeline: &Timeline, mode: Mode, config: &ReplayConfig) -> Result<Replayer> {
         if !(config.step.is_finite() && config.step > 0.0) {
             return Err(UtiasError {
@@ -194,9 +196,12 @@ impl Replayer {
         })
     }
 
-    /// The same replayer with a confirmation lifecycle (unknown correspondences only:
-    /// with known correspondences the caller names every landmark). Returns an error if
-    /// `confirm_window` does not exceed `confirm_span` (no landmark could be confirmed).
+    /// The same replayer with a confirmation lifecycle (unknown correspondences only: with
+    /// known correspondences the caller names every landmark).
+    ///
+    /// # Errors
+    /// Returns an error if `confirm_window` does not exceed `confirm_span` (no landmark
+    /// could be confirmed).
     pub fn with_confirmation(mut self, c: Confirmation) -> Result<Replayer> {
         if c.confirm_window <= c.confirm_span {
             return Err(UtiasError {

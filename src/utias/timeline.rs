@@ -73,9 +73,12 @@ impl Timeline {
     /// 0–1 ms apart.
     pub const FRAME_WINDOW: f64 = 0.05;
 
-    /// Builds the timeline of a dataset. `truth_spacing` keeps one ground-truth sample
-    /// per that many seconds (0 keeps all). Returns an error if the dataset has no
-    /// odometry or its ground truth does not cover the first odometry time.
+    /// Builds the timeline of a dataset. `truth_spacing` keeps one ground-truth sample per
+    /// that many seconds (0 keeps all).
+    ///
+    /// # Errors
+    /// Returns an error if the dataset has no odometry or its ground truth does not cover
+    /// the first odometry time.
     pub fn from_dataset(data: &Dataset, truth_spacing: f64) -> Result<Timeline> {
         let Some(first) = data.odometry.first() else {
             return super::data::err("Odometry.csv", 0, "no rows");

@@ -11,7 +11,8 @@ use ekf_slam_wasm_shared::convert::{from_js_strict, slam_error};
 /// A validated core config from an optional JS config object (`undefined` or `null`
 /// means all defaults). `what` names the object in messages.
 ///
-/// Errors: a JS `Error` naming the first unknown or mistyped key, or the first field out
+/// # Errors
+/// a JS `Error` naming the first unknown or mistyped key, or the first field out
 /// of its domain ([`Config::validate`]) by its camelCase key.
 pub fn config_from_js(value: Option<&JsValue>, what: &str) -> Result<Config, JsError> {
     let c = match value {

@@ -54,7 +54,7 @@ pub fn pose3(p: &[f64], what: &str) -> Result<nalgebra::Vector3<f64>, JsError> {
 /// [`EkfSlam::check_covariance`] as JS's `CovarianceCheck`: `{ ok: true, tolerance }` or
 /// `{ ok: false, tolerance, kind, row, message }`.
 pub fn covariance_check(f: &EkfSlam) -> wasm_bindgen::JsValue {
-    use ekf_slam::filter::psd::{Defect, TOLERANCE};
+    use ekf_slam::filter::psd::TOLERANCE;
     #[derive(serde::Serialize)]
     struct Check {
         ok: bool,
@@ -68,16 +68,13 @@ pub fn covariance_check(f: &EkfSlam) -> wasm_bindgen::JsValue {
     }
     let check = match f.check_covariance() {
         Ok(()) => Check { ok: true, tolerance: TOLERANCE, kind: None, row: None, message: None },
-        Err(d) => {
-            let (kind, row) = match d {
-                Defect::Length { .. } => ("length", 0),
-                Defect::NonFinite { row, .. } => ("nonFinite", row),
-                Defect::NegativeVariance { row, .. } => ("negativeVariance", row),
-                Defect::ZeroVarianceCovaries { row, .. } => ("zeroVarianceCovaries", row),
-                Defect::Indefinite { row, .. } => ("indefinite", row),
-            };
-            Check { ok: false, tolerance: TOLERANCE, kind: Some(kind), row: Some(row), message: Some(d.to_string()) }
-        }
+        Err(d) => Check {
+            ok: false,
+            tolerance: TOLERANCE,
+            kind: Some(d.kind()),
+            row: Some(d.row()),
+            message: Some(d.to_string()),
+        },
     };
     ekf_slam_wasm_shared::convert::to_js(&check)
 }

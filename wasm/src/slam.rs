@@ -54,7 +54,8 @@ pub fn export_state_json(f: &EkfSlam) -> String {
 /// object is then read by [`FilterState`]'s own `Deserialize`: keeping a JSON parser out
 /// of the module is most of the difference between this and the export.
 ///
-/// Errors: a JS `Error` for malformed JSON, another format or version, an unknown or
+/// # Errors
+/// a JS `Error` for malformed JSON, another format or version, an unknown or
 /// missing key ("invalid state JSON: …"), or a state whose pieces do not fit ("invalid
 /// state: …").
 pub fn import_state_json(json: &str) -> Result<EkfSlam, JsError> {

@@ -97,8 +97,11 @@ pub fn f1_pool(world: &WorldConfig, seeds: usize) -> SeedPoolConfig {
     SeedPoolConfig { world: world.clone(), first_seed: 1, seeds, laps: 1 }
 }
 
-/// F1 on `world` over seeds `1..=seeds`. Returns the pool's [`SlamError`] if `world` is
-/// not a valid world or `seeds` is outside 1..=[`MAX_POOL_SEEDS`](crate::labs::MAX_POOL_SEEDS).
+/// F1 on `world` over seeds `1..=seeds`.
+///
+/// # Errors
+/// Returns the pool's [`SlamError`] if `world` is not a valid world or `seeds` is outside
+/// 1..=[`MAX_POOL_SEEDS`](crate::labs::MAX_POOL_SEEDS).
 pub fn f1(world: &WorldConfig, seeds: usize) -> Result<F1, SlamError> {
     let pool = SeedPool::run(f1_pool(world, seeds))?;
     F1::from_pool(&pool).ok_or(SlamError::InvalidConfig { field: "seeds", reason: "no seed was run".into() })

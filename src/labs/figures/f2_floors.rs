@@ -97,8 +97,10 @@ pub(crate) struct F2Plan {
     seen: Vec<usize>,
 }
 
-/// F2's plan on `world` over seeds `1..=seeds`. Returns the loop lab's [`SlamError`] if
-/// `world` is not a valid world.
+/// F2's plan on `world` over seeds `1..=seeds`.
+///
+/// # Errors
+/// Returns the loop lab's [`SlamError`] if `world` is not a valid world.
 pub(crate) fn f2_plan(world: &WorldConfig, seeds: usize) -> Result<F2Plan, SlamError> {
     world.validate()?;
     let nb = world.beacons.len();
@@ -170,8 +172,10 @@ impl F2 {
     }
 }
 
-/// F2 on `world` over seeds `1..=seeds`. Returns the labs' [`SlamError`] if `world` is
-/// not a valid world.
+/// F2 on `world` over seeds `1..=seeds`.
+///
+/// # Errors
+/// Returns the labs' [`SlamError`] if `world` is not a valid world.
 pub fn f2(world: &WorldConfig, seeds: usize) -> Result<F2, SlamError> {
     Ok(F2::from_plan(&Stepper::new(f2_plan(world, seeds)?).run_to_end()?))
 }

@@ -146,8 +146,10 @@ pub(crate) struct F3Plan {
     closure_steps: Vec<usize>,
 }
 
-/// F3's plan on `world` over seeds `1..=seeds`. Returns the loop lab's [`SlamError`] if
-/// `world` is not a valid world.
+/// F3's plan on `world` over seeds `1..=seeds`.
+///
+/// # Errors
+/// Returns the loop lab's [`SlamError`] if `world` is not a valid world.
 pub(crate) fn f3_plan(world: &WorldConfig, seeds: usize) -> Result<F3Plan, SlamError> {
     world.validate()?;
     Ok(F3Plan { world: world.clone(), seeds, next: 1, factors: Vec::new(), closure_steps: Vec::new() })
@@ -189,11 +191,13 @@ impl F3 {
     }
 }
 
-/// The pose σ on the last frame before the first re-sighting (a `Matched` event) of a
-/// west beacon that follows at least [`F3_BLIND_STEPS`] frames without any detection,
-/// over the smallest pose σ of the [`F3_WINDOW`] frames from the re-sighting on; the
-/// median over seeds `1..=seeds`. Returns the labs' [`SlamError`] if `world` is not a
-/// valid world.
+/// The pose σ on the last frame before the first re-sighting (a `Matched` event) of a west
+/// beacon that follows at least [`F3_BLIND_STEPS`] frames without any detection, over the
+/// smallest pose σ of the [`F3_WINDOW`] frames from the re-sighting on; the median over
+/// seeds `1..=seeds`.
+///
+/// # Errors
+/// Returns the labs' [`SlamError`] if `world` is not a valid world.
 pub fn f3(world: &WorldConfig, seeds: usize) -> Result<F3, SlamError> {
     Ok(F3::from_plan(&Stepper::new(f3_plan(world, seeds)?).run_to_end()?))
 }

@@ -178,7 +178,10 @@ impl F4 {
 /// batch stopped at its first leaving loop).
 pub(crate) type F4Plan = Chain<NeesListPlan, LoopSweepPlan>;
 
-/// F4's plan on `world`. Returns the NEES lab's [`SlamError`] for a setup it refuses.
+/// F4's plan on `world`.
+///
+/// # Errors
+/// Returns the NEES lab's [`SlamError`] for a setup it refuses.
 pub(crate) fn f4_plan(world: &WorldConfig, setup: F4Setup) -> Result<F4Plan, SlamError> {
     let mut fixed = Vec::new();
     for b in 1..=setup.batches as u64 {
@@ -220,7 +223,10 @@ impl F4 {
     }
 }
 
-/// F4 on `world`. Returns the NEES lab's [`SlamError`] for a setup it refuses.
+/// F4 on `world`.
+///
+/// # Errors
+/// Returns the NEES lab's [`SlamError`] for a setup it refuses.
 pub fn f4(world: &WorldConfig, setup: F4Setup) -> Result<F4, SlamError> {
     let plan = Stepper::new(f4_plan(world, setup)?).run_to_end()?;
     Ok(F4::from_plan(setup, &plan))

@@ -235,7 +235,10 @@ impl F5 {
 pub(crate) type F5Plan =
     Chain<GateSweepPlan, Chain<ClutterSweepPlan, Chain<ClutterSweepPlan, Chain<GateSweepPlan, ClutterSweepPlan>>>>;
 
-/// F5's plan; see [`f5`]. Returns the poisoned web's [`SlamError`] for a setup it refuses.
+/// F5's plan; see [`f5`].
+///
+/// # Errors
+/// Returns the poisoned web's [`SlamError`] for a setup it refuses.
 pub(crate) fn f5_plan(
     world: &WorldConfig,
     seeds: usize,
@@ -312,9 +315,11 @@ impl F5 {
     }
 }
 
-/// F5 on `world` over seeds `1..=seeds`: the gate sweep over 3 laps without clutter,
-/// then `clutter_steps` frames at `clutter_rate` with and without the provisional list,
-/// then exercise 7's sweep over [`CLUTTER_SWEEP_RATES`] (seeds `1..=clutter_sweep_seeds`).
+/// F5 on `world` over seeds `1..=seeds`: the gate sweep over 3 laps without clutter, then
+/// `clutter_steps` frames at `clutter_rate` with and without the provisional list, then
+/// exercise 7's sweep over [`CLUTTER_SWEEP_RATES`] (seeds `1..=clutter_sweep_seeds`).
+///
+/// # Errors
 /// Returns the poisoned web's [`SlamError`] for an invalid world, gate or seed count.
 pub fn f5(
     world: &WorldConfig,

@@ -52,6 +52,8 @@ impl F6 {
 }
 
 /// F6 at the map sizes `counts`, five timed updates each; `clock` (ms) times them.
+///
+/// # Errors
 /// Returns the scaling meter's [`SlamError`] for a count it refuses.
 pub fn f6(counts: &[usize], clock: &mut dyn FnMut() -> f64) -> Result<F6, SlamError> {
     let mut meter =

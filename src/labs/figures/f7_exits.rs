@@ -155,7 +155,10 @@ impl F7 {
 /// invariant filter (stopped after the first loop whose median leaves the band).
 pub(crate) type F7Plan = Chain<NeesListPlan, LoopSweepPlan>;
 
-/// F7's plan; see [`f7`]. Returns the NEES lab's [`SlamError`] for a setup it refuses.
+/// F7's plan; see [`f7`].
+///
+/// # Errors
+/// Returns the NEES lab's [`SlamError`] for a setup it refuses.
 pub(crate) fn f7_plan(
     world: &WorldConfig,
     setup: F4Setup,
@@ -223,9 +226,11 @@ impl F7 {
     }
 }
 
-/// F7 on a loop of `loop_length_m`, over `setup.batches` batches of `setup.runs` runs,
-/// and exercise 8's `sweep` over `setup.sweep_batches` batches. Returns the NEES lab's
-/// [`SlamError`] for a setup it refuses (or an empty sweep).
+/// F7 on a loop of `loop_length_m`, over `setup.batches` batches of `setup.runs` runs, and
+/// exercise 8's `sweep` over `setup.sweep_batches` batches.
+///
+/// # Errors
+/// Returns the NEES lab's [`SlamError`] for a setup it refuses (or an empty sweep).
 pub fn f7(world: &WorldConfig, setup: F4Setup, loop_length_m: f64, sweep: LoopSweep) -> Result<F7, SlamError> {
     let plan = Stepper::new(f7_plan(world, setup, loop_length_m, sweep)?).run_to_end()?;
     Ok(F7::from_plan(setup, loop_length_m, sweep, &plan))

@@ -143,9 +143,11 @@ fn world_summary<S: Serializer>(world: &WorldConfig, s: S) -> Result<S::Ok, S::E
     WorldSummary::of(world).serialize(s)
 }
 
-/// Every figure on `world` (the chapter's apartment by default); `clock` (ms) times F6.
-/// A [`FigureTable`] run to its end. Returns the first [`SlamError`] a figure gives (an
-/// invalid world or setup).
+/// Every figure on `world` (the chapter's apartment by default); `clock` (ms) times F6. A
+/// [`FigureTable`] run to its end.
+///
+/// # Errors
+/// Returns the first [`SlamError`] a figure gives (an invalid world or setup).
 pub fn compute(world: &WorldConfig, setup: &FigureSetup, clock: &mut dyn FnMut() -> f64) -> Result<Figures, SlamError> {
     FigureTable::new(world, *setup)?.run_to_end(clock)
 }
