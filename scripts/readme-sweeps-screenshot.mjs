@@ -3,9 +3,9 @@
 // docs/gate-sweep-390.png and docs/clutter-sweep-390.png (a 390 px phone), and
 // docs/figures.png (the full table). Not a test; run it after `npm run web:build`
 // (about two minutes):
-//   node tests/browser/readme-sweeps-screenshot.mjs
+//   node scripts/readme-sweeps-screenshot.mjs
 import { writeFileSync, mkdirSync } from 'node:fs';
-import { clickButton, launch, pngStats, root, startServer, waitState, watchedPage } from './harness.mjs';
+import { clickButton, launch, pngStats, root, startServer, waitState, watchedPage } from '../tests/browser/harness.mjs';
 
 const el = 'ekf-poisoned-web';
 const server = await startServer();

@@ -2,9 +2,9 @@
 // to a telling state (the loop just closed, a finished Monte Carlo of the three
 // linearizations on the 20 m loop, a full scaling run, three hundred steps of the poisoned
 // web, ten minutes of the real run). Not a test; run it after `npm run web:build`:
-//   node tests/browser/readme-screenshot.mjs
+//   node scripts/readme-screenshot.mjs
 import { writeFileSync, mkdirSync } from 'node:fs';
-import { clickButton, launch, pngStats, root, settled, startServer, waitState, watchedPage } from './harness.mjs';
+import { clickButton, launch, pngStats, root, settled, startServer, waitState, watchedPage } from '../tests/browser/harness.mjs';
 
 const server = await startServer();
 const browser = await launch();

@@ -3,9 +3,9 @@
 // honest and diagonal-only) and the NEES chart's loop-length sweep (exercise 5, the
 // package's default batches, as the README's F4). Not a test; run it after
 // `npm run web:build`:
-//   node tests/browser/sweep-screenshots.mjs
+//   node scripts/sweep-screenshots.mjs
 import { writeFileSync, mkdirSync } from 'node:fs';
-import { clickButton, launch, pngStats, root, startServer, waitState, watchedPage } from './harness.mjs';
+import { clickButton, launch, pngStats, root, startServer, waitState, watchedPage } from '../tests/browser/harness.mjs';
 
 const server = await startServer();
 const browser = await launch();
