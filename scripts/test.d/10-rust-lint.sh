@@ -20,6 +20,16 @@ for crate_src in src wasm/src wasm-runs/src wasm-shared/src bench/src; do
   node scripts/module-cycles.mjs "$crate_src"
 done
 
+# The core crate's package (what `cargo publish` would upload) holds the library, its
+# README and licence, and nothing else: no data, screenshots, widgets, tests or bindings.
+extra=$(cargo package --list --allow-dirty --quiet -p ekf-slam \
+  | grep -vxE 'src/.*\.rs|README\.md|LICENSE|Cargo\.toml(\.orig)?|Cargo\.lock|\.cargo_vcs_info\.json' || true)
+if [ -n "$extra" ]; then
+  echo "10-rust-lint: the core crate's package holds more than the library, README and LICENSE:" >&2
+  echo "$extra" >&2
+  exit 1
+fi
+
 # A clone has no siblings: nothing may reach the `shared` folder that sits beside our own
 # checkouts (data the project needs is committed, e.g. data/utias-mrclam/). The patterns
 # are written so that this file does not match them itself.
