@@ -48,10 +48,12 @@ pub use loop_sweep::{
     LoopSweep, SweepStop, MAX_SWEEP_BATCHES, MAX_SWEEP_LENGTHS,
 };
 pub use nees::{
-    nees_band, runs_for_band_fraction, NeesConfig, NeesLab, NeesSnapshot, NeesStats, MAX_LAPS, MAX_RUNS,
-    MIN_BAND_FRACTION,
+    last_third_start, nees_band, runs_for_band_fraction, NeesConfig, NeesLab, NeesSnapshot, NeesStats, MAX_LAPS,
+    MAX_RUNS, MIN_BAND_FRACTION,
 };
-pub use poisoned::{chi2_2_probability, LandmarkStatus, PoisonedConfig, PoisonedSnapshot, PoisonedWeb, WebEvent};
+pub use poisoned::{
+    chi2_2_probability, LandmarkStatus, PoisonedConfig, PoisonedSnapshot, PoisonedWeb, WebEvent, CHAPTER_GATE,
+};
 pub use scaling::{
     build_dense_filter, fit_points, ScalingConfig, ScalingFit, ScalingMeter, ScalingPoint, KNEE_T,
     MAX_SCALING_LANDMARKS,

@@ -185,11 +185,17 @@ pub struct NeesStats {
     pub single_inside_mean_band: f64,
 }
 
+/// Where the *last third* of `n` steps begins: the index (from 0) of the first of the
+/// last ⌊n/3⌋ steps, `n − ⌊n/3⌋` (`n` itself under three steps: the last third is empty).
+pub fn last_third_start(n: usize) -> usize {
+    n - n / 3
+}
+
 impl NeesStats {
     /// The statistics of `mean` (the M-run mean per step) against `band`, and of `single`
     /// (run 1 per step) against `single_band` and `band`.
     pub fn of(mean: &[f64], single: &[f64], band: (f64, f64), single_band: (f64, f64)) -> NeesStats {
-        let third = &mean[mean.len() - mean.len() / 3..];
+        let third = &mean[last_third_start(mean.len())..];
         NeesStats {
             inside_fraction: inside_fraction(mean, band),
             overall_mean: crate::stats::mean(mean),

@@ -92,6 +92,11 @@ impl PoisonedConfig {
     }
 }
 
+/// The chapter's γ_gate as it prints it: the χ²(2) quantile of 0.99 (9.2103…) to two
+/// decimals. It is the gate a reader types and the one F5 and exercise 6 sweep; the
+/// filter's own default computes the quantile exactly ([`PoisonedConfig::default`]).
+pub const CHAPTER_GATE: f64 = 9.21;
+
 /// The probability p with χ²(2) quantile `g`: the χ²(2) CDF is 1 − e^(−g/2).
 pub fn chi2_2_probability(g: f64) -> f64 {
     1.0 - exp(-0.5 * g)

@@ -13,7 +13,7 @@ import { fileURLToPath } from 'node:url';
 import { slam, runs, thrown, repoUrl } from './load.mjs';
 
 const { SeedPool, LoopLengthSweep, GateSweep, ClutterSweep, FigureTable } = runs;
-const { NeesLab, LoopLab, defaultLoopSeed, runDefaults } = slam;
+const { NeesLab, LoopLab, PoisonedWeb, EkfSlam, defaultLoopSeed, runDefaults, lastThirdStart, chi2Quantile, gateProbability } = slam;
 
 /** Advances `runner` with a fixed budget until progress 1, checking the progress never
  * falls and reaches 1 exactly when the runner says it is done; returns the calls. */
@@ -55,6 +55,47 @@ test('defaultLoopSeed is the LoopLab default and shows the lesson after one lap'
   assert.ok(sa.mapRmseM / sa.claimedMapSigmaM >= 0.8, 'honest ratio');
   assert.ok(sb.mapRmseM / sb.claimedMapSigmaM >= 10, 'ablated ratio');
   for (const l of [a, b, ablated]) l.free();
+});
+
+test('runDefaults: the runs module\'s own defaults, the chapter\'s gate and F5\'s gates, from the main module alone', () => {
+  const d = runDefaults();
+  const pool = new SeedPool();
+  assert.deepEqual(d.seedPool, { seeds: pool.result().seedsTotal, laps: pool.result().laps });
+  const sweep = new LoopLengthSweep();
+  assert.deepEqual(d.loopLengthSweep, { runs: sweep.result().runs, batches: sweep.result().batches });
+  const web = new PoisonedWeb();
+  // The chapter prints γ_gate to two decimals; the poisoned web's default is the exact quantile.
+  assert.equal(d.chapterGate, Number(web.snapshot().gate.toFixed(2)), "the poisoned web's default gate, as the chapter prints it");
+  const gates = readmeRows().rows.find((r) => r.figure === 'F5').quantity.match(/gates ([\d., ]+)$/)[1].split(', ').map(Number);
+  assert.deepEqual(d.gatePresets, gates, "the README's F5 gates, smallest first");
+  assert.ok(d.gatePresets.includes(d.chapterGate));
+  assert.ok(Number.isInteger(d.gateSweep.seeds) && d.gateSweep.seeds > 0);
+  for (const x of [pool, sweep, web]) x.free();
+});
+
+test('chi2Quantile and gateProbability are the filter\'s: its gate is the quantile of its gate probability', () => {
+  const f = new EkfSlam();
+  const c = f.config();
+  assert.equal(chi2Quantile(2, c.gateProbability), f.gate);
+  assert.equal(chi2Quantile(2, c.newProbability), f.newThreshold);
+  f.free();
+  for (const p of [0.5, 0.95, 0.99, 0.9999]) assert.ok(Math.abs(gateProbability(chi2Quantile(2, p)) - p) < 1e-14, String(p));
+  assert.ok(chi2Quantile(3, 0.95) > chi2Quantile(2, 0.95), 'more degrees of freedom, a wider quantile');
+  assert.ok(Number.isNaN(chi2Quantile(0, 0.5)) && Number.isNaN(chi2Quantile(2, 1.5)));
+});
+
+test('lastThirdStart is where the NEES lab\'s last third begins', () => {
+  const lab = new NeesLab({ runs: 2, laps: 0.05 });
+  while (lab.advance(100000) < 1);
+  const mean = lab.meanNees();
+  const n = mean.length;
+  const s = lab.snapshot();
+  const third = mean.slice(lastThirdStart(n) - 1);
+  assert.equal(third.length, Math.floor(n / 3));
+  const m = third.reduce((a, b) => a + b, 0) / third.length;
+  assert.ok(Math.abs(m - s.lastThirdMean) <= 1e-12 * Math.abs(m), `${m} vs ${s.lastThirdMean}`);
+  assert.equal(lastThirdStart(2), 3, 'under three steps the last third is empty');
+  lab.free();
 });
 
 test('SeedPool: per-seed laps and pooled ratios, in chunks or seed by seed', () => {

@@ -17,6 +17,8 @@ pub mod utias;
 
 use wasm_bindgen::prelude::*;
 
+ekf_slam_wasm_shared::chi2_exports!();
+
 /// Installs the panic hook once, when the module is instantiated, so that a Rust panic
 /// (should one ever happen) is printed to the console with its message instead of a bare
 /// `unreachable`.

@@ -6,12 +6,14 @@
 //!
 //! | module | what |
 //! | --- | --- |
+//! | [`chapter`] | the χ² exports both modules define (`chi2_exports!`) |
 //! | [`convert`] | the strict reader of JS objects, errors, conversions |
 //! | [`lab_config`] | the flat lab configs the labs and the runs read, and the JS clock |
 //! | [`types`] | the `.d.ts` interfaces both modules hold, and the opaque JS types that carry every shape's name |
 
 #![warn(missing_docs)]
 
+pub mod chapter;
 pub mod convert;
 pub mod lab_config;
 pub mod types;

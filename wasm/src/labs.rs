@@ -12,6 +12,7 @@ use wasm_bindgen::prelude::*;
 use super::reads::{self, filter_reads};
 use super::slam::WasmEkfSlam;
 use ekf_slam::filter::Linearization;
+use ekf_slam::labs::figures::{FigureSetup, F5_GATES};
 use ekf_slam::labs::{
     self, LoopConfig, NeesConfig, PoisonedConfig, ScalingConfig, ScalingFit, ScalingPoint, WorldConfig,
     MAX_SCALING_LANDMARKS,
@@ -331,12 +332,16 @@ pub fn default_loop_seed() -> f64 {
 
 // ------------------------------------------------------------------ runDefaults
 
-/// What the runs module's long runs do with a config that leaves these out.
+/// What the widgets show before they run anything, the package's own numbers: the runs
+/// module's defaults (without fetching it) and the chapter's gates.
 #[derive(Serialize)]
 #[serde(rename_all = "camelCase")]
 struct RunDefaultsJs {
     seed_pool: SeedPoolDefaultsJs,
     loop_length_sweep: LoopSweepDefaultsJs,
+    gate_sweep: GateSweepDefaultsJs,
+    chapter_gate: f64,
+    gate_presets: &'static [f64],
 }
 
 #[derive(Serialize)]
@@ -352,9 +357,16 @@ struct LoopSweepDefaultsJs {
     batches: usize,
 }
 
+#[derive(Serialize)]
+struct GateSweepDefaultsJs {
+    seeds: usize,
+}
+
 /// The defaults of the runs module's `SeedPool` (seeds, laps) and `LoopLengthSweep` (runs,
-/// batches), the package's own: what a widget names on its buttons before it runs one,
-/// without fetching that module.
+/// batches), the seeds per gate of the figure table's F5 (which a widget's gate sweep
+/// runs, so that its numbers are the table's), the chapter's γ_gate as it prints it
+/// (9.21) and F5's gates (exercise 6's, and the chapter's): the package's own, for a
+/// widget to name on its controls without fetching the runs module.
 #[wasm_bindgen(js_name = runDefaults)]
 pub fn run_defaults() -> RunDefaultsObject {
     let pool = labs::SeedPoolConfig::default();
@@ -362,8 +374,19 @@ pub fn run_defaults() -> RunDefaultsObject {
     to_js(&RunDefaultsJs {
         seed_pool: SeedPoolDefaultsJs { seeds: pool.seeds, laps: pool.laps },
         loop_length_sweep: LoopSweepDefaultsJs { runs: sweep.runs, batches: sweep.batches },
+        gate_sweep: GateSweepDefaultsJs { seeds: FigureSetup::default().f5_seeds },
+        chapter_gate: labs::CHAPTER_GATE,
+        gate_presets: &F5_GATES,
     })
     .into()
+}
+
+/// Where the *last third* of `n` steps begins, numbered from 1 like the steps: the first
+/// of the last ⌊n/3⌋ steps, whose mean NEES `lastThirdMean` averages and `staysOut` reads
+/// (n + 1 under three steps, when the last third is empty).
+#[wasm_bindgen(js_name = lastThirdStart)]
+pub fn last_third_start(n: u32) -> u32 {
+    labs::last_third_start(n as usize) as u32 + 1
 }
 
 // ------------------------------------------------------------------ ScalingMeter

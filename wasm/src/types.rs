@@ -351,11 +351,17 @@ export interface LandmarkStatus {
   existence: number;
 }
 
-/** The runs module's defaults that widgets show before they run anything (`runDefaults()`). */
+/** What the widgets show before they run anything (`runDefaults()`): the runs module's defaults and the chapter's gates. */
 export interface RunDefaults {
   /** `SeedPool`: how many seeds, and the laps each drives. */
   seedPool: { seeds: number; laps: number };
   /** `LoopLengthSweep`: runs per Monte Carlo, and batches at every loop length. */
   loopLengthSweep: { runs: number; batches: number };
+  /** The figure table's F5 pool: seeds per gate of a gate sweep whose numbers are the table's. */
+  gateSweep: { seeds: number };
+  /** The chapter's γ_gate as it prints it (the χ²(2) quantile of 0.99 to two decimals): the gate the poisoned web's widget starts at. */
+  chapterGate: number;
+  /** F5's gates, smallest first: exercise 6's and the chapter's. */
+  gatePresets: number[];
 }
 "#;

@@ -207,7 +207,9 @@ export const POISONED_WEB: ElementDef = {
       name: 'gate',
       field: 'gate',
       type: { kind: 'number', min: 1, max: 25 },
-      default: 9.21,
+      // The chapter's γ_gate, which the package states (its PoisonedWeb's default).
+      default: null,
+      defaultText: 'the chapter’s γ_gate, the package’s `runDefaults().chapterGate`',
       description: 'γ_gate as a χ²(2) value; sets the slider and replays to the current step.',
     },
     {

@@ -2,9 +2,10 @@
 // number drawn (means, covariances, correlations) comes from the Rust filter.
 import type { Pose } from './labs';
 
-/** Chi-square(2) 95% quantile, −2 ln(0.05): a 2-D Gaussian's 95% ellipse is
- * {d : dᵀ Σ⁻¹ d ≤ CHI2_2_95}. Exact closed form for two degrees of freedom. */
-export const CHI2_2_95 = -2 * Math.log(0.05);
+/** The probability of every covariance ellipse the widgets draw: a 2-D Gaussian's ellipse
+ * {d : dᵀ Σ⁻¹ d ≤ k} holds it for k = the package's `chi2Quantile(2, ELLIPSE_PROBABILITY)`,
+ * which each widget passes to `ellipsePath` and `poseMarks`. */
+export const ELLIPSE_PROBABILITY = 0.95;
 
 /** Sizes a canvas's backing store to its CSS box times the device pixel ratio and
  * returns a context whose units are CSS pixels. */
@@ -98,16 +99,18 @@ export function strokeTrail(
   ctx.setLineDash([]);
 }
 
-/** The estimate's 95% pose ellipse (the x, y block of Σxx, row-major 3×3), filled with
- * `fill` when given, then the true robot (filled) and the estimated one (outlined). */
+/** The estimate's pose ellipse {d : dᵀ Σ⁻¹ d ≤ k} (Σ the x, y block of Σxx, row-major
+ * 3×3), filled with `fill` when given, then the true robot (filled) and the estimated one
+ * (outlined). */
 export function poseMarks(
   ctx: CanvasRenderingContext2D,
   v: Viewport,
   f: { truth: Pose; pose: Pose; poseCov: ArrayLike<number> },
+  k: number,
   fill?: string,
 ): void {
   const P = f.poseCov;
-  ellipsePath(ctx, v, f.pose.x, f.pose.y, P[0], P[1], P[4]);
+  ellipsePath(ctx, v, f.pose.x, f.pose.y, P[0], P[1], P[4], k);
   if (fill) {
     ctx.fillStyle = fill;
     ctx.fill();
@@ -128,7 +131,7 @@ export function ellipsePath(
   a: number,
   b: number,
   c: number,
-  k = CHI2_2_95,
+  k: number,
 ): void {
   // Eigen-decomposition of the symmetric 2×2: semi-axes √(kλ), rotation of the major axis.
   const tr = (a + c) / 2;

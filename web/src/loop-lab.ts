@@ -15,7 +15,7 @@ import { LOOP_LAB } from './attributes';
 import { LoopLabView, type LoopFrame } from './labs';
 import { h, legend, metres, chartWidth, fitChart, swatch, choice, named, beaconNumber } from './ui';
 import { SteppedLabWidget } from './stepped';
-import { ellipsePath, strokeTrail, poseMarks, heatmap, colourBar, HEATMAP_GUTTER, type Viewport } from './draw';
+import { ellipsePath, strokeTrail, poseMarks, heatmap, colourBar, HEATMAP_GUTTER, ELLIPSE_PROBABILITY, type Viewport } from './draw';
 import { axis, chartCss, chartTitle, linearTicks, logTicks, snap125 } from './chart';
 import { WorkerJob } from './worker-job';
 
@@ -264,10 +264,11 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
       beaconLabel(ctx, v, bx, by, beaconNumber(j));
     });
     // Estimated landmarks with their 95% ellipses; measured this step in orange.
+    const k = this.ekf.chi2Quantile(2, ELLIPSE_PROBABILITY);
     const seen = new Set(f.seen);
     for (const m of f.landmarks) {
       const hot = seen.has(m.id);
-      ellipsePath(ctx, v, m.x, m.y, m.cxx, m.cxy, m.cyy);
+      ellipsePath(ctx, v, m.x, m.y, m.cxx, m.cxy, m.cyy, k);
       ctx.fillStyle = hot ? 'rgba(230,97,1,0.12)' : 'rgba(123,63,179,0.10)';
       ctx.fill();
       ctx.strokeStyle = hot ? '#e66101' : '#7b3fb3';
@@ -286,7 +287,7 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
         ctx.stroke();
       }
     }
-    poseMarks(ctx, v, f, 'rgba(123,63,179,0.18)');
+    poseMarks(ctx, v, f, k, 'rgba(123,63,179,0.18)');
   }
 
   private readouts(f: LoopFrame): void {

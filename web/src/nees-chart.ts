@@ -302,11 +302,6 @@ export class EkfNeesChart extends Widget {
     );
   }
 
-  /** The first step of the last third of n steps: the rule reads the last ⌊n/3⌋. */
-  private static lastThirdStart(n: number): number {
-    return n - Math.floor(n / 3) + 1;
-  }
-
   private plot(): void {
     const rs = this.results;
     const ekf = this.ekf;
@@ -370,7 +365,8 @@ export class EkfNeesChart extends Widget {
         data.push(v.mean);
       }
     }
-    const third = EkfNeesChart.lastThirdStart(n);
+    // The first step of the rule's last third (the package's: the last ⌊n/3⌋ steps).
+    const third = ekf.lastThirdStart(n);
     const range = single ? Y_RANGE.single : Y_RANGE.mean;
     const marks = single ? [slo, shi] : [lo, hi];
     const mantissas = single ? [1] : [1, 3];

@@ -3,33 +3,21 @@
 // provisional list poison the map with duplicates and false landmarks.
 //
 // Attributes: POISONED_WEB in attributes.ts.
-import type { Bounds, Spread, World } from '../../pkg/ekf_slam.js';
+import type { Bounds, RunDefaults, Spread, World } from '../../pkg/ekf_slam.js';
 import type { ClutterSweepResult, GateSweepResult } from '../../pkg/runs/ekf_slam_runs.js';
 import type { Ekf } from './wasm';
-import { POISONED_WEB, definitionOf, rangeOf } from './attributes';
+import { POISONED_WEB, rangeOf } from './attributes';
 import { PoisonedView, type PoisonedCounters, type PoisonedFrame, type PoisonedSettings, type WebEventLine } from './labs';
 import { h, slider, checkbox, choice, legend, beaconNumber } from './ui';
 import { SteppedLabWidget } from './stepped';
-import { ellipsePath, strokeTrail, poseMarks } from './draw';
+import { ellipsePath, strokeTrail, poseMarks, ELLIPSE_PROBABILITY } from './draw';
 import { SweepChart, type Curve } from './sweep-chart';
 import { WorkerJob } from './worker-job';
 import type { FaultError } from './faults';
 
-/** P(χ²(2) ≤ γ) = 1 − e^(−γ/2), exact for two degrees of freedom. */
-const chi2Cdf2 = (g: number) => 1 - Math.exp(-g / 2);
-
-/** P as a percentage with the digits that tell gates apart (99.995% is not 100.0%). */
-const percent = (g: number) => `${(100 * chi2Cdf2(g)).toFixed(g > 16 ? 3 : 1)}%`;
-
-/** The gates a reader tries first: exercise 6's three and the chapter's default. */
-const GATE_PRESETS: readonly number[] = [3, 5.99, 9.21, 20];
-
-/** The chapter's gate, the widget's default: exercise 7's scenario, whatever the field says. */
-const CHAPTER_GATE = definitionOf(POISONED_WEB, 'gate')!.default as number;
-
-/** Seeds per gate of the gate sweep: the README's F5 pool, so the sweep's numbers at
- * 3, 5.99, 9.21 and 20 are the table's. */
-const GATE_SWEEP_SEEDS = 40;
+/** A gate's P(χ²(2) ≤ γ) (the package's `gateProbability`) as a percentage with the
+ * digits that tell gates apart (99.995% is not 100.0%). */
+const percent = (ekf: Ekf, g: number) => `${(100 * ekf.gateProbability(g)).toFixed(g > 16 ? 3 : 1)}%`;
 
 const DUPLICATE_COLOUR = '#c0392b';
 const WRONG_COLOUR = '#2166ac';
@@ -102,9 +90,13 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
 
   private ui = {
     clutter: slider('Clutter', { ...rangeOf(POISONED_WEB, 'clutter-rate'), step: 0.01, value: 0.5, format: (v) => `${v.toFixed(2)} / step` }),
-    gate: h('input', { type: 'number', ...rangeOf(POISONED_WEB, 'gate'), step: 'any', value: 9.21 }),
+    gate: h('input', { type: 'number', ...rangeOf(POISONED_WEB, 'gate'), step: 'any' }),
     gateP: h('output'),
-    presets: GATE_PRESETS.map((g) => h('button', { type: 'button', class: 'preset', title: `γ = ${g}: P = ${percent(g)}` }, String(g))),
+    // The package's gates (exercise 6's and the chapter's), filled in once it is loaded.
+    presets: [] as HTMLButtonElement[],
+    presetGroup: h('span', { role: 'group', 'aria-label': 'gate presets', class: 'gate' }),
+    gateSweepSeeds: h('span'),
+    chapterGate: h('span'),
     provisional: checkbox('Provisional list', true),
     association: choice(['individual', 'individual ML (the chapter’s)'], ['jcbb', 'JCBB (joint compatibility)']),
     counts: h('div', { class: 'counts' }),
@@ -134,7 +126,12 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
   private readonly gateJob = new WorkerJob('gateSweep', { name: 'The gate sweep', retry: 'Press Sweep gates to try again.' });
   private readonly clutterJob = new WorkerJob('clutterSweep', { name: 'The clutter sweep', retry: 'Press Sweep clutter to try again.' });
   /** The gate the lab was built with (the field may hold a value being typed). */
-  private gate = 9.21;
+  private gate = NaN;
+  /** The `gate` setting: its value, or null for the package's chapter gate. */
+  private gateSetting: number | null = null;
+  /** The package's chapter gate, gate presets and sweep seeds (`runDefaults()`), read when
+   * the first lab is built; the controls that name them are filled then. */
+  private defaults: RunDefaults | null = null;
 
   protected css(): string {
     return `.wrong { color: var(--warn); font-weight: 600; } .ev-born { color: #7b3fb3; } .ev-candidate { color: #2a9d8f; }
@@ -178,7 +175,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
           { class: 'gate' },
           h('label', {}, 'Gate γ', u.gate),
           u.gateP,
-          h('span', { role: 'group', 'aria-label': 'gate presets', class: 'gate' }, ...u.presets),
+          u.presetGroup,
         ),
         u.provisional.wrap,
         h('label', {}, 'Association', u.association),
@@ -198,26 +195,28 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
       this.sweepBlock(
         'Exercise 6: duplicates and wrong associations against the gate',
         u.gateSweep,
-        `One seed is one draw of these counts, and a few seeds go badly wrong where most do not. This sweep runs ${GATE_SWEEP_SEEDS} seeds ` +
-          `at each of a range of gates, without clutter (as the exercise asks), under both associations: individual ML (solid) and JCBB (dashed).`,
+        'One seed is one draw of these counts, and a few seeds go badly wrong where most do not. This sweep runs ',
+        u.gateSweepSeeds,
+        ' seeds at each of a range of gates, without clutter (as the exercise asks), under both associations: individual ML (solid) and JCBB (dashed).',
       ),
       this.sweepBlock(
         'Exercise 7: false landmarks against clutter, with and without the provisional list',
         u.clutterSweep,
-        `Runs seeds at rising clutter rates, each with and without the provisional list, at the chapter’s gate γ = ${CHAPTER_GATE} ` +
-          '(whatever the field above says) and the association selected above, until the list stops helping — past the slider’s range if need be.',
+        'Runs seeds at rising clutter rates, each with and without the provisional list, at the chapter’s gate γ = ',
+        u.chapterGate,
+        ' (whatever the field above says) and the association selected above, until the list stops helping — past the slider’s range if need be.',
       ),
     ];
   }
 
-  private sweepBlock(title: string, s: (typeof this.ui)['gateSweep'], what: string): HTMLElement {
+  private sweepBlock(title: string, s: (typeof this.ui)['gateSweep'], ...what: (Node | string)[]): HTMLElement {
     return h(
       'section',
       { class: 'sweep' },
       h('h4', {}, title),
       h('div', { class: 'controls' }, s.run, s.progress, s.status),
       s.error,
-      h('p', { class: 'note' }, what),
+      h('p', { class: 'note' }, ...what),
       s.chart.el,
       s.summary,
       s.numbers,
@@ -228,7 +227,8 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
     const u = this.ui;
     u.clutter.input.value = String(this.num('clutter-rate'));
     u.clutter.input.dispatchEvent(new Event('input'));
-    this.showGate(this.num('gate'));
+    this.gateSetting = this.setting('gate') as number | null;
+    if (this.defaults) this.showGate(this.gateSetting ?? this.defaults.chapterGate);
     u.provisional.input.checked = this.flag('provisional');
     u.association.value = this.text('association');
   }
@@ -239,8 +239,20 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
     this.gate = g;
     u.gate.value = String(g);
     u.gate.removeAttribute('aria-invalid');
-    u.gateP.textContent = `P = ${percent(g)}`;
-    u.presets.forEach((b, i) => b.setAttribute('aria-pressed', String(GATE_PRESETS[i] === g)));
+    u.gateP.textContent = `P = ${percent(this.ekf, g)}`;
+    u.presets.forEach((b, i) => b.setAttribute('aria-pressed', String(this.defaults?.gatePresets[i] === g)));
+  }
+
+  /** Reads the package's defaults once, fills the controls that name them, and shows the
+   * gate setting (the chapter's when it leaves it to the package). */
+  private useDefaults(ekf: Ekf): void {
+    const d = (this.defaults = ekf.runDefaults());
+    const u = this.ui;
+    u.presets = d.gatePresets.map((g) => h('button', { type: 'button', class: 'preset', title: `γ = ${g}: P = ${percent(ekf, g)}` }, String(g)));
+    u.presetGroup.append(...u.presets);
+    u.gateSweepSeeds.textContent = String(d.gateSweep.seeds);
+    u.chapterGate.textContent = String(d.chapterGate);
+    this.showGate(this.gateSetting ?? d.chapterGate);
   }
 
   /** The gate field's value when it is one the lab takes, else null (and the field says so). */
@@ -250,7 +262,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
     const g = u.gate.value.trim() === '' ? NaN : Number(u.gate.value);
     const ok = Number.isFinite(g) && g >= min && g <= max;
     u.gate.setAttribute('aria-invalid', String(!ok));
-    u.gateP.textContent = ok ? `P = ${percent(g)}` : `γ takes ${min} … ${max}`;
+    u.gateP.textContent = ok ? `P = ${percent(this.ekf, g)}` : `γ takes ${min} … ${max}`;
     return ok ? g : null;
   }
 
@@ -269,7 +281,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
       const g = this.typedGate();
       if (g !== null && g !== this.gate) this.pickGate(g);
     });
-    u.presets.forEach((b, i) => b.addEventListener('click', () => this.pickGate(GATE_PRESETS[i])));
+    u.presets.forEach((b, i) => b.addEventListener('click', () => this.pickGate(this.defaults!.gatePresets[i])));
     u.association.addEventListener('change', () => this.reset(this.at));
     u.gateSweep.run.addEventListener('click', () => this.sweepGates());
     u.clutterSweep.run.addEventListener('click', () => this.sweepClutter());
@@ -309,7 +321,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
     this.sweepStarted('gate', s);
     // Both associations on the same seeds and gates: individual ML first (the chapter's).
     this.gateJob.start(
-      { configs: ASSOCIATIONS.map((association) => ({ base: { ...base, association }, seeds: GATE_SWEEP_SEEDS })) },
+      { configs: ASSOCIATIONS.map((association) => ({ base: { ...base, association }, seeds: this.defaults!.gateSweep.seeds })) },
       {
         progress: ({ fraction, results }) => {
           this.sweepProgress('gate', s, fraction, t0);
@@ -365,14 +377,15 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
       leftTitle: `duplicates after ${laps}`,
       rightTitle: `wrong associations in ${laps}`,
       curves,
-      markers: [5.99, 9.21].filter((g) => g >= x[0] && g <= x[x.length - 1]).map((g) => ({ x: g, label: percent(g).replace(".0%", "%") })),
+      // The presets inside the swept range (exercise 6's 95 % gate and the chapter's).
+      markers: this.defaults!.gatePresets.filter((g) => g > x[0] && g < x[x.length - 1]).map((g) => ({ x: g, label: percent(this.ekf, g).replace('.0%', '%') })),
       bandNote: `shaded: quartiles over the ${r.seeds} seeds`,
       idle: `Points are means over ${r.seeds} seeds. Point at one for its numbers.`,
       readout: (i) => {
         const p = pts[i];
         const j = jcbb[i];
         const one = (name: string, q: P) => `${name}: duplicates ${spreadText(q.duplicates)}; wrong associations ${spreadText(q.wrong)}`;
-        return `γ = ${p.gate} (P = ${percent(p.gate)}). ${one('Individual ML', p)}.${j ? ` ${one('JCBB', j)}.` : ''}`;
+        return `γ = ${p.gate} (P = ${percent(this.ekf, p.gate)}). ${one('Individual ML', p)}.${j ? ` ${one('JCBB', j)}.` : ''}`;
       },
     });
     const cells = (q: P | undefined) =>
@@ -380,7 +393,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
     s.numbers.replaceChildren(
       numbersTable(
         ['γ', 'P', 'duplicates: mean', 'median', 'wrong: mean', 'median', 'JCBB duplicates: mean', 'median', 'JCBB wrong: mean', 'median'],
-        pts.map((p, i) => [String(p.gate), percent(p.gate), ...cells(p), ...cells(jcbb[i])]),
+        pts.map((p, i) => [String(p.gate), percent(this.ekf, p.gate), ...cells(p), ...cells(jcbb[i])]),
       ),
     );
     s.summary.textContent = done ? gateSummary(r, results[1]) : '';
@@ -391,7 +404,8 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
   private sweepClutter(): void {
     const s = this.ui.clutterSweep;
     const association = this.association;
-    const base = { straightLengthM: this.loopLength, gate: CHAPTER_GATE, association };
+    const gate = this.defaults!.chapterGate;
+    const base = { straightLengthM: this.loopLength, gate, association };
     const promotion = this.promotion(base);
     const t0 = performance.now();
     this.sweepStarted('clutter', s);
@@ -412,7 +426,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
             'clutter-sweep-seeds': r.seeds,
             'clutter-sweep-steps': r.steps,
             'clutter-sweep-association': association,
-            'clutter-sweep-gate': CHAPTER_GATE,
+            'clutter-sweep-gate': gate,
             'list-stops-helping-at': r.listStopsHelpingAt ?? 'none',
             'with-below-without': r.withBelowWithout,
           });
@@ -475,7 +489,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
         ]),
       ),
     );
-    s.summary.textContent = done ? clutterSummary(r, `γ = ${CHAPTER_GATE}, ${ASSOCIATION_NAME[association]}`, promotion) : '';
+    s.summary.textContent = done ? clutterSummary(r, `γ = ${this.defaults!.chapterGate}, ${ASSOCIATION_NAME[association]}`, promotion) : '';
   }
 
   // ---------------------------------------------------------------- a sweep's life
@@ -526,6 +540,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
   }
 
   protected createLab(ekf: Ekf): PairedView {
+    if (!this.defaults) this.useDefaults(ekf);
     const u = this.ui;
     const settings = {
       seed: this.seed,
@@ -631,9 +646,10 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
     }
 
     // Live landmarks shaded by existence probability 1/(1 + e^−o).
+    const k = this.ekf.chi2Quantile(2, ELLIPSE_PROBABILITY);
     for (const m of f.landmarks) {
       const p = 1 / (1 + Math.exp(-m.existence));
-      ellipsePath(ctx, v, m.x, m.y, m.cxx, m.cxy, m.cyy);
+      ellipsePath(ctx, v, m.x, m.y, m.cxx, m.cxy, m.cyy, k);
       ctx.fillStyle = `rgba(123,63,179,${(0.08 + 0.5 * p).toFixed(3)})`;
       ctx.fill();
       ctx.strokeStyle = m.falseLandmark ? '#d1008f' : m.duplicate ? '#c0392b' : '#7b3fb3';
@@ -654,7 +670,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
         ctx.stroke();
       }
     }
-    poseMarks(ctx, v, f);
+    poseMarks(ctx, v, f, k);
   }
 
   private drawCounters(f: PairedFrame): void {

@@ -13,7 +13,7 @@ import { h, choice, legend, metres, reducedMotion } from './ui';
 import { Widget } from './widget';
 import { Chunked } from './chunked';
 import { Transport } from './transport';
-import { mapView, ellipsePath, robot, strokeTrail } from './draw';
+import { mapView, ellipsePath, robot, strokeTrail, ELLIPSE_PROBABILITY } from './draw';
 
 /** How near the viewport the widget must come before it fetches the export: about a
  * screen's scroll ahead, so the run is there when the reader arrives. */
@@ -333,10 +333,11 @@ export class EkfRealData extends Widget {
       ctx.fillRect(v.x(m.x) - 3.5, v.y(m.y) - 3.5, 7, 7);
       ctx.fillText(String(m.subject), v.x(m.x) + 5, v.y(m.y) - 5);
     }
+    const k = this.runs.chi2Quantile(2, ELLIPSE_PROBABILITY);
     for (const m of s.landmarks) {
       const [a, b, cc] = m.covariance;
       const robotBorn = m.identity?.robot === true;
-      ellipsePath(ctx, v, m.x, m.y, a, b, cc);
+      ellipsePath(ctx, v, m.x, m.y, a, b, cc, k);
       ctx.fillStyle = robotBorn ? 'rgba(192,57,43,0.15)' : 'rgba(123,63,179,0.12)';
       ctx.fill();
       ctx.strokeStyle = robotBorn ? '#c0392b' : '#7b3fb3';
@@ -344,7 +345,7 @@ export class EkfRealData extends Widget {
       ctx.stroke();
     }
     const P = s.poseCovariance;
-    ellipsePath(ctx, v, s.estimatedPose[0], s.estimatedPose[1], P[0], P[1], P[3]);
+    ellipsePath(ctx, v, s.estimatedPose[0], s.estimatedPose[1], P[0], P[1], P[3], k);
     ctx.strokeStyle = '#7b3fb3';
     ctx.stroke();
     if (s.truePose) robot(ctx, v, s.truePose[0], s.truePose[1], s.truePose[2], '#222', true);

@@ -12,13 +12,14 @@ use crate::filter::Association;
 use crate::labs::association_sweeps::{ClutterSweepPlan, GateSweepPlan};
 use crate::labs::chunked::{Chain, Stepper};
 use crate::labs::{
-    list_stops_helping_at, ClutterSweepConfig, GateSweepConfig, PoisonedConfig, CLUTTER_SWEEP_RATES, LIST_HELPS_FACTOR,
+    list_stops_helping_at, ClutterSweepConfig, GateSweepConfig, PoisonedConfig, CHAPTER_GATE, CLUTTER_SWEEP_RATES,
+    LIST_HELPS_FACTOR,
 };
 use crate::sim::WorldConfig;
 use crate::SlamError;
 
 /// The gates (χ²(2) values) F5 sweeps, smallest first.
-pub const F5_GATES: [f64; 4] = [3.0, 5.99, 9.21, 20.0];
+pub const F5_GATES: [f64; 4] = [3.0, 5.99, CHAPTER_GATE, 20.0];
 
 /// F5: duplicates and wrong associations per gate, and false landmarks with and
 /// without the provisional list.
