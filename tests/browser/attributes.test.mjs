@@ -542,7 +542,8 @@ describe('an invalid value', () => {
     await settled(w.page, t);
     const shown = await shadowText(w.page, t, '.warnings');
     assert.match(shown, /clutter-rate="lots" is not accepted: clutter-rate takes a number in \[0, 3\] \(per step\)\. Using the default, 0\.5\./);
-    assert.match(shown, /gate="99" is not accepted: gate takes a number in \[1, 25\]\. Using the default, 9\.21\./);
+    // The default is the package's (data-gate above reads it: 9.21); the warning names where it comes from.
+    assert.match(shown, /gate="99" is not accepted: gate takes a number in \[1, 25\]\. Using the default, the chapter’s γ_gate, the package’s runDefaults\(\)\.chapterGate\./);
     // From a valid value other than the default, an invalid one goes to the default.
     for (const [tag, name, good, bad, readout, dflt] of [
       ['ekf-loop-lab', 'straight-length-m', '30', '61', 'data-straight-length-m', 14],
