@@ -5,13 +5,13 @@
 //! - nalgebra fields cross as plain arrays of numbers, matrices row-major
 //!   ([`row_major`], for `#[serde(with = "…")]`);
 //! - [`Config`] crosses as one flat object of camelCase keys, every key optional on the
-//!   way in (a missing key is the chapter's default) and every key present on the way
-//!   out ([`FlatConfig`], `Config`'s `#[serde(from, into)]` form).
+//!   way in (a missing key is the chapter's default, by `#[serde(default)]`) and every key
+//!   present on the way out ([`FlatConfig`], `Config`'s `#[serde(from, into)]` form).
 
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
-use super::{Association, Config, Linearization, UpdateMode};
+use super::{Association, AssociationConfig, Config, Linearization, NoiseConfig, SensorConfig, UpdateMode};
 
 /// A fixed-size nalgebra matrix or vector as a flat array of its entries in row-major
 /// order (a vector: its entries in order); reading checks the count.
@@ -53,132 +53,111 @@ pub enum Metric {
 }
 
 /// [`Config`] as one flat object: every field of its nested structs at the top level,
-/// camelCase, each optional. Read from a partial object it is the defaults with the
-/// given fields overridden (not validated here: [`Config::validate`] is); written from a
-/// full [`Config`] every field is present, in this order.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "camelCase")]
+/// camelCase. Read from a partial object it is the defaults with the given fields
+/// overridden (`#[serde(default)]` over the flat form of [`Config::default`]; not validated
+/// here: [`Config::validate`] is); written from a full [`Config`] every field is present, in
+/// this order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields, rename_all = "camelCase")]
 pub(crate) struct FlatConfig {
-    #[serde(skip_serializing_if = "Option::is_none")]
-    along_track: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    cross_track: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    heading_per_metre: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    heading_per_radian: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    sigma_r: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    sigma_phi: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    max_range: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    field_of_view: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    gate_probability: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    new_probability: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    metric: Option<Metric>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    provisional: Option<bool>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    promote_after: Option<u32>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    candidate_window: Option<u32>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    existence_initial: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    existence_hit: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    existence_miss: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    existence_max: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    existence_floor: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    view_margin_range: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    view_margin_angle: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    initial_pose: Option<[f64; 3]>,
+    along_track: f64,
+    cross_track: f64,
+    heading_per_metre: f64,
+    heading_per_radian: f64,
+    sigma_r: f64,
+    sigma_phi: f64,
+    max_range: f64,
+    field_of_view: f64,
+    gate_probability: f64,
+    new_probability: f64,
+    metric: Metric,
+    provisional: bool,
+    promote_after: u32,
+    candidate_window: u32,
+    existence_initial: f64,
+    existence_hit: f64,
+    existence_miss: f64,
+    existence_max: f64,
+    existence_floor: f64,
+    view_margin_range: f64,
+    view_margin_angle: f64,
+    initial_pose: [f64; 3],
     /// Σxx,0, row-major.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    initial_covariance: Option<[f64; 9]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    max_landmarks: Option<u32>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    max_dt: Option<f64>,
+    initial_covariance: [f64; 9],
+    max_landmarks: u32,
+    max_dt: f64,
     /// Largest plausible |v|, m/s (default 50).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    max_speed: Option<f64>,
+    max_speed: f64,
     /// Largest plausible |ω|, rad/s (default 50).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    max_turn_rate: Option<f64>,
+    max_turn_rate: f64,
     /// Largest plausible measured range, m (default 1000; at least `maxRange`).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    max_measurement_range: Option<f64>,
+    max_measurement_range: f64,
     /// Largest plausible |x| and |y| of the robot, m (default 100 000).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    max_position: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    linearization: Option<Linearization>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    update_mode: Option<UpdateMode>,
+    max_position: f64,
+    linearization: Linearization,
+    update_mode: UpdateMode,
     /// [`AssociationConfig::method`](super::AssociationConfig::method).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    association: Option<Association>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    jcbb_max_nodes: Option<u32>,
+    association: Association,
+    jcbb_max_nodes: u32,
+}
+
+impl Default for FlatConfig {
+    fn default() -> Self {
+        Config::default().into()
+    }
+}
+
+impl From<bool> for Metric {
+    /// The metric of [`AssociationConfig::use_log_det`](super::AssociationConfig::use_log_det).
+    fn from(use_log_det: bool) -> Metric {
+        if use_log_det {
+            Metric::Likelihood
+        } else {
+            Metric::Mahalanobis
+        }
+    }
 }
 
 impl From<FlatConfig> for Config {
     fn from(f: FlatConfig) -> Config {
-        let mut c = Config::default();
-        macro_rules! set {
-            ($dst:expr, $src:expr) => {
-                if let Some(v) = $src {
-                    $dst = v;
-                }
-            };
+        Config {
+            noise: NoiseConfig {
+                along_track: f.along_track,
+                cross_track: f.cross_track,
+                heading_per_metre: f.heading_per_metre,
+                heading_per_radian: f.heading_per_radian,
+                sigma_r: f.sigma_r,
+                sigma_phi: f.sigma_phi,
+            },
+            sensor: SensorConfig { max_range: f.max_range, field_of_view: f.field_of_view },
+            association: AssociationConfig {
+                gate_probability: f.gate_probability,
+                new_probability: f.new_probability,
+                use_log_det: f.metric == Metric::Likelihood,
+                provisional: f.provisional,
+                promote_after: f.promote_after,
+                candidate_window: f.candidate_window,
+                existence_initial: f.existence_initial,
+                existence_hit: f.existence_hit,
+                existence_miss: f.existence_miss,
+                existence_max: f.existence_max,
+                existence_floor: f.existence_floor,
+                view_margin_range: f.view_margin_range,
+                view_margin_angle: f.view_margin_angle,
+                method: f.association,
+                jcbb_max_nodes: f.jcbb_max_nodes,
+            },
+            initial_pose: Vector3::from(f.initial_pose),
+            initial_covariance: Matrix3::from_row_slice(&f.initial_covariance),
+            max_landmarks: f.max_landmarks as usize,
+            max_dt: f.max_dt,
+            max_speed: f.max_speed,
+            max_turn_rate: f.max_turn_rate,
+            max_measurement_range: f.max_measurement_range,
+            max_position: f.max_position,
+            linearization: f.linearization,
+            update_mode: f.update_mode,
         }
-        let n = &mut c.noise;
-        set!(n.along_track, f.along_track);
-        set!(n.cross_track, f.cross_track);
-        set!(n.heading_per_metre, f.heading_per_metre);
-        set!(n.heading_per_radian, f.heading_per_radian);
-        set!(n.sigma_r, f.sigma_r);
-        set!(n.sigma_phi, f.sigma_phi);
-        set!(c.sensor.max_range, f.max_range);
-        set!(c.sensor.field_of_view, f.field_of_view);
-        let a = &mut c.association;
-        set!(a.gate_probability, f.gate_probability);
-        set!(a.new_probability, f.new_probability);
-        set!(a.use_log_det, f.metric.map(|m| m == Metric::Likelihood));
-        set!(a.provisional, f.provisional);
-        set!(a.promote_after, f.promote_after);
-        set!(a.candidate_window, f.candidate_window);
-        set!(a.existence_initial, f.existence_initial);
-        set!(a.existence_hit, f.existence_hit);
-        set!(a.existence_miss, f.existence_miss);
-        set!(a.existence_max, f.existence_max);
-        set!(a.existence_floor, f.existence_floor);
-        set!(a.view_margin_range, f.view_margin_range);
-        set!(a.view_margin_angle, f.view_margin_angle);
-        set!(c.initial_pose, f.initial_pose.map(Vector3::from));
-        set!(c.initial_covariance, f.initial_covariance.map(|m| Matrix3::from_row_slice(&m)));
-        set!(c.max_landmarks, f.max_landmarks.map(|m| m as usize));
-        set!(c.max_dt, f.max_dt);
-        set!(c.max_speed, f.max_speed);
-        set!(c.max_turn_rate, f.max_turn_rate);
-        set!(c.max_measurement_range, f.max_measurement_range);
-        set!(c.max_position, f.max_position);
-        set!(c.linearization, f.linearization);
-        set!(c.update_mode, f.update_mode);
-        set!(c.association.method, f.association);
-        set!(c.association.jcbb_max_nodes, f.jcbb_max_nodes);
-        c
     }
 }
 
@@ -187,41 +166,41 @@ impl From<Config> for FlatConfig {
         let (n, a) = (&c.noise, &c.association);
         let m = &c.initial_covariance;
         FlatConfig {
-            along_track: Some(n.along_track),
-            cross_track: Some(n.cross_track),
-            heading_per_metre: Some(n.heading_per_metre),
-            heading_per_radian: Some(n.heading_per_radian),
-            sigma_r: Some(n.sigma_r),
-            sigma_phi: Some(n.sigma_phi),
-            max_range: Some(c.sensor.max_range),
-            field_of_view: Some(c.sensor.field_of_view),
-            gate_probability: Some(a.gate_probability),
-            new_probability: Some(a.new_probability),
-            metric: Some(if a.use_log_det { Metric::Likelihood } else { Metric::Mahalanobis }),
-            provisional: Some(a.provisional),
-            promote_after: Some(a.promote_after),
-            candidate_window: Some(a.candidate_window),
-            existence_initial: Some(a.existence_initial),
-            existence_hit: Some(a.existence_hit),
-            existence_miss: Some(a.existence_miss),
-            existence_max: Some(a.existence_max),
-            existence_floor: Some(a.existence_floor),
-            view_margin_range: Some(a.view_margin_range),
-            view_margin_angle: Some(a.view_margin_angle),
-            initial_pose: Some([c.initial_pose[0], c.initial_pose[1], c.initial_pose[2]]),
-            initial_covariance: Some(core::array::from_fn(|k| m[(k / 3, k % 3)])),
+            along_track: n.along_track,
+            cross_track: n.cross_track,
+            heading_per_metre: n.heading_per_metre,
+            heading_per_radian: n.heading_per_radian,
+            sigma_r: n.sigma_r,
+            sigma_phi: n.sigma_phi,
+            max_range: c.sensor.max_range,
+            field_of_view: c.sensor.field_of_view,
+            gate_probability: a.gate_probability,
+            new_probability: a.new_probability,
+            metric: a.use_log_det.into(),
+            provisional: a.provisional,
+            promote_after: a.promote_after,
+            candidate_window: a.candidate_window,
+            existence_initial: a.existence_initial,
+            existence_hit: a.existence_hit,
+            existence_miss: a.existence_miss,
+            existence_max: a.existence_max,
+            existence_floor: a.existence_floor,
+            view_margin_range: a.view_margin_range,
+            view_margin_angle: a.view_margin_angle,
+            initial_pose: [c.initial_pose[0], c.initial_pose[1], c.initial_pose[2]],
+            initial_covariance: core::array::from_fn(|k| m[(k / 3, k % 3)]),
             // A cap beyond u32 (more landmarks than any filter can hold) is written as the
             // largest u32.
-            max_landmarks: Some(u32::try_from(c.max_landmarks).unwrap_or(u32::MAX)),
-            max_dt: Some(c.max_dt),
-            max_speed: Some(c.max_speed),
-            max_turn_rate: Some(c.max_turn_rate),
-            max_measurement_range: Some(c.max_measurement_range),
-            max_position: Some(c.max_position),
-            linearization: Some(c.linearization),
-            update_mode: Some(c.update_mode),
-            association: Some(a.method),
-            jcbb_max_nodes: Some(a.jcbb_max_nodes),
+            max_landmarks: u32::try_from(c.max_landmarks).unwrap_or(u32::MAX),
+            max_dt: c.max_dt,
+            max_speed: c.max_speed,
+            max_turn_rate: c.max_turn_rate,
+            max_measurement_range: c.max_measurement_range,
+            max_position: c.max_position,
+            linearization: c.linearization,
+            update_mode: c.update_mode,
+            association: a.method,
+            jcbb_max_nodes: a.jcbb_max_nodes,
         }
     }
 }

@@ -15,13 +15,13 @@ use serde::Deserialize;
 use wasm_bindgen::prelude::*;
 
 use ekf_slam::filter::Linearization;
-use ekf_slam::labs::figures::{table::Row, FigureSetup, FigureTable};
+use ekf_slam::labs::figures::{table::PrintedRow, FigureSetup, FigureTable};
 use ekf_slam::labs::{
     self, ClutterSweepConfig, GateSweepConfig, LoopLengthSweepConfig, LoopSweep, SeedPoolConfig, SweepStop, WorldConfig,
 };
-use ekf_slam_wasm_shared::convert::{error, from_js_strict, slam_error, to_js};
+use ekf_slam_wasm_shared::convert::{slam_error, to_js};
 use ekf_slam_wasm_shared::lab_config;
-use ekf_slam_wasm_shared::lab_config::{js_clock, read, PoisonedConfigJs};
+use ekf_slam_wasm_shared::lab_config::{js_clock, read, read_base};
 use ekf_slam_wasm_shared::types::*;
 
 /// `advance`, `progress`, `isDone` and `result` of a JS class over one of the chunked
@@ -57,10 +57,28 @@ macro_rules! chunked_class {
 lab_config!(
     /// A seed pool's config as JS passes it (`SeedPoolConfig` in the `.d.ts`).
     SeedPoolConfigJs {
-    first_seed: Option<u64>,
-    seeds: Option<u32>,
-    laps: Option<u32>,
+    first_seed: u64,
+    seeds: u32,
+    laps: u32,
 });
+
+/// A count as JS passes it; one beyond u32 (no valid count) stays out of range.
+fn count(n: usize) -> u32 {
+    u32::try_from(n).unwrap_or(u32::MAX)
+}
+
+impl Default for SeedPoolConfigJs {
+    fn default() -> Self {
+        let d = SeedPoolConfig::default();
+        SeedPoolConfigJs::from_world(d.world, d.first_seed, count(d.seeds), count(d.laps))
+    }
+}
+
+impl From<SeedPoolConfigJs> for SeedPoolConfig {
+    fn from(c: SeedPoolConfigJs) -> Self {
+        SeedPoolConfig { world: c.world(), first_seed: c.first_seed, seeds: c.seeds as usize, laps: c.laps as usize }
+    }
+}
 
 /// Exercise 4 over many seeds: for seeds `firstSeed …` the loop lab's laps honest and
 /// diagonal-only, per seed the claimed map σ and the map RMSE at every lap's end, pooled
@@ -79,14 +97,7 @@ impl SeedPoolJs {
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<SeedPoolConfigArg>) -> Result<SeedPoolJs, JsError> {
         let c: SeedPoolConfigJs = read(config.map(Into::into), "config")?;
-        let d = SeedPoolConfig::default();
-        let config = SeedPoolConfig {
-            world: c.world(d.world),
-            first_seed: c.first_seed.unwrap_or(d.first_seed),
-            seeds: c.seeds.map_or(d.seeds, |n| n as usize),
-            laps: c.laps.map_or(d.laps, |n| n as usize),
-        };
-        Ok(SeedPoolJs { inner: labs::SeedPool::new(config).map_err(slam_error)? })
+        Ok(SeedPoolJs { inner: labs::SeedPool::new(c.into()).map_err(slam_error)? })
     }
 
     /// Finishes the seed under way (honest and ablated) and returns the progress.
@@ -114,16 +125,51 @@ chunked_class! {
 lab_config!(
     /// A loop-length sweep's config as JS passes it (`LoopLengthSweepConfig`).
     LoopLengthSweepConfigJs {
-    from_m: Option<f64>,
-    to_m: Option<f64>,
-    step_m: Option<f64>,
-    runs: Option<u32>,
-    laps: Option<f64>,
-    batches: Option<u32>,
-    first_seed: Option<u64>,
-    linearization: Option<Linearization>,
-    stop: Option<SweepStop>,
+    from_m: f64,
+    to_m: f64,
+    step_m: f64,
+    runs: u32,
+    laps: f64,
+    batches: u32,
+    first_seed: u64,
+    linearization: Linearization,
+    stop: SweepStop,
 });
+
+impl Default for LoopLengthSweepConfigJs {
+    fn default() -> Self {
+        let d = LoopLengthSweepConfig::default();
+        let s = d.sweep;
+        let (runs, batches) = (count(d.runs), count(d.batches));
+        LoopLengthSweepConfigJs::from_world(
+            d.world,
+            s.from_m,
+            s.to_m,
+            s.step_m,
+            runs,
+            d.laps,
+            batches,
+            d.first_seed,
+            d.linearization,
+            d.stop,
+        )
+    }
+}
+
+impl From<LoopLengthSweepConfigJs> for LoopLengthSweepConfig {
+    fn from(c: LoopLengthSweepConfigJs) -> Self {
+        LoopLengthSweepConfig {
+            world: c.world(),
+            sweep: LoopSweep { from_m: c.from_m, to_m: c.to_m, step_m: c.step_m },
+            runs: c.runs as usize,
+            laps: c.laps,
+            batches: c.batches as usize,
+            first_seed: c.first_seed,
+            linearization: c.linearization,
+            stop: c.stop,
+        }
+    }
+}
 
 /// Exercise 5 over loop lengths: batches of M-run NEES Monte Carlos at every length of a
 /// sweep, each read by the NEES lab's one rule (stays out = every step of the last third
@@ -143,22 +189,7 @@ impl LoopLengthSweepJs {
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<LoopLengthSweepConfigArg>) -> Result<LoopLengthSweepJs, JsError> {
         let c: LoopLengthSweepConfigJs = read(config.map(Into::into), "config")?;
-        let d = LoopLengthSweepConfig::default();
-        let config = LoopLengthSweepConfig {
-            world: c.world(d.world),
-            sweep: LoopSweep {
-                from_m: c.from_m.unwrap_or(d.sweep.from_m),
-                to_m: c.to_m.unwrap_or(d.sweep.to_m),
-                step_m: c.step_m.unwrap_or(d.sweep.step_m),
-            },
-            runs: c.runs.map_or(d.runs, |n| n as usize),
-            laps: c.laps.unwrap_or(d.laps),
-            batches: c.batches.map_or(d.batches, |n| n as usize),
-            first_seed: c.first_seed.unwrap_or(d.first_seed),
-            linearization: c.linearization.unwrap_or(d.linearization),
-            stop: c.stop.unwrap_or(d.stop),
-        };
-        Ok(LoopLengthSweepJs { inner: labs::LoopLengthSweep::new(config).map_err(slam_error)? })
+        Ok(LoopLengthSweepJs { inner: labs::LoopLengthSweep::new(c.into()).map_err(slam_error)? })
     }
 }
 
@@ -171,32 +202,30 @@ chunked_class! {
 
 // ------------------------------------------------------------------ GateSweep, ClutterSweep
 
-/// An association sweep's `base` from JS: a `PoisonedWebConfig` over `default`, refusing
-/// the fields the sweep sets itself.
-fn base(
-    value: &JsValue,
-    default: labs::PoisonedConfig,
-    set_by_sweep: &[&'static str],
-) -> Result<labs::PoisonedConfig, JsError> {
-    let c: PoisonedConfigJs = read(Some(value.clone()), "config.base")?;
-    if let Some(f) = c.given(set_by_sweep) {
-        return Err(error(format!(
-            "config.base field `{}`: the sweep sets it for every run",
-            ekf_slam_wasm_shared::convert::camel_case(f)
-        )));
-    }
-    Ok(c.over(default))
+/// A gate sweep's config as JS passes it (`GateSweepConfig`): every field optional, a
+/// missing one the sweep's default; `base` is read over the sweep's own default base.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(default, deny_unknown_fields, rename_all = "camelCase")]
+struct GateSweepConfigJs {
+    #[serde(with = "serde_wasm_bindgen::preserve")]
+    base: JsValue,
+    gates: Vec<f64>,
+    seeds: u32,
+    first_seed: u64,
+    laps: u32,
 }
 
-#[derive(Debug, Clone, Default, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "camelCase")]
-struct GateSweepConfigJs {
-    #[serde(default, with = "serde_wasm_bindgen::preserve")]
-    base: JsValue,
-    gates: Option<Vec<f64>>,
-    seeds: Option<u32>,
-    first_seed: Option<u64>,
-    laps: Option<u32>,
+impl Default for GateSweepConfigJs {
+    fn default() -> Self {
+        let d = GateSweepConfig::default();
+        GateSweepConfigJs {
+            base: JsValue::UNDEFINED,
+            gates: d.gates,
+            seeds: count(d.seeds),
+            first_seed: d.first_seed,
+            laps: count(d.laps),
+        }
+    }
 }
 
 /// Exercise 6 over many seeds: duplicates, wrong associations and false landmarks after
@@ -217,13 +246,12 @@ impl GateSweepJs {
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<GateSweepConfigArg>) -> Result<GateSweepJs, JsError> {
         let c: GateSweepConfigJs = read(config.map(Into::into), "config")?;
-        let d = GateSweepConfig::default();
         let config = GateSweepConfig {
-            base: if c.base.is_undefined() { d.base } else { base(&c.base, d.base, &["seed", "gate"])? },
-            gates: c.gates.unwrap_or(d.gates),
-            seeds: c.seeds.map_or(d.seeds, |n| n as usize),
-            first_seed: c.first_seed.unwrap_or(d.first_seed),
-            laps: c.laps.map_or(d.laps, |n| n as usize),
+            base: read_base(&c.base, GateSweepConfig::default().base, &["seed", "gate"])?,
+            gates: c.gates,
+            seeds: c.seeds as usize,
+            first_seed: c.first_seed,
+            laps: c.laps as usize,
         };
         Ok(GateSweepJs { inner: labs::GateSweep::new(config).map_err(slam_error)? })
     }
@@ -236,16 +264,32 @@ chunked_class! {
     result: "The gates finished so far.";
 }
 
-#[derive(Debug, Clone, Default, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "camelCase")]
+/// A clutter sweep's config as JS passes it (`ClutterSweepConfig`): every field optional,
+/// a missing one the sweep's default; `base` is read over the sweep's own default base.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(default, deny_unknown_fields, rename_all = "camelCase")]
 struct ClutterSweepConfigJs {
-    #[serde(default, with = "serde_wasm_bindgen::preserve")]
+    #[serde(with = "serde_wasm_bindgen::preserve")]
     base: JsValue,
-    rates: Option<Vec<f64>>,
-    seeds: Option<u32>,
-    first_seed: Option<u64>,
-    steps: Option<u32>,
-    stop_when_list_stops_helping: Option<bool>,
+    rates: Vec<f64>,
+    seeds: u32,
+    first_seed: u64,
+    steps: u32,
+    stop_when_list_stops_helping: bool,
+}
+
+impl Default for ClutterSweepConfigJs {
+    fn default() -> Self {
+        let d = ClutterSweepConfig::default();
+        ClutterSweepConfigJs {
+            base: JsValue::UNDEFINED,
+            rates: d.rates,
+            seeds: count(d.seeds),
+            first_seed: d.first_seed,
+            steps: count(d.steps),
+            stop_when_list_stops_helping: d.stop_when_list_stops_helping,
+        }
+    }
 }
 
 /// Exercise 7 over many seeds: false landmarks after `steps` frames against the clutter
@@ -268,15 +312,14 @@ impl ClutterSweepJs {
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<ClutterSweepConfigArg>) -> Result<ClutterSweepJs, JsError> {
         let c: ClutterSweepConfigJs = read(config.map(Into::into), "config")?;
-        let d = ClutterSweepConfig::default();
-        let set = ["seed", "clutter_rate", "provisional"];
+        let set = ["seed", "clutterRate", "provisional"];
         let config = ClutterSweepConfig {
-            base: if c.base.is_undefined() { d.base } else { base(&c.base, d.base, &set)? },
-            rates: c.rates.unwrap_or(d.rates),
-            seeds: c.seeds.map_or(d.seeds, |n| n as usize),
-            first_seed: c.first_seed.unwrap_or(d.first_seed),
-            steps: c.steps.map_or(d.steps, |n| n as usize),
-            stop_when_list_stops_helping: c.stop_when_list_stops_helping.unwrap_or(d.stop_when_list_stops_helping),
+            base: read_base(&c.base, ClutterSweepConfig::default().base, &set)?,
+            rates: c.rates,
+            seeds: c.seeds as usize,
+            first_seed: c.first_seed,
+            steps: c.steps as usize,
+            stop_when_list_stops_helping: c.stop_when_list_stops_helping,
         };
         Ok(ClutterSweepJs { inner: labs::ClutterSweep::new(config).map_err(slam_error)? })
     }
@@ -291,35 +334,20 @@ chunked_class! {
 
 // ------------------------------------------------------------------ FigureTable
 
+/// The figure table's config as JS passes it (`FigureTableConfig`).
 #[derive(Debug, Clone, Default, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "camelCase")]
+#[serde(default, deny_unknown_fields, rename_all = "camelCase")]
 struct FigureTableConfigJs {
-    quick: Option<bool>,
-}
-
-/// One row of the figure table as JS sees it.
-#[derive(serde::Serialize)]
-#[serde(rename_all = "camelCase")]
-struct FigureRowJs<'a> {
-    figure: &'a str,
-    quantity: &'a str,
-    chapter: &'a str,
-    ours: &'a str,
-    target: String,
-    pass: bool,
     quick: bool,
 }
 
-fn row_js(r: &Row, quick: bool) -> FigureRowJs<'_> {
-    FigureRowJs {
-        figure: r.figure,
-        quantity: &r.quantity,
-        chapter: &r.chapter,
-        ours: &r.ours,
-        target: r.target_text(),
-        pass: r.pass(),
-        quick,
-    }
+/// One row of the figure table as JS sees it: the row as the table prints it, and whether
+/// it was computed at the quick setting.
+#[derive(serde::Serialize)]
+struct FigureRowJs<'a> {
+    #[serde(flatten)]
+    row: PrintedRow<'a>,
+    quick: bool,
 }
 
 /// The chapter's figure table (F1–F7), computed by the same code as the README's
@@ -336,11 +364,8 @@ impl FigureTableJs {
     /// A table with nothing computed yet. Throws on an unknown field or a mistyped value.
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<FigureTableConfigArg>) -> Result<FigureTableJs, JsError> {
-        let c: FigureTableConfigJs = match config.map(JsValue::from) {
-            Some(v) if !v.is_undefined() && !v.is_null() => from_js_strict(&v, "config")?,
-            _ => FigureTableConfigJs::default(),
-        };
-        let setup = if c.quick.unwrap_or(false) { FigureSetup::quick() } else { FigureSetup::default() };
+        let c: FigureTableConfigJs = read(config.map(Into::into), "config")?;
+        let setup = if c.quick { FigureSetup::quick() } else { FigureSetup::default() };
         Ok(FigureTableJs { inner: FigureTable::new(&WorldConfig::default(), setup).map_err(slam_error)? })
     }
 
@@ -355,7 +380,7 @@ impl FigureTableJs {
     /// The rows of the figures done so far, in the table's order.
     pub fn rows(&self) -> FigureRowArray {
         let quick = self.inner.is_quick();
-        to_js(&self.inner.rows().iter().map(|r| row_js(r, quick)).collect::<Vec<_>>()).into()
+        to_js(&self.inner.rows().iter().map(|r| FigureRowJs { row: r.printed(), quick }).collect::<Vec<_>>()).into()
     }
 
     /// The figures done so far, in order ("F1" …).

@@ -1,16 +1,27 @@
-//! What the two modules' bindings share: the flat lab configs (the world's fields, then a
-//! lab's own), the poisoned web's config that the gate and clutter sweeps take as their
-//! base, the strict reader of an optional config object, and the JS clock.
+//! The lab configs as JS passes them: one flat object each, the world's fields (`sigmaR`,
+//! not `noise.sigmaR`) and then the lab's own, every key optional. Each form is
+//! `#[serde(default)]` over the form of the lab's default config, so a missing key is the
+//! lab's default and serde does the filling; converting a form to the core config moves
+//! each field into place. Also the strict reader of an optional config object, and the
+//! JS clock.
 
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 
-use crate::convert::from_js_strict;
-use ekf_slam::filter::Association;
-use ekf_slam::filter::Metric;
+use crate::convert::{error, from_js_strict};
+use ekf_slam::filter::{Association, Metric};
 use ekf_slam::labs::PoisonedConfig;
 
-/// Declares a lab config struct: the world's fields, then the lab's own.
+/// Declares a lab config's JS form `$name`: the world's fields, then the lab's own
+/// (`$field: $ty`), `#[serde(default, deny_unknown_fields)]`, camelCase. The caller
+/// writes its `Default` (the form of the lab's default, through [`from_world`]) and its
+/// conversion to the core config (the world through [`world`]).
+///
+/// The generated `world(&self)` is the world these fields give, and
+/// `from_world(world, …own fields)` the form of a world and the lab's own fields.
+///
+/// [`from_world`]: #from_world
+/// [`world`]: #world
 #[macro_export]
 macro_rules! lab_config {
     ($(#[$meta:meta])* $name:ident { $($(#[$fm:meta])* $field:ident : $ty:ty,)* }) => {
@@ -18,58 +29,83 @@ macro_rules! lab_config {
         ///
         /// Every field is optional (a missing one is the lab's default); the world's
         /// fields are `WorldConfig`'s, flat (`sigmaR`, not `noise.sigmaR`).
-        #[derive(Debug, Clone, Default, ::serde::Deserialize)]
-        #[serde(deny_unknown_fields, rename_all = "camelCase")]
+        #[derive(Debug, Clone, ::serde::Serialize, ::serde::Deserialize)]
+        #[serde(default, deny_unknown_fields, rename_all = "camelCase")]
         pub struct $name {
-            beacons: Option<Vec<[f64; 2]>>,
-            straight_length_m: Option<f64>,
-            turn_radius_m: Option<f64>,
-            speed: Option<f64>,
-            dt: Option<f64>,
-            lookahead_m: Option<f64>,
-            along_track: Option<f64>,
-            cross_track: Option<f64>,
-            heading_per_metre: Option<f64>,
-            heading_per_radian: Option<f64>,
-            sigma_r: Option<f64>,
-            sigma_phi: Option<f64>,
-            max_range: Option<f64>,
-            field_of_view: Option<f64>,
-            clutter_rate: Option<f64>,
-            detection_probability: Option<f64>,
-            initial_sigma: Option<[f64; 3]>,
+            beacons: Vec<[f64; 2]>,
+            straight_length_m: f64,
+            turn_radius_m: f64,
+            speed: f64,
+            dt: f64,
+            lookahead_m: f64,
+            along_track: f64,
+            cross_track: f64,
+            heading_per_metre: f64,
+            heading_per_radian: f64,
+            sigma_r: f64,
+            sigma_phi: f64,
+            max_range: f64,
+            field_of_view: f64,
+            clutter_rate: f64,
+            detection_probability: f64,
+            initial_sigma: [f64; 3],
+            /// The world's detection order: no JS key, the lab's default world's.
+            #[serde(skip)]
+            shuffle_detections: bool,
             $($(#[$fm])* $field: $ty,)*
         }
 
         impl $name {
-            /// `base` with every world field given here overridden.
-            fn world(&self, base: $crate::__private::WorldConfig) -> $crate::__private::WorldConfig {
-                let mut w = base;
-                macro_rules! set {
-                    ($dst:expr, $src:expr) => {
-                        if let Some(v) = $src.clone() {
-                            $dst = v;
-                        }
-                    };
+            /// The world these fields give.
+            pub fn world(&self) -> $crate::__private::WorldConfig {
+                use $crate::__private::{NoiseConfig, SensorConfig, WorldConfig};
+                WorldConfig {
+                    beacons: self.beacons.clone(),
+                    straight_length_m: self.straight_length_m,
+                    turn_radius_m: self.turn_radius_m,
+                    speed: self.speed,
+                    dt: self.dt,
+                    lookahead_m: self.lookahead_m,
+                    noise: NoiseConfig {
+                        along_track: self.along_track,
+                        cross_track: self.cross_track,
+                        heading_per_metre: self.heading_per_metre,
+                        heading_per_radian: self.heading_per_radian,
+                        sigma_r: self.sigma_r,
+                        sigma_phi: self.sigma_phi,
+                    },
+                    sensor: SensorConfig { max_range: self.max_range, field_of_view: self.field_of_view },
+                    clutter_rate: self.clutter_rate,
+                    detection_probability: self.detection_probability,
+                    initial_sigma: self.initial_sigma,
+                    shuffle_detections: self.shuffle_detections,
                 }
-                set!(w.beacons, self.beacons.clone());
-                set!(w.straight_length_m, self.straight_length_m);
-                set!(w.turn_radius_m, self.turn_radius_m);
-                set!(w.speed, self.speed);
-                set!(w.dt, self.dt);
-                set!(w.lookahead_m, self.lookahead_m);
-                set!(w.noise.along_track, self.along_track);
-                set!(w.noise.cross_track, self.cross_track);
-                set!(w.noise.heading_per_metre, self.heading_per_metre);
-                set!(w.noise.heading_per_radian, self.heading_per_radian);
-                set!(w.noise.sigma_r, self.sigma_r);
-                set!(w.noise.sigma_phi, self.sigma_phi);
-                set!(w.sensor.max_range, self.max_range);
-                set!(w.sensor.field_of_view, self.field_of_view);
-                set!(w.clutter_rate, self.clutter_rate);
-                set!(w.detection_probability, self.detection_probability);
-                set!(w.initial_sigma, self.initial_sigma);
-                w
+            }
+
+            /// The form of `world` and the lab's own fields.
+            #[allow(clippy::too_many_arguments)]
+            pub fn from_world(w: $crate::__private::WorldConfig, $($field: $ty),*) -> Self {
+                $name {
+                    beacons: w.beacons,
+                    straight_length_m: w.straight_length_m,
+                    turn_radius_m: w.turn_radius_m,
+                    speed: w.speed,
+                    dt: w.dt,
+                    lookahead_m: w.lookahead_m,
+                    along_track: w.noise.along_track,
+                    cross_track: w.noise.cross_track,
+                    heading_per_metre: w.noise.heading_per_metre,
+                    heading_per_radian: w.noise.heading_per_radian,
+                    sigma_r: w.noise.sigma_r,
+                    sigma_phi: w.noise.sigma_phi,
+                    max_range: w.sensor.max_range,
+                    field_of_view: w.sensor.field_of_view,
+                    clutter_rate: w.clutter_rate,
+                    detection_probability: w.detection_probability,
+                    initial_sigma: w.initial_sigma,
+                    shuffle_detections: w.shuffle_detections,
+                    $($field,)*
+                }
             }
         }
     };
@@ -78,53 +114,86 @@ macro_rules! lab_config {
 pub use lab_config;
 
 lab_config!(
-    /// The poisoned web's config as JS passes it (`PoisonedWebConfig`); also the `base`
-    /// of the gate and clutter sweeps.
+    /// The poisoned web's config as JS passes it (`PoisonedWebConfig`); also, over a
+    /// sweep's own default, the `base` of the gate and clutter sweeps.
     PoisonedConfigJs {
-    seed: Option<u64>,
-    gate: Option<f64>,
-    new_over_gate: Option<f64>,
-    provisional: Option<bool>,
-    metric: Option<Metric>,
-    association: Option<Association>,
+    seed: u64,
+    gate: f64,
+    new_over_gate: f64,
+    provisional: bool,
+    metric: Metric,
+    association: Association,
 });
 
-impl PoisonedConfigJs {
-    /// `base` with every field given here overridden: one place that turns the JS form
-    /// into the core's, for the poisoned web and the sweeps built on it.
-    pub fn over(&self, base: PoisonedConfig) -> PoisonedConfig {
-        // A core field without a JS key keeps the base's value.
-        #[allow(clippy::needless_update)]
-        PoisonedConfig {
-            world: self.world(base.world.clone()),
-            seed: self.seed.unwrap_or(base.seed),
-            gate: self.gate.unwrap_or(base.gate),
-            new_over_gate: self.new_over_gate.unwrap_or(base.new_over_gate),
-            provisional: self.provisional.unwrap_or(base.provisional),
-            use_log_det: self.metric.map_or(base.use_log_det, |m| m == Metric::Likelihood),
-            association: self.association.unwrap_or(base.association),
-            ..base
-        }
+impl From<PoisonedConfig> for PoisonedConfigJs {
+    fn from(c: PoisonedConfig) -> Self {
+        let metric = Metric::from(c.use_log_det);
+        PoisonedConfigJs::from_world(c.world, c.seed, c.gate, c.new_over_gate, c.provisional, metric, c.association)
     }
+}
 
-    /// The first of `fields` (Rust names) given here, for a sweep that sets them itself.
-    pub fn given(&self, fields: &[&'static str]) -> Option<&'static str> {
-        fields.iter().copied().find(|&f| match f {
-            "seed" => self.seed.is_some(),
-            "gate" => self.gate.is_some(),
-            "provisional" => self.provisional.is_some(),
-            "clutter_rate" => self.clutter_rate.is_some(),
-            "association" => self.association.is_some(),
-            _ => false,
-        })
+impl Default for PoisonedConfigJs {
+    fn default() -> Self {
+        PoisonedConfig::default().into()
+    }
+}
+
+impl From<PoisonedConfigJs> for PoisonedConfig {
+    fn from(c: PoisonedConfigJs) -> Self {
+        PoisonedConfig {
+            world: c.world(),
+            seed: c.seed,
+            gate: c.gate,
+            new_over_gate: c.new_over_gate,
+            provisional: c.provisional,
+            use_log_det: c.metric == Metric::Likelihood,
+            association: c.association,
+        }
     }
 }
 
 /// Reads an optional config object strictly (`undefined`/`null` → all defaults).
+///
+/// # Errors
+/// A JS `Error` naming the first unknown or mistyped key ([`from_js_strict`]).
 pub fn read<T: serde::de::DeserializeOwned + Default>(v: Option<JsValue>, what: &str) -> Result<T, JsError> {
     match v {
         Some(v) if !v.is_undefined() && !v.is_null() => from_js_strict(&v, what),
         _ => Ok(T::default()),
+    }
+}
+
+/// An association sweep's `base` (a `PoisonedWebConfig` object, strictly) over the sweep's
+/// own default base: a key the object leaves out keeps `default`'s value. The keys in
+/// `set_by_sweep` (camelCase) are refused: the sweep sets them for every run.
+///
+/// # Errors
+/// A JS `Error` naming a key the sweep sets, or the first unknown or mistyped key.
+pub fn read_base(value: &JsValue, default: PoisonedConfig, set_by_sweep: &[&str]) -> Result<PoisonedConfig, JsError> {
+    if value.is_undefined() || value.is_null() {
+        return Ok(default);
+    }
+    if value.is_object() {
+        if let Some(k) =
+            set_by_sweep.iter().find(|k| js_sys::Reflect::has(value, &JsValue::from_str(k)).unwrap_or(false))
+        {
+            return Err(error(format!("config.base field `{k}`: the sweep sets it for every run")));
+        }
+    }
+    // The given keys over the default's, then the strict read of the whole.
+    let defaults: js_sys::Object = crate::convert::to_js(&PoisonedConfigJs::from(default)).unchecked_into();
+    let merged = js_sys::Object::assign(&defaults, value.unchecked_ref::<js_sys::Object>());
+    let c: PoisonedConfigJs = from_js_strict(&value_or(value, merged.into()), "config.base")?;
+    Ok(c.into())
+}
+
+/// `merged` when `value` is a plain object (whose keys it holds over the defaults), else
+/// `value` itself, so that the strict reader names what it is.
+fn value_or(value: &JsValue, merged: JsValue) -> JsValue {
+    if value.is_object() && !js_sys::Array::is_array(value) {
+        merged
+    } else {
+        value.clone()
     }
 }
 

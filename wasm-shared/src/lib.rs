@@ -21,5 +21,6 @@ pub mod types;
 /// What the crate's macros name from the crate's callers.
 #[doc(hidden)]
 pub mod __private {
+    pub use ekf_slam::filter::{NoiseConfig, SensorConfig};
     pub use ekf_slam::labs::WorldConfig;
 }

@@ -14,8 +14,7 @@ use super::slam::WasmEkfSlam;
 use ekf_slam::filter::Linearization;
 use ekf_slam::labs::figures::{FigureSetup, F5_GATES};
 use ekf_slam::labs::{
-    self, LoopConfig, NeesConfig, PoisonedConfig, ScalingConfig, ScalingFit, ScalingPoint, WorldConfig,
-    MAX_SCALING_LANDMARKS,
+    self, LoopConfig, NeesConfig, ScalingConfig, ScalingFit, ScalingPoint, WorldConfig, MAX_SCALING_LANDMARKS,
 };
 use ekf_slam::sim::Bounds;
 use ekf_slam::EkfSlam;
@@ -27,26 +26,85 @@ use ekf_slam_wasm_shared::types::*;
 lab_config!(
     /// The loop lab's config as JS passes it (`LoopLabConfig` in the `.d.ts`).
     LoopConfigJs {
-    seed: Option<u64>,
-    diagonal_only: Option<bool>,
+    seed: u64,
+    diagonal_only: bool,
 });
+
+impl Default for LoopConfigJs {
+    fn default() -> Self {
+        let d = LoopConfig::default();
+        LoopConfigJs::from_world(d.world, d.seed, d.diagonal_only)
+    }
+}
+
+impl From<LoopConfigJs> for LoopConfig {
+    fn from(c: LoopConfigJs) -> Self {
+        LoopConfig { world: c.world(), seed: c.seed, diagonal_only: c.diagonal_only }
+    }
+}
 
 lab_config!(
     /// The NEES lab's config as JS passes it (`NeesLabConfig`).
     NeesConfigJs {
-    seed: Option<u64>,
-    runs: Option<u32>,
-    laps: Option<f64>,
-    probability: Option<f64>,
-    linearization: Option<Linearization>,
+    seed: u64,
+    runs: u32,
+    laps: f64,
+    probability: f64,
+    linearization: Linearization,
 });
 
-#[derive(Debug, Clone, Default, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "camelCase")]
+impl Default for NeesConfigJs {
+    fn default() -> Self {
+        let d = NeesConfig::default();
+        // A count beyond u32 is no valid run count: it stays out of range as u32::MAX.
+        let runs = u32::try_from(d.runs).unwrap_or(u32::MAX);
+        NeesConfigJs::from_world(d.world, d.seed, runs, d.laps, d.probability, d.linearization)
+    }
+}
+
+impl From<NeesConfigJs> for NeesConfig {
+    fn from(c: NeesConfigJs) -> Self {
+        NeesConfig {
+            world: c.world(),
+            seed: c.seed,
+            runs: c.runs as usize,
+            laps: c.laps,
+            probability: c.probability,
+            linearization: c.linearization,
+        }
+    }
+}
+
+/// The scaling meter's config as JS passes it (`ScalingMeterConfig`): every field
+/// optional, a missing one the meter's default.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(default, deny_unknown_fields, rename_all = "camelCase")]
 struct ScalingConfigJs {
-    landmark_counts: Option<Vec<u32>>,
-    updates_per_point: Option<u32>,
-    seed: Option<u64>,
+    landmark_counts: Vec<u32>,
+    updates_per_point: u32,
+    seed: u64,
+}
+
+impl Default for ScalingConfigJs {
+    fn default() -> Self {
+        let d = ScalingConfig::default();
+        let small = |n: usize| u32::try_from(n).unwrap_or(u32::MAX);
+        ScalingConfigJs {
+            landmark_counts: d.landmark_counts.into_iter().map(small).collect(),
+            updates_per_point: small(d.updates_per_point),
+            seed: d.seed,
+        }
+    }
+}
+
+impl From<ScalingConfigJs> for ScalingConfig {
+    fn from(c: ScalingConfigJs) -> Self {
+        ScalingConfig {
+            landmark_counts: c.landmark_counts.into_iter().map(|n| n as usize).collect(),
+            updates_per_point: c.updates_per_point as usize,
+            seed: c.seed,
+        }
+    }
 }
 
 // ------------------------------------------------------------------ snapshot shapes
@@ -125,13 +183,7 @@ impl LoopLabJs {
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<LoopConfigArg>) -> Result<LoopLabJs, JsError> {
         let c: LoopConfigJs = read(config.map(Into::into), "config")?;
-        let d = LoopConfig::default();
-        let config = LoopConfig {
-            world: c.world(d.world),
-            seed: c.seed.unwrap_or(d.seed),
-            diagonal_only: c.diagonal_only.unwrap_or(d.diagonal_only),
-        };
-        Ok(LoopLabJs { inner: labs::LoopLab::new(config).map_err(slam_error)? })
+        Ok(LoopLabJs { inner: labs::LoopLab::new(c.into()).map_err(slam_error)? })
     }
 
     /// Advances k frames (k = 0 just reads) and returns the lab after them, with the
@@ -194,16 +246,7 @@ impl NeesLabJs {
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<NeesConfigArg>) -> Result<NeesLabJs, JsError> {
         let c: NeesConfigJs = read(config.map(Into::into), "config")?;
-        let d = NeesConfig::default();
-        let config = NeesConfig {
-            world: c.world(d.world),
-            seed: c.seed.unwrap_or(d.seed),
-            runs: c.runs.map_or(d.runs, |r| r as usize),
-            laps: c.laps.unwrap_or(d.laps),
-            probability: c.probability.unwrap_or(d.probability),
-            linearization: c.linearization.unwrap_or(d.linearization),
-        };
-        Ok(NeesLabJs { inner: labs::NeesLab::new(config).map_err(slam_error)? })
+        Ok(NeesLabJs { inner: labs::NeesLab::new(c.into()).map_err(slam_error)? })
     }
 
     /// Does up to `budget` run-steps (one filter step of one run each) and returns the
@@ -414,12 +457,7 @@ impl ScalingMeterJs {
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<ScalingConfigArg>) -> Result<ScalingMeterJs, JsError> {
         let c: ScalingConfigJs = read(config.map(Into::into), "config")?;
-        let d = ScalingConfig::default();
-        let config = ScalingConfig {
-            landmark_counts: c.landmark_counts.map_or(d.landmark_counts, |v| v.iter().map(|&n| n as usize).collect()),
-            updates_per_point: c.updates_per_point.map_or(d.updates_per_point, |u| u as usize),
-            seed: c.seed.unwrap_or(d.seed),
-        };
+        let config = ScalingConfig::from(c);
         let empty = EkfSlam::new(ekf_slam::filter::Config::default()).map_err(slam_error)?;
         Ok(ScalingMeterJs { inner: labs::ScalingMeter::new(config).map_err(slam_error)?, empty })
     }
@@ -513,8 +551,7 @@ impl PoisonedWebJs {
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<PoisonedConfigArg>) -> Result<PoisonedWebJs, JsError> {
         let c: PoisonedConfigJs = read(config.map(Into::into), "config")?;
-        let config = c.over(PoisonedConfig::default());
-        Ok(PoisonedWebJs { inner: labs::PoisonedWeb::new(config).map_err(slam_error)? })
+        Ok(PoisonedWebJs { inner: labs::PoisonedWeb::new(c.into()).map_err(slam_error)? })
     }
 
     /// Advances k frames and returns the lab after them, with every event of the k

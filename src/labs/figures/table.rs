@@ -222,33 +222,50 @@ impl Row {
             None => self.target.to_string(),
         }
     }
+
+    /// The row as the table prints it, and whether it passes.
+    pub fn printed(&self) -> PrintedRow<'_> {
+        PrintedRow {
+            figure: self.figure,
+            quantity: &self.quantity,
+            chapter: &self.chapter,
+            ours: &self.ours,
+            target: self.target_text(),
+            pass: self.pass(),
+        }
+    }
 }
 
-/// A row as the JSON lists it: the table's text, the pass flag, and the data behind them.
+/// A row as the table prints it: its columns and whether it passes. Serialized, it opens
+/// every row of `chapter_figures --json` and of the package's `FigureTable.rows()`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PrintedRow<'a> {
+    /// The figure, "F1" … "F7".
+    pub figure: &'a str,
+    /// What is measured, with its unit.
+    pub quantity: &'a str,
+    /// The chapter's value or claim.
+    pub chapter: &'a str,
+    /// Our value, as the table prints it.
+    pub ours: &'a str,
+    /// The target, as the table prints it ([`Row::target_text`]).
+    pub target: String,
+    /// The row meets its target ([`Row::pass`]).
+    pub pass: bool,
+}
+
+/// A row as the JSON lists it: the printed row, then the data behind it.
 #[derive(Serialize)]
 pub(super) struct RowJson<'a> {
-    figure: &'a str,
-    quantity: &'a str,
-    chapter: &'a str,
-    ours: &'a str,
-    target: String,
-    pass: bool,
+    #[serde(flatten)]
+    printed: PrintedRow<'a>,
     measured: &'a Measured,
     check: &'a Target,
 }
 
 impl<'a> From<&'a Row> for RowJson<'a> {
     fn from(r: &'a Row) -> Self {
-        RowJson {
-            figure: r.figure,
-            quantity: &r.quantity,
-            chapter: &r.chapter,
-            ours: &r.ours,
-            target: r.target_text(),
-            pass: r.pass(),
-            measured: &r.measured,
-            check: &r.target,
-        }
+        RowJson { printed: r.printed(), measured: &r.measured, check: &r.target }
     }
 }
 
