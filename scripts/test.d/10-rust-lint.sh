@@ -4,8 +4,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 cargo fmt --all --check
-# The core crate, natively (its tests, examples and the native benchmark).
+# The core crate, natively (its tests, examples and the native benchmark), and with the
+# TypeScript declarations the binding crates' build scripts render.
 cargo clippy --all-targets -- -D warnings
+cargo clippy --lib --features typescript -- -D warnings
+cargo clippy -p ekf-slam-wasm-shared --lib --features typescript -- -D warnings
 # The binding crates, for the target they are built for: the package's two modules, what
 # they share, and the benchmark's exports (with their wasm tests).
 cargo clippy --target wasm32-unknown-unknown --all-targets \

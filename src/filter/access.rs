@@ -12,14 +12,17 @@ use super::{consistency, landmark_index, Candidate, Config, EkfSlam, Linearizati
 /// update would compute it (see [`EkfSlam::innovation`]). Serde form: `{ nu: [2], s: [4
 /// row-major], nis }`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 pub struct Innovation {
     /// ν = z − ẑ, the bearing wrapped to (−π, π].
     #[serde(with = "super::serde_form::row_major")]
+    #[cfg_attr(feature = "typescript", ts(type = "[number, number]"))]
     pub nu: Vector2<f64>,
     /// S = H Σ Hᵀ + Q (2×2, symmetrized), with H where the configured linearization
     /// evaluates it and Σ in the filter's own error coordinates (Cov(ζ) for
     /// [`Linearization::RightInvariant`]).
     #[serde(with = "super::serde_form::row_major")]
+    #[cfg_attr(feature = "typescript", ts(type = "[number, number, number, number]"))]
     pub s: Matrix2<f64>,
     /// π = νᵀ S⁻¹ ν, the Mahalanobis distance the gates compare, solved by the Cholesky
     /// factor of S that the update uses.

@@ -9,6 +9,7 @@ pub use super::models::NoiseConfig;
 /// Where the filter linearizes its models — the seam the chapter's first exit
 /// ("better linearization") plugs into.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 #[non_exhaustive]
 pub enum Linearization {
@@ -25,6 +26,7 @@ pub enum Linearization {
 
 /// How the observations of one frame are folded in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "lowercase")]
 #[non_exhaustive]
 pub enum UpdateMode {
@@ -41,6 +43,7 @@ pub enum UpdateMode {
 ///
 /// Serde form (the flat config's `association`): `"individual"` or `"jcbb"`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "lowercase")]
 #[non_exhaustive]
 pub enum Association {

@@ -12,6 +12,7 @@ use super::{Association, EkfSlam};
 /// One detected feature: range and bearing in the robot frame, and — for known
 /// correspondences — the landmark's external id. Serde form: `{ r, phi, id? }`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct Feature {
     /// Range r (m); [`EkfSlam::observe`] requires it finite and positive.
@@ -24,6 +25,7 @@ pub struct Feature {
     /// `Some(id)`: a known correspondence (update that landmark, or give birth to it the
     /// first time it is seen). `None`: the filter associates.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "typescript", ts(optional))]
     pub id: Option<u32>,
 }
 
@@ -44,6 +46,7 @@ impl Feature {
 /// What became of one feature, or of one landmark at the end of a frame. Serde form:
 /// `{ kind, …fields }` with the variant's name camelCase in `kind` (`"mapFull"`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS), ts(rename = "SlamEvent"))]
 #[serde(tag = "kind", rename_all = "camelCase")]
 #[non_exhaustive]
 pub enum Event {

@@ -69,15 +69,18 @@ pub const fn landmark_index(j: usize) -> usize {
 /// A provisional landmark: a point on the shadow map that no filter update touches.
 /// Serde form: camelCase keys, `position` as [x, y], `covariance` as 4 numbers row-major.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS), ts(rename = "CandidateInfo"))]
 #[serde(deny_unknown_fields, rename_all = "camelCase")]
 pub struct Candidate {
     /// Its id, counted separately from landmark ids.
     pub id: u32,
     /// World position, fused from its sightings by their information.
     #[serde(with = "serde_form::row_major")]
+    #[cfg_attr(feature = "typescript", ts(type = "[number, number]"))]
     pub position: Vector2<f64>,
     /// The 2×2 covariance of `position` (world frame).
     #[serde(with = "serde_form::row_major")]
+    #[cfg_attr(feature = "typescript", ts(type = "[number, number, number, number]"))]
     pub covariance: Matrix2<f64>,
     /// Consistent sightings so far; at `promote_after` it becomes a landmark.
     pub sightings: u32,

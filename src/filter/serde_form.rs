@@ -44,6 +44,7 @@ pub(crate) mod row_major {
 /// Which score ranks the gated association hypotheses: the flat config's `metric`,
 /// which is [`AssociationConfig::use_log_det`](super::AssociationConfig::use_log_det).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "lowercase")]
 pub enum Metric {
     /// π_k alone: the nearest neighbour in Mahalanobis distance (`use_log_det = false`).
@@ -57,48 +58,209 @@ pub enum Metric {
 /// overridden (`#[serde(default)]` over the flat form of [`Config::default`]; not validated
 /// here: [`Config::validate`] is); written from a full [`Config`] every field is present, in
 /// this order.
+///
+/// In TypeScript it is `SlamConfig`: every field optional, `@default` the chapter's lab.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS), ts(rename = "SlamConfig"))]
 #[serde(default, deny_unknown_fields, rename_all = "camelCase")]
 pub(crate) struct FlatConfig {
+    /// Along-track odometry standard deviation per metre travelled, m/m.
+    /// @default 0.02
+    #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
     along_track: f64,
+    /// Cross-track odometry standard deviation per metre travelled, m/m.
+    /// @default 0.01
+    #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
     cross_track: f64,
+    /// Heading standard deviation per metre travelled, rad/m.
+    /// @default 0.08
+    #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
     heading_per_metre: f64,
+    /// Heading standard deviation per radian turned, rad/rad.
+    /// @default 0.02
+    #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
     heading_per_radian: f64,
+    /// Range standard deviation σ_r, m; at least 1e-6.
+    /// @default 0.1
+    #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
     sigma_r: f64,
+    /// Bearing standard deviation σ_φ, rad; at least 1e-6.
+    /// @default 0.05
+    #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
     sigma_phi: f64,
+    /// Sensor range limit, m (for which landmarks count as expected in view; a longer range is still accepted up to `maxMeasurementRange`).
+    /// @default 3
+    #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
     max_range: f64,
+    /// Full field of view centred on the heading, rad, in (0, 2π].
+    /// @default Math.PI
+    #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
     field_of_view: f64,
+    /// Probability whose χ²(2) quantile is the gate γ_gate (see the `gate` getter).
+    /// @default 0.99
+    #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
     gate_probability: f64,
+    /// Probability whose χ²(2) quantile is χ²_new, the new-landmark threshold (see `newThreshold`).
+    /// @default 0.999
+    #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
     new_probability: f64,
+    /// Ranking of gated hypotheses: π_k ('mahalanobis') or π_k + log det S_k ('likelihood').
+    /// @default 'likelihood'
+    #[cfg_attr(feature = "typescript", ts(as = "Option<Metric>", optional))]
     metric: Metric,
+    /// Hold unmatched features on a provisional list before birth.
+    /// @default true
+    #[cfg_attr(feature = "typescript", ts(as = "Option<bool>", optional))]
     provisional: bool,
+    /// Consistent sightings that promote a candidate to a landmark.
+    /// @default 3
+    #[cfg_attr(feature = "typescript", ts(as = "Option<u32>", optional))]
     promote_after: u32,
+    /// Frames within which a candidate must collect them.
+    /// @default 10
+    #[cfg_attr(feature = "typescript", ts(as = "Option<u32>", optional))]
     candidate_window: u32,
+    /// Existence log-odds of a newborn landmark.
+    /// @default 1
+    #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
     existence_initial: f64,
+    /// Added to the log-odds on a match.
+    /// @default 0.5
+    #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
     existence_hit: f64,
+    /// Subtracted when expected in view and missed.
+    /// @default 0.4
+    #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
     existence_miss: f64,
+    /// Cap of the log-odds.
+    /// @default 3
+    #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
     existence_max: f64,
+    /// Below this a landmark is retired.
+    /// @default -1
+    #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
     existence_floor: f64,
+    /// "Expected in view" only this far inside maxRange, m.
+    /// @default 0.3
+    #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
     view_margin_range: f64,
+    /// …and this far inside the field of view's edges, rad.
+    /// @default 0.15
+    #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
     view_margin_angle: f64,
+    /// μ₀'s pose [x, y, θ].
+    /// @default [0, 0, 0]
+    #[cfg_attr(feature = "typescript", ts(as = "Option<PoseArg>", optional))]
     initial_pose: [f64; 3],
-    /// Σxx,0, row-major.
+    /// Σxx,0, 3 × 3 row-major, exactly symmetric and positive semi-definite; its variances at most maxPosition² (x, y) and π² (θ).
+    /// @default [0.05 ** 2, 0, 0, 0, 0.05 ** 2, 0, 0, 0, 0.02 ** 2]
+    #[cfg_attr(feature = "typescript", ts(as = "Option<Vec<f64>>", optional))]
     initial_covariance: [f64; 9],
+    /// Hard cap on the number of landmarks: a frame naming new ids beyond it throws; a bare
+    /// feature that would be born beyond it gets a `mapFull` event.
+    /// @default 2000
+    #[cfg_attr(feature = "typescript", ts(as = "Option<u32>", optional))]
     max_landmarks: u32,
+    /// Largest accepted dt, s.
+    /// @default 10
+    #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
     max_dt: f64,
-    /// Largest plausible |v|, m/s (default 50).
+    /// Largest plausible speed |v|, m/s: `predict` throws, naming v and this limit, for a faster control
+    /// (a unit error or garbage; the chapter's robot drives at 0.75 m/s, the UTIAS robot at most 0.09 m/s).
+    /// @default 50
+    #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
     max_speed: f64,
-    /// Largest plausible |ω|, rad/s (default 50).
+    /// Largest plausible turn rate |ω|, rad/s: `predict` throws, naming ω and this limit, for a faster turn
+    /// (degrees per second, or 1e9; the chapter's robot turns at about 0.5 rad/s, the UTIAS robot at most 0.57 rad/s).
+    /// @default 50
+    #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
     max_turn_rate: f64,
-    /// Largest plausible measured range, m (default 1000; at least `maxRange`).
+    /// Largest plausible measured range, m, at least maxRange: `observe` throws for a feature with a longer range
+    /// (it is not clamped; the UTIAS run's longest range is 8.1 m).
+    /// @default 1000
+    #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
     max_measurement_range: f64,
-    /// Largest plausible |x| and |y| of the robot, m (default 100 000).
+    /// Largest plausible |x| and |y| of every position the filter holds, m: the initial pose must lie within it,
+    /// `predict` throws for a step that would leave it and `observe` for a feature that would create a landmark
+    /// beyond it; an observation whose correction would move a position beyond it is rejected (nis Infinity).
+    /// @default 100000
+    #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
     max_position: f64,
+    /// Where the models are linearized: at the current estimate ('standard'), first-estimates
+    /// Jacobians ('firstEstimates'), or the right-invariant EKF ('rightInvariant').
+    /// @default 'standard'
+    #[cfg_attr(feature = "typescript", ts(as = "Option<Linearization>", optional))]
     linearization: Linearization,
+    /// One observation after another, or all matched observations of a frame in one stacked update.
+    /// @default 'sequential'
+    #[cfg_attr(feature = "typescript", ts(as = "Option<UpdateMode>", optional))]
     update_mode: UpdateMode,
-    /// [`AssociationConfig::method`](super::AssociationConfig::method).
+    /// How a frame's bare features are paired with the map. 'individual': the chapter's maximum
+    /// likelihood, each feature on its own (gated by gateProbability, ranked by `metric`), one after
+    /// another. 'jcbb': joint compatibility branch and bound (Neira & Tardós 2001): all of the frame's
+    /// bare features at once, at the frame's prior, by the hypothesis with the most pairings whose
+    /// stacked innovation — with its full covariance, cross terms through the shared pose and the
+    /// landmarks' correlations — lies inside the χ²(2k) gate at gateProbability, and among those the
+    /// smallest joint distance (+ log det S with metric 'likelihood'); each landmark takes at most one
+    /// feature. Features it leaves unpaired are rejected or go to the provisional list exactly as a
+    /// feature that gated to nothing. Both update modes and all linearizations work with either.
+    /// @default 'individual'
+    #[cfg_attr(feature = "typescript", ts(as = "Option<Association>", optional))]
     association: Association,
+    /// 'jcbb' only: the most search nodes one frame may explore (a positive integer). A frame that
+    /// reaches it keeps the best jointly compatible hypothesis found so far, associates its other bare
+    /// features individually, and reports an `associationCapped` event.
+    /// @default 10000
+    #[cfg_attr(feature = "typescript", ts(as = "Option<u32>", optional))]
     jcbb_max_nodes: u32,
+}
+
+/// `initialPose` as TypeScript types it: three numbers, as a tuple or any number array
+/// (the reader checks the count).
+#[cfg(feature = "typescript")]
+struct PoseArg;
+
+#[cfg(feature = "typescript")]
+impl ts_rs::TS for PoseArg {
+    type WithoutGenerics = Self;
+    type OptionInnerType = Self;
+    fn name(_: &ts_rs::Config) -> String {
+        "[number, number, number] | number[]".into()
+    }
+    fn inline(cfg: &ts_rs::Config) -> String {
+        Self::name(cfg)
+    }
+}
+
+/// [`Config`] in TypeScript is its flat form's `SlamConfig`.
+#[cfg(feature = "typescript")]
+impl ts_rs::TS for Config {
+    type WithoutGenerics = Self;
+    type OptionInnerType = Self;
+    fn name(cfg: &ts_rs::Config) -> String {
+        FlatConfig::name(cfg)
+    }
+    fn inline(cfg: &ts_rs::Config) -> String {
+        FlatConfig::inline(cfg)
+    }
+    fn decl(cfg: &ts_rs::Config) -> String {
+        FlatConfig::decl(cfg)
+    }
+    fn decl_concrete(cfg: &ts_rs::Config) -> String {
+        FlatConfig::decl_concrete(cfg)
+    }
+    fn docs() -> Option<String> {
+        FlatConfig::docs()
+    }
+    fn visit_dependencies(v: &mut impl ts_rs::TypeVisitor)
+    where
+        Self: 'static,
+    {
+        FlatConfig::visit_dependencies(v)
+    }
+    fn output_path() -> Option<std::path::PathBuf> {
+        FlatConfig::output_path()
+    }
 }
 
 impl Default for FlatConfig {

@@ -134,6 +134,7 @@ impl Default for GateSweepConfig {
 
 /// One gate over every seed. Serialized camelCase.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct GatePoint {
     /// γ_gate (χ²(2) value).
@@ -148,6 +149,7 @@ pub struct GatePoint {
 
 /// A gate sweep so far. Serialized camelCase.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct GateSweepResult {
     /// Seeds per gate.
@@ -313,6 +315,7 @@ impl ClutterSweepConfig {
 
 /// One clutter rate over every seed. Serialized camelCase.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct ClutterPoint {
     /// Expected false detections per frame.
@@ -330,6 +333,7 @@ pub struct ClutterPoint {
 /// A clutter sweep so far. Serialized camelCase; `listStopsHelpingAt` absent while no
 /// finished rate meets the rule.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct ClutterSweepResult {
     /// Seeds per rate and list setting.
@@ -342,6 +346,7 @@ pub struct ClutterSweepResult {
     /// The first finished rate above 0 at which the list stops helping
     /// ([`LIST_HELPS_FACTOR`]).
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "typescript", ts(optional))]
     pub list_stops_helping_at: Option<f64>,
     /// At every finished rate above 0 the list leaves fewer false landmarks (on the mean
     /// over seeds) than no list.

@@ -362,6 +362,7 @@ impl<A: Plan, B: Plan<Cell = A::Cell>> Plan for Chain<A, B> {
 /// A sample of a statistic over seeds or batches: its mean, quartiles and extremes, and
 /// every value in order. Serialized camelCase; every number NaN for an empty sample.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct Spread {
     /// The arithmetic mean (summed in order).

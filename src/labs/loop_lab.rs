@@ -25,6 +25,7 @@ pub struct LoopConfig {
 
 /// The lab after a call to [`LoopLab::step`]. Serialized camelCase.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct LoopSnapshot {
     /// Frames done.
@@ -36,6 +37,7 @@ pub struct LoopSnapshot {
     /// μx, the estimated pose.
     pub pose: [f64; 3],
     /// Σxx, 3 × 3 row-major.
+    #[cfg_attr(feature = "typescript", ts(as = "Vec<f64>"))]
     pub pose_covariance: [f64; 9],
     /// √((σx² + σy²)/2) (m).
     pub pose_sigma_m: f64,

@@ -163,6 +163,7 @@ impl Plan for NeesListPlan {
 
 /// When a sweep stops before its last loop length.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 #[non_exhaustive]
 pub enum SweepStop {
@@ -256,6 +257,7 @@ impl LoopLengthSweepConfig {
 
 /// One loop length of a sweep: the batches run there. Serialized camelCase.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct LoopLengthPoint {
     /// The loop's straight length (m).
@@ -278,6 +280,7 @@ pub struct LoopLengthPoint {
 /// A loop-length sweep so far. Serialized camelCase; `shortestLeavingLoopM` and
 /// `medianLeavingLoopM` absent until known.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct LoopLengthSweepResult {
     /// The 95 % band of the M-run mean NEES (3 dof).
@@ -292,15 +295,18 @@ pub struct LoopLengthSweepResult {
     pub points: Vec<LoopLengthPoint>,
     /// Per batch (from `first_seed`): the shortest loop of the finished ones at which it
     /// stays out; `None` while it has not.
+    #[cfg_attr(feature = "typescript", ts(type = "(number | undefined)[]"))]
     pub shortest_by_batch: Vec<Option<f64>>,
     /// Exercise 5's answer by the F4 rule: the median over batches of
     /// `shortest_by_batch`, a batch that never stayed out counting as longest. Known once
     /// the sweep is done (`None` if the median batch never stayed out).
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "typescript", ts(optional))]
     pub shortest_leaving_loop_m: Option<f64>,
     /// The shortest finished loop whose median last-third mean over the batches lies
     /// above the band (the curve's reading).
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "typescript", ts(optional))]
     pub median_leaving_loop_m: Option<f64>,
 }
 

@@ -165,6 +165,7 @@ fn outside(v: f64, band: (f64, f64)) -> bool {
 /// last third is not empty and every one of its steps lies outside the band; then the
 /// last step inside (if any) comes before the last third. Steps are numbered from 1.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct NeesStats {
     /// Fraction of the steps whose mean lies inside the M-run band (0 for no steps).
@@ -177,6 +178,7 @@ pub struct NeesStats {
     pub stays_out: bool,
     /// The last step (from 1) whose mean lies inside the M-run band; `None` if none did.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "typescript", ts(optional))]
     pub last_inside_step: Option<usize>,
     /// Fraction of run 1's steps whose NEES lies inside the single-run band.
     pub single_inside_fraction: f64,
@@ -212,6 +214,7 @@ impl NeesStats {
 /// absent when no step was inside. The statistics are those of [`NeesStats`], over the
 /// steps completed so far (final once the lab is done).
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct NeesSnapshot {
     /// Time steps completed by every run.

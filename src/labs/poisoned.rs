@@ -105,12 +105,14 @@ pub fn chi2_2_probability(g: f64) -> f64 {
 /// One filter event with the true label of the detection behind it. Serialized as the
 /// event's own keys (`kind`, …), then `beacon` (absent when `None`) and `wrong`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 pub struct WebEvent {
     /// What the filter did with the detection's feature (or a retirement).
     #[serde(flatten)]
     pub event: Event,
     /// The detection's true beacon (`None`: clutter; also `None` for `Retired`).
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "typescript", ts(optional))]
     pub beacon: Option<usize>,
     /// A wrong association (see the module docs).
     pub wrong: bool,
@@ -119,15 +121,18 @@ pub struct WebEvent {
 /// One live landmark, judged against the truth. Serialized camelCase, `origin` and
 /// `nearestBeacon` absent when `None`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct LandmarkStatus {
     /// The landmark's id in the filter.
     pub id: u32,
     /// The beacon whose detection gave it birth (`None`: clutter).
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "typescript", ts(optional))]
     pub origin: Option<usize>,
     /// The true beacon nearest its estimate (`None` if the world has no beacon).
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "typescript", ts(optional))]
     pub nearest_beacon: Option<usize>,
     /// Not a false landmark, and not the first landmark that is not false (by slot) whose
     /// nearest beacon is `nearest_beacon` (see the module docs).
@@ -141,6 +146,7 @@ pub struct LandmarkStatus {
 
 /// The lab after a call to [`PoisonedWeb::step`]. Serialized camelCase.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct PoisonedSnapshot {
     /// Frames done.

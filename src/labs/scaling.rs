@@ -44,6 +44,7 @@ impl Default for ScalingConfig {
 /// One measured N. Serialized camelCase. Deserializing (what [`fit_points`] reads back
 /// from JS) needs only `landmarks` and `msPerUpdate`; the other fields default to 0.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct ScalingPoint {
     /// N, the landmarks of the measured filter.
@@ -77,6 +78,7 @@ pub struct ScalingPoint {
 /// quadratic of every point. See [`fit_points`]. Serialized camelCase; deserializing (what
 /// `predictMs` reads back from JS) needs only `c0`, `c1`, `c2` and `exponent`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct ScalingFit {
     /// The constant term (ms).
@@ -96,6 +98,7 @@ pub struct ScalingFit {
     /// The N at which the cost per Σ entry stepped up for the last time (the first point
     /// past the knee, equal to `from_landmarks`), or `None` when it did not.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "typescript", ts(optional))]
     pub knee: Option<usize>,
 }
 

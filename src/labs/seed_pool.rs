@@ -75,6 +75,7 @@ impl SeedPoolConfig {
 
 /// A filter's claim about its map and its actual error. Serialized camelCase.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct ClaimAndError {
     /// Claimed map σ (m): RMS over landmarks and coordinates of the marginal σ.
@@ -98,6 +99,7 @@ impl ClaimAndError {
 
 /// One seed at the end of one lap. Serialized camelCase.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct SeedLap {
     /// The lap (1 for the first).
@@ -112,6 +114,7 @@ pub struct SeedLap {
 
 /// One seed, every lap. Serialized camelCase.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct SeedRecord {
     /// The seed.
@@ -122,6 +125,7 @@ pub struct SeedRecord {
 
 /// Every seed done, pooled, at the end of one lap. Serialized camelCase.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct PooledLap {
     /// The lap (1 for the first).
@@ -136,6 +140,7 @@ pub struct PooledLap {
 
 /// What a pool has done: every finished seed and the pool over them. Serialized camelCase.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct SeedPoolResult {
     /// Frames of one lap (the loop lab stops at multiples of it).

@@ -302,6 +302,7 @@ pub struct Stadium {
 
 /// An axis-aligned box in the world frame (m): `xmin ≤ x ≤ xmax`, `ymin ≤ y ≤ ymax`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 pub struct Bounds {
     /// Smallest x.
     pub xmin: f64,
@@ -406,6 +407,7 @@ impl Stadium {
 /// Serialized as `{ r, phi, beacon? }` (the keys of a JS feature), `beacon` absent for
 /// clutter.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 pub struct Detection {
     /// Range r (m).
     #[serde(rename = "r")]
@@ -415,6 +417,7 @@ pub struct Detection {
     pub bearing: f64,
     /// The true beacon's index; `None` for clutter.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "typescript", ts(optional))]
     pub beacon: Option<usize>,
 }
 

@@ -13,10 +13,12 @@ const pkgDir = fileURLToPath(new URL('pkg/', repoUrl));
 const dts = readFileSync(join(pkgDir, 'ekf_slam.d.ts'), 'utf8');
 
 test('every SlamConfig field documents its @default, and it is the default', () => {
-  const body = dts.slice(dts.indexOf('export interface SlamConfig {'));
-  const block = body.slice(0, body.indexOf('\n}\n'));
+  // The declaration is generated from the Rust type (ts-rs): `export type SlamConfig = { … };`,
+  // each field's doc comment, `@default` its last line, above the field.
+  const body = dts.slice(dts.indexOf('export type SlamConfig = {'));
+  const block = body.slice(0, body.indexOf('};'));
   const documented = {};
-  for (const m of block.matchAll(/@default (.+?) \*\/\s*\n\s*(\w+)\?:/g)) {
+  for (const m of block.matchAll(/@default (.+?)\s*\n\s*\*\/\s*\n\s*(\w+)\?:/g)) {
     documented[m[2]] = new Function(`return (${m[1]});`)();
   }
   const f = new slam.EkfSlam();
@@ -92,6 +94,42 @@ void x; void back; void progress;
     execFileSync(
       tsc,
       ['--noEmit', '--strict', '--target', 'es2022', '--module', 'es2022', '--moduleResolution', 'bundler', '--lib', 'es2022,dom,esnext.disposable', 'page.ts'],
+      { cwd: dir, encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] },
+    );
+  } catch (e) {
+    assert.fail(`tsc: ${e.stdout}${e.stderr}`);
+  }
+});
+
+test('the package README\'s samples type-check, strictly, against the generated declarations', { skip: !existsSync(tsc) && 'no tsc' }, (t) => {
+  const readme = readFileSync(new URL('pkg-template/README.md', repoUrl), 'utf8');
+  // Every fenced js block, and the module script of every html block, in order.
+  const blocks = [...readme.matchAll(/```(js|html)\n([\s\S]*?)```/g)].flatMap(([, lang, body]) =>
+    lang === 'js' ? [body] : [...body.matchAll(/<script type="module">([\s\S]*?)<\/script>/g)].map((m) => m[1]),
+  );
+  assert.ok(blocks.length >= 4, `${blocks.length} samples`);
+  const dir = mkdtempSync(join(tmpdir(), 'ekf-slam-readme-ts-'));
+  t.after(() => rmSync(dir, { recursive: true, force: true }));
+  symlinkSync(pkgDir, join(dir, 'pkg'));
+  // What the samples take from Node, declared as narrowly as they use it (no @types/node here).
+  writeFileSync(join(dir, 'node.d.ts'), "declare module 'node:fs' { export function readFileSync(path: URL | string): Uint8Array; }\n");
+  const files = blocks.map((body, i) => {
+    const file = `sample${i}.ts`;
+    // The package as the samples name it, resolved to the built pkg/.
+    let text = body
+      .replaceAll("'./node_modules/ekf-slam/ekf_slam.js'", "'./pkg/ekf_slam.js'")
+      .replaceAll("from 'ekf-slam/runs'", "from './pkg/runs/ekf_slam_runs.js'")
+      .replaceAll("from 'ekf-slam'", "from './pkg/ekf_slam.js'")
+      .replaceAll("import 'ekf-slam/widgets';", '');
+    // A sample that only shows a call (the JCBB one-liner) uses the class of the sample before it.
+    if (!/\bimport\b/.test(text) && /\bEkfSlam\b/.test(text)) text = `import { EkfSlam } from './pkg/ekf_slam.js';\n${text}`;
+    writeFileSync(join(dir, file), `${text}\nexport {};\n`);
+    return file;
+  });
+  try {
+    execFileSync(
+      tsc,
+      ['--noEmit', '--strict', '--target', 'es2022', '--module', 'es2022', '--moduleResolution', 'bundler', '--lib', 'es2022,dom,esnext.disposable', 'node.d.ts', ...files],
       { cwd: dir, encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] },
     );
   } catch (e) {

@@ -11,17 +11,16 @@
 //! a budget buys roughly even time; adapt it to the time the last call took. The results
 //! do not depend on the budgets: the same config gives the same bits, natively and here.
 
-use serde::Deserialize;
 use wasm_bindgen::prelude::*;
 
-use ekf_slam::filter::Linearization;
-use ekf_slam::labs::figures::{table::PrintedRow, FigureSetup, FigureTable};
-use ekf_slam::labs::{
-    self, ClutterSweepConfig, GateSweepConfig, LoopLengthSweepConfig, LoopSweep, SeedPoolConfig, SweepStop, WorldConfig,
-};
+use ekf_slam::labs::figures::{FigureSetup, FigureTable};
+use ekf_slam::labs::{self, ClutterSweepConfig, GateSweepConfig, WorldConfig};
 use ekf_slam_wasm_shared::convert::{slam_error, to_js};
-use ekf_slam_wasm_shared::lab_config;
-use ekf_slam_wasm_shared::lab_config::{js_clock, read, read_base};
+use ekf_slam_wasm_shared::lab_config::{
+    js_clock, read, read_base, ClutterSweepConfigJs, FigureTableConfigJs, GateSweepConfigJs, LoopLengthSweepConfigJs,
+    SeedPoolConfigJs,
+};
+use ekf_slam_wasm_shared::shapes::FigureRowJs;
 use ekf_slam_wasm_shared::types::*;
 
 /// `advance`, `progress`, `isDone` and `result` of a JS class over one of the chunked
@@ -53,32 +52,6 @@ macro_rules! chunked_class {
 }
 
 // ------------------------------------------------------------------ SeedPool
-
-lab_config!(
-    /// A seed pool's config as JS passes it (`SeedPoolConfig` in the `.d.ts`).
-    SeedPoolConfigJs {
-    first_seed: u64,
-    seeds: u32,
-    laps: u32,
-});
-
-/// A count as JS passes it; one beyond u32 (no valid count) stays out of range.
-fn count(n: usize) -> u32 {
-    u32::try_from(n).unwrap_or(u32::MAX)
-}
-
-impl Default for SeedPoolConfigJs {
-    fn default() -> Self {
-        let d = SeedPoolConfig::default();
-        SeedPoolConfigJs::from_world(d.world, d.first_seed, count(d.seeds), count(d.laps))
-    }
-}
-
-impl From<SeedPoolConfigJs> for SeedPoolConfig {
-    fn from(c: SeedPoolConfigJs) -> Self {
-        SeedPoolConfig { world: c.world(), first_seed: c.first_seed, seeds: c.seeds as usize, laps: c.laps as usize }
-    }
-}
 
 /// Exercise 4 over many seeds: for seeds `firstSeed …` the loop lab's laps honest and
 /// diagonal-only, per seed the claimed map σ and the map RMSE at every lap's end, pooled
@@ -122,55 +95,6 @@ chunked_class! {
 
 // ------------------------------------------------------------------ LoopLengthSweep
 
-lab_config!(
-    /// A loop-length sweep's config as JS passes it (`LoopLengthSweepConfig`).
-    LoopLengthSweepConfigJs {
-    from_m: f64,
-    to_m: f64,
-    step_m: f64,
-    runs: u32,
-    laps: f64,
-    batches: u32,
-    first_seed: u64,
-    linearization: Linearization,
-    stop: SweepStop,
-});
-
-impl Default for LoopLengthSweepConfigJs {
-    fn default() -> Self {
-        let d = LoopLengthSweepConfig::default();
-        let s = d.sweep;
-        let (runs, batches) = (count(d.runs), count(d.batches));
-        LoopLengthSweepConfigJs::from_world(
-            d.world,
-            s.from_m,
-            s.to_m,
-            s.step_m,
-            runs,
-            d.laps,
-            batches,
-            d.first_seed,
-            d.linearization,
-            d.stop,
-        )
-    }
-}
-
-impl From<LoopLengthSweepConfigJs> for LoopLengthSweepConfig {
-    fn from(c: LoopLengthSweepConfigJs) -> Self {
-        LoopLengthSweepConfig {
-            world: c.world(),
-            sweep: LoopSweep { from_m: c.from_m, to_m: c.to_m, step_m: c.step_m },
-            runs: c.runs as usize,
-            laps: c.laps,
-            batches: c.batches as usize,
-            first_seed: c.first_seed,
-            linearization: c.linearization,
-            stop: c.stop,
-        }
-    }
-}
-
 /// Exercise 5 over loop lengths: batches of M-run NEES Monte Carlos at every length of a
 /// sweep, each read by the NEES lab's one rule (stays out = every step of the last third
 /// outside the band). Config: the world's fields (its `straightLengthM` is swept) plus
@@ -201,32 +125,6 @@ chunked_class! {
 }
 
 // ------------------------------------------------------------------ GateSweep, ClutterSweep
-
-/// A gate sweep's config as JS passes it (`GateSweepConfig`): every field optional, a
-/// missing one the sweep's default; `base` is read over the sweep's own default base.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(default, deny_unknown_fields, rename_all = "camelCase")]
-struct GateSweepConfigJs {
-    #[serde(with = "serde_wasm_bindgen::preserve")]
-    base: JsValue,
-    gates: Vec<f64>,
-    seeds: u32,
-    first_seed: u64,
-    laps: u32,
-}
-
-impl Default for GateSweepConfigJs {
-    fn default() -> Self {
-        let d = GateSweepConfig::default();
-        GateSweepConfigJs {
-            base: JsValue::UNDEFINED,
-            gates: d.gates,
-            seeds: count(d.seeds),
-            first_seed: d.first_seed,
-            laps: count(d.laps),
-        }
-    }
-}
 
 /// Exercise 6 over many seeds: duplicates, wrong associations and false landmarks after
 /// `laps` laps against γ_gate. Config: `base` (a `PoisonedWebConfig` without `seed` and
@@ -262,34 +160,6 @@ chunked_class! {
     advance: "Does about `budget` work units (a frame weighted by its map) and returns the progress in [0, 1].";
     progress: "Work done over the estimate of all of it, never decreasing, in [0, 1].";
     result: "The gates finished so far.";
-}
-
-/// A clutter sweep's config as JS passes it (`ClutterSweepConfig`): every field optional,
-/// a missing one the sweep's default; `base` is read over the sweep's own default base.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(default, deny_unknown_fields, rename_all = "camelCase")]
-struct ClutterSweepConfigJs {
-    #[serde(with = "serde_wasm_bindgen::preserve")]
-    base: JsValue,
-    rates: Vec<f64>,
-    seeds: u32,
-    first_seed: u64,
-    steps: u32,
-    stop_when_list_stops_helping: bool,
-}
-
-impl Default for ClutterSweepConfigJs {
-    fn default() -> Self {
-        let d = ClutterSweepConfig::default();
-        ClutterSweepConfigJs {
-            base: JsValue::UNDEFINED,
-            rates: d.rates,
-            seeds: count(d.seeds),
-            first_seed: d.first_seed,
-            steps: count(d.steps),
-            stop_when_list_stops_helping: d.stop_when_list_stops_helping,
-        }
-    }
 }
 
 /// Exercise 7 over many seeds: false landmarks after `steps` frames against the clutter
@@ -334,22 +204,6 @@ chunked_class! {
 
 // ------------------------------------------------------------------ FigureTable
 
-/// The figure table's config as JS passes it (`FigureTableConfig`).
-#[derive(Debug, Clone, Default, Deserialize)]
-#[serde(default, deny_unknown_fields, rename_all = "camelCase")]
-struct FigureTableConfigJs {
-    quick: bool,
-}
-
-/// One row of the figure table as JS sees it: the row as the table prints it, and whether
-/// it was computed at the quick setting.
-#[derive(serde::Serialize)]
-struct FigureRowJs<'a> {
-    #[serde(flatten)]
-    row: PrintedRow<'a>,
-    quick: bool,
-}
-
 /// The chapter's figure table (F1–F7), computed by the same code as the README's
 /// (`chapter_figures`) in small steps: each figure's rows appear as it completes. Config:
 /// `quick` (false) — a smaller Monte Carlo whose rows say they are quick and are not the
@@ -380,7 +234,7 @@ impl FigureTableJs {
     /// The rows of the figures done so far, in the table's order.
     pub fn rows(&self) -> FigureRowArray {
         let quick = self.inner.is_quick();
-        to_js(&self.inner.rows().iter().map(|r| FigureRowJs { row: r.printed(), quick }).collect::<Vec<_>>()).into()
+        to_js(&self.inner.rows().iter().map(|r| FigureRowJs::new(r.printed(), quick)).collect::<Vec<_>>()).into()
     }
 
     /// The figures done so far, in order ("F1" …).

@@ -3,12 +3,11 @@
 //! [`ekf_slam::utias::UtiasReplay`]. The shapes of the objects it returns are the `.d.ts`
 //! interfaces `UtiasSnapshot` and `UtiasSummary` (in [`crate::types`]).
 
-use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
-use ekf_slam::utias::{self, Mode, Subject};
-use ekf_slam::Event;
+use ekf_slam::utias::{self, Mode};
 use ekf_slam_wasm_shared::convert::{error, to_js};
+use ekf_slam_wasm_shared::shapes::{SnapshotJs, SummaryJs};
 use ekf_slam_wasm_shared::types::{UtiasSnapshotObject, UtiasSummaryObject};
 
 fn mode(name: &str) -> Result<Mode, JsError> {
@@ -21,100 +20,6 @@ fn mode(name: &str) -> Result<Mode, JsError> {
 
 fn utias_error(e: utias::UtiasError) -> JsError {
     error(e.to_string())
-}
-
-/// A subject as JS sees it: its number, and whether it is another robot (real clutter).
-#[derive(Serialize)]
-struct SubjectJs {
-    subject: u32,
-    robot: bool,
-}
-
-fn subject(s: Subject) -> SubjectJs {
-    match s {
-        Subject::Landmark(n) => SubjectJs { subject: n, robot: false },
-        Subject::Robot(n) => SubjectJs { subject: n, robot: true },
-    }
-}
-
-#[derive(Serialize)]
-struct LandmarkJs {
-    id: u32,
-    x: f64,
-    y: f64,
-    /// Σ_jj as (xx, xy, yy).
-    covariance: [f64; 3],
-    #[serde(skip_serializing_if = "Option::is_none")]
-    identity: Option<SubjectJs>,
-}
-
-#[derive(Serialize)]
-struct OutcomeJs {
-    /// The reading's true subject (the truth, which the filter does not read in the
-    /// unknown-correspondence mode).
-    truth: SubjectJs,
-    event: Event,
-}
-
-#[derive(Serialize)]
-#[serde(rename_all = "camelCase")]
-struct SnapshotJs {
-    t: f64,
-    events_done: u32,
-    done: bool,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    true_pose: Option<[f64; 3]>,
-    estimated_pose: [f64; 3],
-    /// Σxx as (xx, xy, xθ, yy, yθ, θθ).
-    pose_covariance: [f64; 6],
-    dead_reckoning: [f64; 3],
-    landmarks: Vec<LandmarkJs>,
-    last_frame: Vec<OutcomeJs>,
-}
-
-impl From<&utias::Snapshot> for SnapshotJs {
-    fn from(s: &utias::Snapshot) -> Self {
-        SnapshotJs {
-            t: s.t,
-            events_done: s.events_done as u32,
-            done: s.done,
-            true_pose: s.true_pose,
-            estimated_pose: s.estimated_pose,
-            pose_covariance: s.pose_covariance,
-            dead_reckoning: s.dead_reckoning,
-            landmarks: s
-                .landmarks
-                .iter()
-                .map(|l| LandmarkJs {
-                    id: l.id,
-                    x: l.x,
-                    y: l.y,
-                    covariance: l.covariance,
-                    identity: l.identity.map(subject),
-                })
-                .collect(),
-            last_frame: s.last_frame.iter().map(|o| OutcomeJs { truth: subject(o.subject), event: o.event }).collect(),
-        }
-    }
-}
-
-#[derive(Serialize)]
-#[serde(rename_all = "camelCase")]
-struct SummaryJs {
-    mode: &'static str,
-    instants: u32,
-    frames: u32,
-    pose_rmse_m: f64,
-    dead_reckoning_rmse_m: f64,
-    landmark_rmse_m: f64,
-    landmarks_mapped: u32,
-    landmarks_in_filter: u32,
-    mean_nees: f64,
-    nees_inside_fraction: f64,
-    precision: f64,
-    recall: f64,
-    robot_landmarks_surviving: u32,
-    duplicates: u32,
 }
 
 /// The UTIAS MRCLAM run replayed in the browser: construct it from the bytes of the
@@ -211,23 +116,6 @@ impl UtiasReplayJs {
 
     /// The scores so far against the ground truth.
     pub fn summary(&self) -> UtiasSummaryObject {
-        let s = self.inner.summary();
-        to_js(&SummaryJs {
-            mode: s.mode.name(),
-            instants: s.instants as u32,
-            frames: s.frames as u32,
-            pose_rmse_m: s.pose_rmse_m,
-            dead_reckoning_rmse_m: s.dead_reckoning_rmse_m,
-            landmark_rmse_m: s.landmark_rmse_m,
-            landmarks_mapped: s.landmarks_mapped as u32,
-            landmarks_in_filter: s.landmarks_in_filter as u32,
-            mean_nees: s.mean_nees,
-            nees_inside_fraction: s.nees_inside_fraction,
-            precision: s.precision,
-            recall: s.recall,
-            robot_landmarks_surviving: s.robot_landmarks_surviving as u32,
-            duplicates: s.duplicates as u32,
-        })
-        .into()
+        to_js(&SummaryJs::from(&self.inner.summary())).into()
     }
 }

@@ -6,144 +6,20 @@
 //! `step(k)` returns a small plain snapshot, and the lab's filter is readable through the
 //! same block accessors as `EkfSlam` (row-major copies, and a zero-copy packed view).
 
-use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
 use super::reads::{self, filter_reads};
 use super::slam::WasmEkfSlam;
-use ekf_slam::filter::Linearization;
-use ekf_slam::labs::figures::{FigureSetup, F5_GATES};
-use ekf_slam::labs::{
-    self, LoopConfig, NeesConfig, ScalingConfig, ScalingFit, ScalingPoint, WorldConfig, MAX_SCALING_LANDMARKS,
-};
-use ekf_slam::sim::Bounds;
+use ekf_slam::labs::{self, ScalingConfig, ScalingFit, ScalingPoint, WorldConfig, MAX_SCALING_LANDMARKS};
 use ekf_slam::EkfSlam;
 use ekf_slam_wasm_shared::convert::{array_from_js_strict, error, from_js_strict, slam_error, to_js};
-use ekf_slam_wasm_shared::lab_config;
-use ekf_slam_wasm_shared::lab_config::{js_clock, read, PoisonedConfigJs};
+use ekf_slam_wasm_shared::lab_config::{js_clock, read, LoopConfigJs, NeesConfigJs, PoisonedConfigJs, ScalingConfigJs};
+use ekf_slam_wasm_shared::shapes::{RunDefaultsJs, WorldJs};
 use ekf_slam_wasm_shared::types::*;
 
-lab_config!(
-    /// The loop lab's config as JS passes it (`LoopLabConfig` in the `.d.ts`).
-    LoopConfigJs {
-    seed: u64,
-    diagonal_only: bool,
-});
-
-impl Default for LoopConfigJs {
-    fn default() -> Self {
-        let d = LoopConfig::default();
-        LoopConfigJs::from_world(d.world, d.seed, d.diagonal_only)
-    }
-}
-
-impl From<LoopConfigJs> for LoopConfig {
-    fn from(c: LoopConfigJs) -> Self {
-        LoopConfig { world: c.world(), seed: c.seed, diagonal_only: c.diagonal_only }
-    }
-}
-
-lab_config!(
-    /// The NEES lab's config as JS passes it (`NeesLabConfig`).
-    NeesConfigJs {
-    seed: u64,
-    runs: u32,
-    laps: f64,
-    probability: f64,
-    linearization: Linearization,
-});
-
-impl Default for NeesConfigJs {
-    fn default() -> Self {
-        let d = NeesConfig::default();
-        // A count beyond u32 is no valid run count: it stays out of range as u32::MAX.
-        let runs = u32::try_from(d.runs).unwrap_or(u32::MAX);
-        NeesConfigJs::from_world(d.world, d.seed, runs, d.laps, d.probability, d.linearization)
-    }
-}
-
-impl From<NeesConfigJs> for NeesConfig {
-    fn from(c: NeesConfigJs) -> Self {
-        NeesConfig {
-            world: c.world(),
-            seed: c.seed,
-            runs: c.runs as usize,
-            laps: c.laps,
-            probability: c.probability,
-            linearization: c.linearization,
-        }
-    }
-}
-
-/// The scaling meter's config as JS passes it (`ScalingMeterConfig`): every field
-/// optional, a missing one the meter's default.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(default, deny_unknown_fields, rename_all = "camelCase")]
-struct ScalingConfigJs {
-    landmark_counts: Vec<u32>,
-    updates_per_point: u32,
-    seed: u64,
-}
-
-impl Default for ScalingConfigJs {
-    fn default() -> Self {
-        let d = ScalingConfig::default();
-        let small = |n: usize| u32::try_from(n).unwrap_or(u32::MAX);
-        ScalingConfigJs {
-            landmark_counts: d.landmark_counts.into_iter().map(small).collect(),
-            updates_per_point: small(d.updates_per_point),
-            seed: d.seed,
-        }
-    }
-}
-
-impl From<ScalingConfigJs> for ScalingConfig {
-    fn from(c: ScalingConfigJs) -> Self {
-        ScalingConfig {
-            landmark_counts: c.landmark_counts.into_iter().map(|n| n as usize).collect(),
-            updates_per_point: c.updates_per_point as usize,
-            seed: c.seed,
-        }
-    }
-}
-
-// ------------------------------------------------------------------ snapshot shapes
-
-/// How finely the world's lap polyline samples each half turn (chords per turn: at the
-/// chapter's r = 1.5 m a chord strays at most 1.8 mm from its arc).
-const LAP_TURN_CHORDS: usize = 32;
-
-/// The world a lab drives in, for drawing: beacons, the stadium path, its length, the
-/// lap as a polyline and the box worth drawing.
-#[derive(Serialize)]
-#[serde(rename_all = "camelCase")]
-struct WorldJs<'a> {
-    beacons: &'a [[f64; 2]],
-    straight_length_m: f64,
-    turn_radius_m: f64,
-    perimeter_m: f64,
-    steps_per_lap: usize,
-    dt: f64,
-    max_range: f64,
-    field_of_view: f64,
-    lap_path: Vec<[f64; 2]>,
-    bounds: Bounds,
-}
-
+/// The world a lab drives in, for drawing.
 fn world_js(w: &WorldConfig) -> WorldObject {
-    to_js(&WorldJs {
-        beacons: &w.beacons,
-        straight_length_m: w.straight_length_m,
-        turn_radius_m: w.turn_radius_m,
-        perimeter_m: w.lap_length_m(),
-        steps_per_lap: w.steps_per_lap(),
-        dt: w.dt,
-        max_range: w.sensor.max_range,
-        field_of_view: w.sensor.field_of_view,
-        lap_path: w.stadium().polyline(LAP_TURN_CHORDS),
-        bounds: w.bounds(),
-    })
-    .into()
+    to_js(&WorldJs::from(w)).into()
 }
 
 /// `filterCopy`, beside the filter reads of every lab class.
@@ -375,36 +251,6 @@ pub fn default_loop_seed() -> f64 {
 
 // ------------------------------------------------------------------ runDefaults
 
-/// What the widgets show before they run anything, the package's own numbers: the runs
-/// module's defaults (without fetching it) and the chapter's gates.
-#[derive(Serialize)]
-#[serde(rename_all = "camelCase")]
-struct RunDefaultsJs {
-    seed_pool: SeedPoolDefaultsJs,
-    loop_length_sweep: LoopSweepDefaultsJs,
-    gate_sweep: GateSweepDefaultsJs,
-    chapter_gate: f64,
-    gate_presets: &'static [f64],
-}
-
-#[derive(Serialize)]
-struct SeedPoolDefaultsJs {
-    seeds: usize,
-    laps: usize,
-}
-
-#[derive(Serialize)]
-#[serde(rename_all = "camelCase")]
-struct LoopSweepDefaultsJs {
-    runs: usize,
-    batches: usize,
-}
-
-#[derive(Serialize)]
-struct GateSweepDefaultsJs {
-    seeds: usize,
-}
-
 /// The defaults of the runs module's `SeedPool` (seeds, laps) and `LoopLengthSweep` (runs,
 /// batches), the seeds per gate of the figure table's F5 (which a widget's gate sweep
 /// runs, so that its numbers are the table's), the chapter's γ_gate as it prints it
@@ -412,16 +258,7 @@ struct GateSweepDefaultsJs {
 /// widget to name on its controls without fetching the runs module.
 #[wasm_bindgen(js_name = runDefaults)]
 pub fn run_defaults() -> RunDefaultsObject {
-    let pool = labs::SeedPoolConfig::default();
-    let sweep = labs::LoopLengthSweepConfig::default();
-    to_js(&RunDefaultsJs {
-        seed_pool: SeedPoolDefaultsJs { seeds: pool.seeds, laps: pool.laps },
-        loop_length_sweep: LoopSweepDefaultsJs { runs: sweep.runs, batches: sweep.batches },
-        gate_sweep: GateSweepDefaultsJs { seeds: FigureSetup::default().f5_seeds },
-        chapter_gate: labs::CHAPTER_GATE,
-        gate_presets: &F5_GATES,
-    })
-    .into()
+    to_js(&RunDefaultsJs::new()).into()
 }
 
 /// Where the *last third* of `n` steps begins, numbered from 1 like the steps: the first

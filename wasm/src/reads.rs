@@ -54,29 +54,7 @@ pub fn pose3(p: &[f64], what: &str) -> Result<nalgebra::Vector3<f64>, JsError> {
 /// [`EkfSlam::check_covariance`] as JS's `CovarianceCheck`: `{ ok: true, tolerance }` or
 /// `{ ok: false, tolerance, kind, row, message }`.
 pub fn covariance_check(f: &EkfSlam) -> wasm_bindgen::JsValue {
-    use ekf_slam::filter::psd::TOLERANCE;
-    #[derive(serde::Serialize)]
-    struct Check {
-        ok: bool,
-        tolerance: f64,
-        #[serde(skip_serializing_if = "Option::is_none")]
-        kind: Option<&'static str>,
-        #[serde(skip_serializing_if = "Option::is_none")]
-        row: Option<usize>,
-        #[serde(skip_serializing_if = "Option::is_none")]
-        message: Option<String>,
-    }
-    let check = match f.check_covariance() {
-        Ok(()) => Check { ok: true, tolerance: TOLERANCE, kind: None, row: None, message: None },
-        Err(d) => Check {
-            ok: false,
-            tolerance: TOLERANCE,
-            kind: Some(d.kind()),
-            row: Some(d.row()),
-            message: Some(d.to_string()),
-        },
-    };
-    ekf_slam_wasm_shared::convert::to_js(&check)
+    ekf_slam_wasm_shared::convert::to_js(&ekf_slam_wasm_shared::shapes::CovarianceCheckJs::from(f.check_covariance()))
 }
 
 /// [`ekf_slam::labs::state_hash`] as 16 hex digits (a u64 does not fit a JS number).

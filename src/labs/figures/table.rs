@@ -239,6 +239,7 @@ impl Row {
 /// A row as the table prints it: its columns and whether it passes. Serialized, it opens
 /// every row of `chapter_figures --json` and of the package's `FigureTable.rows()`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 pub struct PrintedRow<'a> {
     /// The figure, "F1" … "F7".
     pub figure: &'a str,
