@@ -17,8 +17,8 @@ use ekf_slam::labs::figures::{FigureSetup, FigureTable};
 use ekf_slam::labs::{self, ClutterSweepConfig, GateSweepConfig, WorldConfig};
 use ekf_slam_wasm_shared::convert::{slam_error, to_js};
 use ekf_slam_wasm_shared::lab_config::{
-    js_clock, read, read_base, ClutterSweepConfigJs, FigureTableConfigJs, GateSweepConfigJs, LoopLengthSweepConfigJs,
-    SeedPoolConfigJs,
+    build, js_clock, read, read_base, ClutterSweepConfigJs, FigureTableConfigJs, GateSweepConfigJs,
+    LoopLengthSweepConfigJs, SeedPoolConfigJs,
 };
 use ekf_slam_wasm_shared::shapes::FigureRowJs;
 use ekf_slam_wasm_shared::types::*;
@@ -69,8 +69,7 @@ impl SeedPoolJs {
     /// world field), naming the field.
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<SeedPoolConfigArg>) -> Result<SeedPoolJs, JsError> {
-        let c: SeedPoolConfigJs = read(config.map(Into::into), "config")?;
-        Ok(SeedPoolJs { inner: labs::SeedPool::new(c.into()).map_err(slam_error)? })
+        Ok(SeedPoolJs { inner: build::<SeedPoolConfigJs, _, _>(config.map(Into::into), labs::SeedPool::new)? })
     }
 
     /// Finishes the seed under way (honest and ablated) and returns the progress.
@@ -112,8 +111,8 @@ impl LoopLengthSweepJs {
     /// 1..=100, runs, laps or a world field the NEES lab refuses), naming the field.
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<LoopLengthSweepConfigArg>) -> Result<LoopLengthSweepJs, JsError> {
-        let c: LoopLengthSweepConfigJs = read(config.map(Into::into), "config")?;
-        Ok(LoopLengthSweepJs { inner: labs::LoopLengthSweep::new(c.into()).map_err(slam_error)? })
+        let inner = build::<LoopLengthSweepConfigJs, _, _>(config.map(Into::into), labs::LoopLengthSweep::new)?;
+        Ok(LoopLengthSweepJs { inner })
     }
 }
 

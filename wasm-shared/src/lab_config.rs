@@ -54,28 +54,28 @@ macro_rules! lab_config {
             /// Pure-pursuit look-ahead along the path, m.
             #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
             lookahead_m: f64,
-            /// Along-track odometry standard deviation per metre travelled, m/m (the simulator's and the filter's).
+            /// The world's along-track odometry noise, m per m travelled (the simulator draws it, the filter assumes it).
             #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
             along_track: f64,
-            /// Cross-track odometry standard deviation per metre travelled, m/m.
+            /// The world's cross-track odometry noise, m per m travelled.
             #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
             cross_track: f64,
-            /// Heading standard deviation per metre travelled, rad/m.
+            /// The world's heading noise per metre travelled, rad/m.
             #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
             heading_per_metre: f64,
-            /// Heading standard deviation per radian turned, rad/rad.
+            /// The world's heading noise per radian turned, rad/rad.
             #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
             heading_per_radian: f64,
-            /// Range standard deviation σ_r, m.
+            /// The sensor's range noise σ_r, m.
             #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
             sigma_r: f64,
-            /// Bearing standard deviation σ_φ, rad.
+            /// The sensor's bearing noise σ_φ, rad.
             #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
             sigma_phi: f64,
-            /// Sensor range limit, m.
+            /// The sensor's range limit, m.
             #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
             max_range: f64,
-            /// Full field of view centred on the heading, rad.
+            /// The sensor's full field of view, centred on the heading, rad.
             #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
             field_of_view: f64,
             /// Expected false detections per frame (Poisson).
@@ -124,6 +124,10 @@ macro_rules! lab_config {
             /// The form of `world` and the lab's own fields.
             #[allow(clippy::too_many_arguments)]
             pub fn from_world(w: $crate::__private::WorldConfig, $($field: $ty),*) -> Self {
+                let $crate::__private::NoiseConfig {
+                    along_track, cross_track, heading_per_metre, heading_per_radian, sigma_r, sigma_phi,
+                } = w.noise;
+                let $crate::__private::SensorConfig { max_range, field_of_view } = w.sensor;
                 $name {
                     beacons: w.beacons,
                     straight_length_m: w.straight_length_m,
@@ -131,14 +135,14 @@ macro_rules! lab_config {
                     speed: w.speed,
                     dt: w.dt,
                     lookahead_m: w.lookahead_m,
-                    along_track: w.noise.along_track,
-                    cross_track: w.noise.cross_track,
-                    heading_per_metre: w.noise.heading_per_metre,
-                    heading_per_radian: w.noise.heading_per_radian,
-                    sigma_r: w.noise.sigma_r,
-                    sigma_phi: w.noise.sigma_phi,
-                    max_range: w.sensor.max_range,
-                    field_of_view: w.sensor.field_of_view,
+                    along_track,
+                    cross_track,
+                    heading_per_metre,
+                    heading_per_radian,
+                    sigma_r,
+                    sigma_phi,
+                    max_range,
+                    field_of_view,
                     clutter_rate: w.clutter_rate,
                     detection_probability: w.detection_probability,
                     initial_sigma: w.initial_sigma,
@@ -546,6 +550,23 @@ pub struct FigureTableConfigJs {
     /// @default false
     #[cfg_attr(feature = "typescript", ts(as = "Option<bool>", optional))]
     pub quick: bool,
+}
+
+/// A core object built from an optional JS config: its form `F` read strictly
+/// (`undefined`/`null`: every default), converted to the core config, and handed to `new`.
+///
+/// # Errors
+/// A JS `Error` naming the first unknown or mistyped key, or the core's refusal of the
+/// config ([`SlamError`](ekf_slam::SlamError)), naming the field by its JS key.
+pub fn build<F, C, T>(
+    config: Option<JsValue>,
+    new: impl FnOnce(C) -> Result<T, ekf_slam::SlamError>,
+) -> Result<T, JsError>
+where
+    F: serde::de::DeserializeOwned + Default + Into<C>,
+{
+    let form: F = read(config, "config")?;
+    new(form.into()).map_err(crate::convert::slam_error)
 }
 
 /// Reads an optional config object strictly (`undefined`/`null` → all defaults).

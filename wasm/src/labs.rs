@@ -13,7 +13,9 @@ use super::slam::WasmEkfSlam;
 use ekf_slam::labs::{self, ScalingConfig, ScalingFit, ScalingPoint, WorldConfig, MAX_SCALING_LANDMARKS};
 use ekf_slam::EkfSlam;
 use ekf_slam_wasm_shared::convert::{array_from_js_strict, error, from_js_strict, slam_error, to_js};
-use ekf_slam_wasm_shared::lab_config::{js_clock, read, LoopConfigJs, NeesConfigJs, PoisonedConfigJs, ScalingConfigJs};
+use ekf_slam_wasm_shared::lab_config::{
+    build, js_clock, read, LoopConfigJs, NeesConfigJs, PoisonedConfigJs, ScalingConfigJs,
+};
 use ekf_slam_wasm_shared::shapes::{RunDefaultsJs, WorldJs};
 use ekf_slam_wasm_shared::types::*;
 
@@ -58,8 +60,7 @@ impl LoopLabJs {
     /// Throws on an unknown field, a mistyped value or a value out of its domain.
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<LoopConfigArg>) -> Result<LoopLabJs, JsError> {
-        let c: LoopConfigJs = read(config.map(Into::into), "config")?;
-        Ok(LoopLabJs { inner: labs::LoopLab::new(c.into()).map_err(slam_error)? })
+        Ok(LoopLabJs { inner: build::<LoopConfigJs, _, _>(config.map(Into::into), labs::LoopLab::new)? })
     }
 
     /// Advances k frames (k = 0 just reads) and returns the lab after them, with the
@@ -121,8 +122,7 @@ impl NeesLabJs {
     /// probability outside (0, 1), an invalid world field), naming the field.
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<NeesConfigArg>) -> Result<NeesLabJs, JsError> {
-        let c: NeesConfigJs = read(config.map(Into::into), "config")?;
-        Ok(NeesLabJs { inner: labs::NeesLab::new(c.into()).map_err(slam_error)? })
+        Ok(NeesLabJs { inner: build::<NeesConfigJs, _, _>(config.map(Into::into), labs::NeesLab::new)? })
     }
 
     /// Does up to `budget` run-steps (one filter step of one run each) and returns the
@@ -387,8 +387,7 @@ impl PoisonedWebJs {
     /// positive χ² value, `newOverGate` ≤ 1, an invalid world field), naming the field.
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<PoisonedConfigArg>) -> Result<PoisonedWebJs, JsError> {
-        let c: PoisonedConfigJs = read(config.map(Into::into), "config")?;
-        Ok(PoisonedWebJs { inner: labs::PoisonedWeb::new(c.into()).map_err(slam_error)? })
+        Ok(PoisonedWebJs { inner: build::<PoisonedConfigJs, _, _>(config.map(Into::into), labs::PoisonedWeb::new)? })
     }
 
     /// Advances k frames and returns the lab after them, with every event of the k
