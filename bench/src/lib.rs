@@ -187,7 +187,7 @@ pub fn bench_association(n: u32, clock: Function) -> String {
 }
 
 /// Times the covariance invariant's full check (`workload::covariance_check`) if `n` is
-/// its map size ([`workload::COVARIANCE_CHECK_N`]); returns `{ "<N>": { "median": ms,
+/// its map size (`workload::COVARIANCE_CHECK_N`); returns `{ "<N>": { "median": ms,
 /// "min": ms, "checks": k } }` (empty for another `n`) and keeps it for
 /// [`bench_report`]'s `covariance_check` key.
 #[wasm_bindgen(js_name = benchCovarianceCheck)]
@@ -201,7 +201,7 @@ pub fn bench_covariance_check(n: u32, clock: Function) -> String {
 }
 
 /// Times one update under each correction policy, with the probe
-/// (`workload::update_forms`), if `n` is its map size ([`workload::UPDATE_FORMS_N`]);
+/// (`workload::update_forms`), if `n` is its map size (`workload::UPDATE_FORMS_N`);
 /// returns `{ "<N>": { "<form>": ms, …, "min": { … } } }` (empty for another `n`) and
 /// keeps it for [`bench_report`]'s `update_forms` key.
 #[wasm_bindgen(js_name = benchUpdateForms)]

@@ -8,7 +8,7 @@
 //! | --- | --- |
 //! | [`chapter`] | the χ² exports both modules define (`chi2_exports!`) |
 //! | [`convert`] | the strict reader of JS objects, errors, conversions |
-//! | [`lab_config`] | the flat lab configs the labs and the runs read, and the JS clock |
+//! | [`mod@lab_config`] | the flat lab configs the labs and the runs read, and the JS clock |
 //! | [`shapes`] | the plain objects the modules build (the world, the defaults, the covariance check, a figure row, the replay's) |
 //! | `declarations` | (feature `typescript`) every shape's TypeScript declaration, for the modules' build scripts |
 //! | [`types`] | the `.d.ts` interfaces both modules hold, and the opaque JS types that carry every shape's name |
