@@ -12,9 +12,11 @@ const { UtiasReplay } = runs;
 // Both modules' declarations: an interface is looked up in the one that declares it.
 const dts = ['pkg/ekf_slam.d.ts', 'pkg/runs/ekf_slam_runs.d.ts'].map((f) => readFileSync(new URL(f, repoUrl), 'utf8')).join('\n');
 
-/** The keys of `export interface name { … }` in the .d.ts: { required: [...], optional: [...] }. */
+/** The keys of the object type `name` declares in the .d.ts (`export type name = { … };`, as
+ * the generated declarations write it, or `export interface name { … }`): { required: [...],
+ * optional: [...] }. */
 function declared(name) {
-  const at = dts.indexOf(`export interface ${name} `);
+  const at = Math.max(dts.indexOf(`export type ${name} = {`), dts.indexOf(`export interface ${name} `));
   assert.ok(at >= 0, `the .d.ts declares ${name}`);
   const body = dts.slice(dts.indexOf('{', at) + 1);
   const required = [];
