@@ -13,7 +13,8 @@
 //! | D5 | gating and ranking, the provisional list, expected-in-view, existence log-odds and retirement | `associate.rs` |
 //! | D5 | joint compatibility branch and bound, the alternative to individual ML | `jcbb.rs` |
 //! | D6 | NEES, NIS and χ² bands | `consistency.rs` (the filter's read: `EkfSlam::nees` in `access.rs`) |
-//! | — | one frame: the [`Feature`]s `observe` takes, its validation, the sequential and joint folds, the [`Event`]s it returns | `observe.rs` |
+//! | — | one frame: its validation, the sequential and joint folds | `observe.rs` |
+//! | — | a frame's vocabulary: the [`Feature`]s `observe` takes, the [`Event`]s it returns | `frame.rs` |
 //! | — | the reads: μ, Σ and its blocks, correlation, ids, existence, NEES | `access.rs` |
 //! | — | the "diagonal only" ablation of w14.1 (`cut_correlations`) | `ablation.rs` |
 //! | — | the models and their Jacobians (motion, measurement, inverse measurement) | `models.rs` |
@@ -31,6 +32,7 @@ pub mod consistency;
 mod correct;
 mod covariance;
 mod error;
+mod frame;
 mod jcbb;
 pub mod linearization;
 pub mod models;
@@ -51,8 +53,9 @@ pub use config::{
 pub use correct::{CorrectionPolicy, COMFORT, JOSEPH_BUDGET, SHORT_FORM_BUDGET, VERIFY_MAX_DIM};
 pub use covariance::{packed_len, row_offset, PackedSymmetric};
 pub use error::{Result, SlamError};
+pub use frame::{Event, Feature};
 pub use jcbb::{FramePairing, JcbbStats, JointInnovation};
-pub use observe::{Event, Feature};
+pub use serde_form::Metric;
 pub use state::{FilterState, LandmarkState};
 
 use crate::math::wrap_angle;
@@ -66,15 +69,18 @@ pub const fn landmark_index(j: usize) -> usize {
 /// A provisional landmark: a point on the shadow map that no filter update touches.
 /// Serde form: camelCase keys, `position` as [x, y], `covariance` as 4 numbers row-major.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS), ts(rename = "CandidateInfo"))]
 #[serde(deny_unknown_fields, rename_all = "camelCase")]
 pub struct Candidate {
     /// Its id, counted separately from landmark ids.
     pub id: u32,
     /// World position, fused from its sightings by their information.
     #[serde(with = "serde_form::row_major")]
+    #[cfg_attr(feature = "typescript", ts(type = "[number, number]"))]
     pub position: Vector2<f64>,
     /// The 2×2 covariance of `position` (world frame).
     #[serde(with = "serde_form::row_major")]
+    #[cfg_attr(feature = "typescript", ts(type = "[number, number, number, number]"))]
     pub covariance: Matrix2<f64>,
     /// Consistent sightings so far; at `promote_after` it becomes a landmark.
     pub sightings: u32,
@@ -164,7 +170,8 @@ impl PartialEq for EkfSlam {
 impl EkfSlam {
     /// A filter at `config.initial_pose` (heading wrapped) with Σ = Σxx,0 and an empty map.
     ///
-    /// Errors: [`SlamError::InvalidConfig`] naming the first field out of its domain
+    /// # Errors
+    /// [`SlamError::InvalidConfig`] naming the first field out of its domain
     /// (see [`Config::validate`]).
     pub fn new(config: Config) -> Result<Self> {
         config.validate()?;

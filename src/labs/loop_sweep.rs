@@ -12,7 +12,6 @@ use serde::{Deserialize, Serialize};
 use crate::filter::consistency::mean_chi2_band;
 use crate::filter::Linearization;
 use crate::labs::chunked::{chunked_runner, NeesCell, Plan, Stepper};
-use crate::labs::figures::F4Setup;
 use crate::labs::{NeesConfig, NeesLab, NeesStats};
 use crate::sim::WorldConfig;
 use crate::stats::median_in_place;
@@ -111,8 +110,10 @@ pub fn nees_run(
     nees_run_with(world, loop_length_m, runs, laps, seed, Linearization::Standard)
 }
 
-/// One batch ([`nees_batch_config`]) run to its end. Returns the NEES lab's
-/// [`SlamError`] for an invalid world, run count or lap count.
+/// One batch ([`nees_batch_config`]) run to its end.
+///
+/// # Errors
+/// Returns the NEES lab's [`SlamError`] for an invalid world, run count or lap count.
 pub fn nees_run_with(
     world: &WorldConfig,
     loop_length_m: f64,
@@ -162,7 +163,9 @@ impl Plan for NeesListPlan {
 
 /// When a sweep stops before its last loop length.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
+#[non_exhaustive]
 pub enum SweepStop {
     /// Every batch at every loop length (what a reader plots).
     Never,
@@ -176,7 +179,8 @@ pub enum SweepStop {
 
 /// A loop-length sweep's setup. `Default`: the figure table's F4 sweep — 2 … 30 m in 2 m
 /// steps, 40 runs of 2 laps, 9 batches (base seeds 1 … 9), 95 % bands, the standard EKF —
-/// run at every length.
+/// run at every length (the impl lives beside F4's setup, `figures/f4_nees.rs`, which
+/// this module's sweeps serve).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoopLengthSweepConfig {
     /// The world of every run; its `straight_length_m` is replaced by each swept length.
@@ -195,22 +199,6 @@ pub struct LoopLengthSweepConfig {
     pub linearization: Linearization,
     /// When the sweep stops early.
     pub stop: SweepStop,
-}
-
-impl Default for LoopLengthSweepConfig {
-    fn default() -> Self {
-        let f4 = F4Setup::default();
-        LoopLengthSweepConfig {
-            world: WorldConfig::default(),
-            sweep: f4.sweep,
-            runs: f4.runs,
-            laps: f4.laps,
-            batches: f4.sweep_batches,
-            first_seed: 1,
-            linearization: Linearization::Standard,
-            stop: SweepStop::Never,
-        }
-    }
 }
 
 impl LoopLengthSweepConfig {
@@ -269,6 +257,7 @@ impl LoopLengthSweepConfig {
 
 /// One loop length of a sweep: the batches run there. Serialized camelCase.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct LoopLengthPoint {
     /// The loop's straight length (m).
@@ -291,6 +280,7 @@ pub struct LoopLengthPoint {
 /// A loop-length sweep so far. Serialized camelCase; `shortestLeavingLoopM` and
 /// `medianLeavingLoopM` absent until known.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct LoopLengthSweepResult {
     /// The 95 % band of the M-run mean NEES (3 dof).
@@ -305,15 +295,18 @@ pub struct LoopLengthSweepResult {
     pub points: Vec<LoopLengthPoint>,
     /// Per batch (from `first_seed`): the shortest loop of the finished ones at which it
     /// stays out; `None` while it has not.
+    #[cfg_attr(feature = "typescript", ts(type = "(number | undefined)[]"))]
     pub shortest_by_batch: Vec<Option<f64>>,
     /// Exercise 5's answer by the F4 rule: the median over batches of
     /// `shortest_by_batch`, a batch that never stayed out counting as longest. Known once
     /// the sweep is done (`None` if the median batch never stayed out).
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "typescript", ts(optional))]
     pub shortest_leaving_loop_m: Option<f64>,
     /// The shortest finished loop whose median last-third mean over the batches lies
     /// above the band (the curve's reading).
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "typescript", ts(optional))]
     pub median_leaving_loop_m: Option<f64>,
 }
 

@@ -75,6 +75,7 @@ impl SeedPoolConfig {
 
 /// A filter's claim about its map and its actual error. Serialized camelCase.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct ClaimAndError {
     /// Claimed map σ (m): RMS over landmarks and coordinates of the marginal σ.
@@ -98,6 +99,7 @@ impl ClaimAndError {
 
 /// One seed at the end of one lap. Serialized camelCase.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct SeedLap {
     /// The lap (1 for the first).
@@ -112,6 +114,7 @@ pub struct SeedLap {
 
 /// One seed, every lap. Serialized camelCase.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct SeedRecord {
     /// The seed.
@@ -122,6 +125,7 @@ pub struct SeedRecord {
 
 /// Every seed done, pooled, at the end of one lap. Serialized camelCase.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct PooledLap {
     /// The lap (1 for the first).
@@ -136,6 +140,7 @@ pub struct PooledLap {
 
 /// What a pool has done: every finished seed and the pool over them. Serialized camelCase.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct SeedPoolResult {
     /// Frames of one lap (the loop lab stops at multiples of it).
@@ -278,11 +283,13 @@ pub const DEFAULT_SEED_MIN_ABLATED_RATIO: f64 = 10.0;
 pub const DEFAULT_SEED_SEARCH_LIMIT: u64 = 1000;
 
 /// The smallest seed in 1..=`limit` whose one lap on `world` shows exercise 4's lesson
-/// plainly: the honest filter's RMSE / claimed σ at least
-/// [`DEFAULT_SEED_MIN_HONEST_RATIO`] (it does not look pessimistic) and the ablated
-/// filter's at least [`DEFAULT_SEED_MIN_ABLATED_RATIO`] (it overstates its certainty
-/// tenfold or more). `None` if no seed up to `limit` does. Returns the loop lab's
-/// [`SlamError`] for an invalid world.
+/// plainly: the honest filter's RMSE / claimed σ at least [`DEFAULT_SEED_MIN_HONEST_RATIO`]
+/// (it does not look pessimistic) and the ablated filter's at least
+/// [`DEFAULT_SEED_MIN_ABLATED_RATIO`] (it overstates its certainty tenfold or more). `None`
+/// if no seed up to `limit` does.
+///
+/// # Errors
+/// Returns the loop lab's [`SlamError`] for an invalid world.
 pub fn first_seed_showing_the_ablation(world: &WorldConfig, limit: u64) -> Result<Option<u64>, SlamError> {
     for seed in 1..=limit {
         let config = SeedPoolConfig { world: world.clone(), first_seed: seed, seeds: 1, laps: 1 };
@@ -293,6 +300,15 @@ pub fn first_seed_showing_the_ablation(world: &WorldConfig, limit: u64) -> Resul
         }
     }
     Ok(None)
+}
+
+/// The chapter's loop lab: the apartment, the full covariance and [`default_loop_seed`].
+/// Here, beside the rule that picks the seed by running loop labs, so that `loop_lab.rs`
+/// depends on nothing that depends on it.
+impl Default for LoopConfig {
+    fn default() -> Self {
+        LoopConfig { world: WorldConfig::default(), seed: default_loop_seed(), diagonal_only: false }
+    }
 }
 
 /// The loop lab's default seed ([`LoopConfig::default`]): the smallest seed whose one

@@ -13,30 +13,11 @@ use serde::{Deserialize, Serialize};
 
 use super::data::{Legend, Result, Subject, UtiasError};
 use super::fit::SensorBias;
+pub use super::mode::Mode;
 use super::score::{Owner, Scorer, Summary};
 use super::timeline::{Frame, Reading, Timeline};
 use crate::filter::models::motion;
 use crate::filter::{Config, EkfSlam, Event, Feature};
-
-/// Correspondences known (the barcode names the landmark; robots dropped) or unknown
-/// (every reading bare, the robots left in as clutter).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Mode {
-    /// Every reading names its landmark; robot readings are dropped.
-    Known,
-    /// Every reading is bare; robot readings stay in, as clutter.
-    Unknown,
-}
-
-impl Mode {
-    /// `"known"` or `"unknown"`.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Mode::Known => "known",
-            Mode::Unknown => "unknown",
-        }
-    }
-}
 
 /// Everything a replay is configured by.
 ///
@@ -182,9 +163,11 @@ fn filter_error(e: crate::filter::SlamError, t: f64) -> UtiasError {
 }
 
 impl Replayer {
-    /// A filter at the timeline's initial pose, before the first event. Returns an
-    /// error for a prediction step that is not positive, or the filter's refusal of
-    /// the configuration.
+    /// A filter at the timeline's initial pose, before the first event.
+    ///
+    /// # Errors
+    /// Returns an error for a prediction step that is not positive, or the filter's refusal
+    /// of the configuration.
     pub fn new(timeline: &Timeline, mode: Mode, config: &ReplayConfig) -> Result<Replayer> {
         if !(config.step.is_finite() && config.step > 0.0) {
             return Err(UtiasError {
@@ -213,9 +196,12 @@ impl Replayer {
         })
     }
 
-    /// The same replayer with a confirmation lifecycle (unknown correspondences only:
-    /// with known correspondences the caller names every landmark). Returns an error if
-    /// `confirm_window` does not exceed `confirm_span` (no landmark could be confirmed).
+    /// The same replayer with a confirmation lifecycle (unknown correspondences only: with
+    /// known correspondences the caller names every landmark).
+    ///
+    /// # Errors
+    /// Returns an error if `confirm_window` does not exceed `confirm_span` (no landmark
+    /// could be confirmed).
     pub fn with_confirmation(mut self, c: Confirmation) -> Result<Replayer> {
         if c.confirm_window <= c.confirm_span {
             return Err(UtiasError {

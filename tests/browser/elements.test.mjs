@@ -11,10 +11,13 @@ import assert from 'node:assert/strict';
 import { cpSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { defs } from '../../scripts/attribute-defs.mjs';
+import { slam } from '../node/load.mjs';
 import { manifest as generate } from '../../scripts/element-docs.mjs';
 import { breakableWorkers, clickButton, launch, num, outDir, root, settled, startServer, staticServer, waitRun, waitState, watchedPage } from './harness.mjs';
 
 const { ELEMENTS, attributeProperties } = defs;
+/** The defaults the package gives where a definition's is null, from the package itself. */
+const PACKAGE_DEFAULTS = { seed: slam.defaultLoopSeed(), gate: slam.runDefaults().chapterGate };
 const manifest = JSON.parse(readFileSync(`${root}pkg/custom-elements.json`, 'utf8'));
 const declarations = manifest.modules.map((m) => m.declarations[0]);
 const declarationOf = (tag) => declarations.find((d) => d.tagName === tag);
@@ -150,7 +153,7 @@ describe('properties', () => {
         const where = `${el.tag}.${property}`;
         assert.deepEqual(r.written, [reflected, false, v], `${where} = ${v}`);
         // Removed: the default (the package's, known once loaded, for a default it gives).
-        const dflt = def.default === null ? await num(w.page, el.tag, 'data-default-seed') : def.default;
+        const dflt = def.default === null ? PACKAGE_DEFAULTS[def.name] : def.default;
         assert.deepEqual(r.removed, [false, dflt], `${where} = null`);
         assert.equal(r.attribute, v, `${where} from the attribute`);
       }

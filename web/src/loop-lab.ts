@@ -16,7 +16,7 @@ import { LOOP_LAB, type AttributeValue } from './attributes';
 import { LoopLabView, type LoopFrame } from './labs';
 import { h, legend, metres, chartWidth, fitChart, swatch, choice, named, beaconNumber } from './ui';
 import { SteppedLabWidget } from './stepped';
-import { ellipsePath, strokeTrail, poseMarks, heatmap, colourBar, HEATMAP_GUTTER, type Viewport } from './draw';
+import { ellipsePath, strokeTrail, poseMarks, heatmap, colourBar, HEATMAP_GUTTER, ELLIPSE_PROBABILITY, type Viewport } from './draw';
 import { axis, chartCss, linearTicks, logTicks, snap125 } from './chart';
 import { WorkerJob } from './worker-job';
 import { css, sizeCss, type ColourName } from './theme';
@@ -304,10 +304,11 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
       beaconLabel(ctx, v, bx, by, beaconNumber(j));
     });
     // Estimated landmarks with their 95% ellipses; measured this step in orange.
+    const k = this.ekf.chi2Quantile(2, ELLIPSE_PROBABILITY);
     const seen = new Set(f.seen);
     for (const m of f.landmarks) {
       const hot = seen.has(m.id);
-      ellipsePath(ctx, v, m.x, m.y, m.cxx, m.cxy, m.cyy);
+      ellipsePath(ctx, v, m.x, m.y, m.cxx, m.cxy, m.cyy, k);
       ctx.fillStyle = hot ? th.c(ABLATED, 0.12) : th.c(HONEST, 0.1);
       ctx.fill();
       ctx.strokeStyle = hot ? th.c('corr') : th.c('est');
@@ -326,7 +327,7 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
         ctx.stroke();
       }
     }
-    poseMarks(ctx, v, f, th, th.c(HONEST, 0.18));
+    poseMarks(ctx, v, f, k, th, th.c(HONEST, 0.18));
   }
 
   private readouts(f: LoopFrame): void {

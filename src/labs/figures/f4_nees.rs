@@ -88,6 +88,25 @@ impl Default for F4Setup {
     }
 }
 
+/// Exercise 5's sweep as F4 runs it: F4's lengths, runs, laps and sweep batches, base seeds
+/// from 1, the standard EKF, every length. Here rather than in `loop_sweep.rs`, which F4
+/// builds on.
+impl Default for LoopLengthSweepConfig {
+    fn default() -> Self {
+        let f4 = F4Setup::default();
+        LoopLengthSweepConfig {
+            world: WorldConfig::default(),
+            sweep: f4.sweep,
+            runs: f4.runs,
+            laps: f4.laps,
+            batches: f4.sweep_batches,
+            first_seed: 1,
+            linearization: Linearization::Standard,
+            stop: SweepStop::Never,
+        }
+    }
+}
+
 /// F4: the band, a short and a long loop, and exercise 5's shortest leaving loop.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct F4 {
@@ -159,7 +178,10 @@ impl F4 {
 /// batch stopped at its first leaving loop).
 pub(crate) type F4Plan = Chain<NeesListPlan, LoopSweepPlan>;
 
-/// F4's plan on `world`. Returns the NEES lab's [`SlamError`] for a setup it refuses.
+/// F4's plan on `world`.
+///
+/// # Errors
+/// Returns the NEES lab's [`SlamError`] for a setup it refuses.
 pub(crate) fn f4_plan(world: &WorldConfig, setup: F4Setup) -> Result<F4Plan, SlamError> {
     let mut fixed = Vec::new();
     for b in 1..=setup.batches as u64 {
@@ -201,7 +223,10 @@ impl F4 {
     }
 }
 
-/// F4 on `world`. Returns the NEES lab's [`SlamError`] for a setup it refuses.
+/// F4 on `world`.
+///
+/// # Errors
+/// Returns the NEES lab's [`SlamError`] for a setup it refuses.
 pub fn f4(world: &WorldConfig, setup: F4Setup) -> Result<F4, SlamError> {
     let plan = Stepper::new(f4_plan(world, setup)?).run_to_end()?;
     Ok(F4::from_plan(setup, &plan))

@@ -12,13 +12,14 @@ use crate::filter::Association;
 use crate::labs::association_sweeps::{ClutterSweepPlan, GateSweepPlan};
 use crate::labs::chunked::{Chain, Stepper};
 use crate::labs::{
-    list_stops_helping_at, ClutterSweepConfig, GateSweepConfig, PoisonedConfig, CLUTTER_SWEEP_RATES, LIST_HELPS_FACTOR,
+    list_stops_helping_at, ClutterSweepConfig, GateSweepConfig, PoisonedConfig, CHAPTER_GATE, CLUTTER_SWEEP_RATES,
+    LIST_HELPS_FACTOR,
 };
 use crate::sim::WorldConfig;
 use crate::SlamError;
 
 /// The gates (χ²(2) values) F5 sweeps, smallest first.
-pub const F5_GATES: [f64; 4] = [3.0, 5.99, 9.21, 20.0];
+pub const F5_GATES: [f64; 4] = [3.0, 5.99, CHAPTER_GATE, 20.0];
 
 /// F5: duplicates and wrong associations per gate, and false landmarks with and
 /// without the provisional list.
@@ -235,7 +236,10 @@ impl F5 {
 pub(crate) type F5Plan =
     Chain<GateSweepPlan, Chain<ClutterSweepPlan, Chain<ClutterSweepPlan, Chain<GateSweepPlan, ClutterSweepPlan>>>>;
 
-/// F5's plan; see [`f5`]. Returns the poisoned web's [`SlamError`] for a setup it refuses.
+/// F5's plan; see [`f5`].
+///
+/// # Errors
+/// Returns the poisoned web's [`SlamError`] for a setup it refuses.
 pub(crate) fn f5_plan(
     world: &WorldConfig,
     seeds: usize,
@@ -312,9 +316,11 @@ impl F5 {
     }
 }
 
-/// F5 on `world` over seeds `1..=seeds`: the gate sweep over 3 laps without clutter,
-/// then `clutter_steps` frames at `clutter_rate` with and without the provisional list,
-/// then exercise 7's sweep over [`CLUTTER_SWEEP_RATES`] (seeds `1..=clutter_sweep_seeds`).
+/// F5 on `world` over seeds `1..=seeds`: the gate sweep over 3 laps without clutter, then
+/// `clutter_steps` frames at `clutter_rate` with and without the provisional list, then
+/// exercise 7's sweep over [`CLUTTER_SWEEP_RATES`] (seeds `1..=clutter_sweep_seeds`).
+///
+/// # Errors
 /// Returns the poisoned web's [`SlamError`] for an invalid world, gate or seed count.
 pub fn f5(
     world: &WorldConfig,

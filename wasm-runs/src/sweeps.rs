@@ -1,5 +1,5 @@
 //! The exercises' long computations and the figure table for JavaScript, one class per
-//! Rust runner in [`crate::labs`]: `SeedPool`, `LoopLengthSweep`, `GateSweep`,
+//! Rust runner in [`ekf_slam::labs`]: `SeedPool`, `LoopLengthSweep`, `GateSweep`,
 //! `ClutterSweep`, `FigureTable`; and `defaultLoopSeed()`.
 //!
 //! Every class is built from a config object (every field optional, strict), advances by
@@ -11,20 +11,20 @@
 //! a budget buys roughly even time; adapt it to the time the last call took. The results
 //! do not depend on the budgets: the same config gives the same bits, natively and here.
 
-use serde::Deserialize;
 use wasm_bindgen::prelude::*;
 
-use super::convert::{error, from_js_strict, slam_error, to_js};
-use super::lab_config::{js_clock, lab_config, read, PoisonedConfigJs};
-use super::types::*;
-use crate::filter::Linearization;
-use crate::labs::figures::{table::Row, FigureSetup, FigureTable};
-use crate::labs::{
-    self, ClutterSweepConfig, GateSweepConfig, LoopLengthSweepConfig, LoopSweep, SeedPoolConfig, SweepStop, WorldConfig,
+use ekf_slam::labs::figures::{FigureSetup, FigureTable};
+use ekf_slam::labs::{self, ClutterSweepConfig, GateSweepConfig, WorldConfig};
+use ekf_slam_wasm_shared::convert::{slam_error, to_js};
+use ekf_slam_wasm_shared::lab_config::{
+    build, js_clock, read, read_base, ClutterSweepConfigJs, FigureTableConfigJs, GateSweepConfigJs,
+    LoopLengthSweepConfigJs, SeedPoolConfigJs,
 };
+use ekf_slam_wasm_shared::shapes::FigureRowJs;
+use ekf_slam_wasm_shared::types::*;
 
 /// `advance`, `progress`, `isDone` and `result` of a JS class over one of the chunked
-/// runners of [`crate::labs`] (its field `inner`), with the runner's docs for JS.
+/// runners of [`ekf_slam::labs`] (its field `inner`), with the runner's docs for JS.
 macro_rules! chunked_class {
     ($js:ident, $class:tt, $result:tt; advance: $advance:tt; progress: $progress:tt; result: $result_doc:tt;) => {
         #[wasm_bindgen(js_class = $class)]
@@ -53,14 +53,6 @@ macro_rules! chunked_class {
 
 // ------------------------------------------------------------------ SeedPool
 
-lab_config!(
-    /// A seed pool's config as JS passes it (`SeedPoolConfig` in the `.d.ts`).
-    SeedPoolConfigJs {
-    first_seed: Option<u64>,
-    seeds: Option<u32>,
-    laps: Option<u32>,
-});
-
 /// Exercise 4 over many seeds: for seeds `firstSeed …` the loop lab's laps honest and
 /// diagonal-only, per seed the claimed map σ and the map RMSE at every lap's end, pooled
 /// as the figure table's F1 pools them. Config: the world's fields plus `firstSeed` (1),
@@ -77,15 +69,7 @@ impl SeedPoolJs {
     /// world field), naming the field.
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<SeedPoolConfigArg>) -> Result<SeedPoolJs, JsError> {
-        let c: SeedPoolConfigJs = read(config.map(Into::into), "config")?;
-        let d = SeedPoolConfig::default();
-        let config = SeedPoolConfig {
-            world: c.world(d.world),
-            first_seed: c.first_seed.unwrap_or(d.first_seed),
-            seeds: c.seeds.map_or(d.seeds, |n| n as usize),
-            laps: c.laps.map_or(d.laps, |n| n as usize),
-        };
-        Ok(SeedPoolJs { inner: labs::SeedPool::new(config).map_err(slam_error)? })
+        Ok(SeedPoolJs { inner: build::<SeedPoolConfigJs, _, _>(config.map(Into::into), labs::SeedPool::new)? })
     }
 
     /// Finishes the seed under way (honest and ablated) and returns the progress.
@@ -110,20 +94,6 @@ chunked_class! {
 
 // ------------------------------------------------------------------ LoopLengthSweep
 
-lab_config!(
-    /// A loop-length sweep's config as JS passes it (`LoopLengthSweepConfig`).
-    LoopLengthSweepConfigJs {
-    from_m: Option<f64>,
-    to_m: Option<f64>,
-    step_m: Option<f64>,
-    runs: Option<u32>,
-    laps: Option<f64>,
-    batches: Option<u32>,
-    first_seed: Option<u64>,
-    linearization: Option<Linearization>,
-    stop: Option<SweepStop>,
-});
-
 /// Exercise 5 over loop lengths: batches of M-run NEES Monte Carlos at every length of a
 /// sweep, each read by the NEES lab's one rule (stays out = every step of the last third
 /// outside the band). Config: the world's fields (its `straightLengthM` is swept) plus
@@ -141,23 +111,8 @@ impl LoopLengthSweepJs {
     /// 1..=100, runs, laps or a world field the NEES lab refuses), naming the field.
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<LoopLengthSweepConfigArg>) -> Result<LoopLengthSweepJs, JsError> {
-        let c: LoopLengthSweepConfigJs = read(config.map(Into::into), "config")?;
-        let d = LoopLengthSweepConfig::default();
-        let config = LoopLengthSweepConfig {
-            world: c.world(d.world),
-            sweep: LoopSweep {
-                from_m: c.from_m.unwrap_or(d.sweep.from_m),
-                to_m: c.to_m.unwrap_or(d.sweep.to_m),
-                step_m: c.step_m.unwrap_or(d.sweep.step_m),
-            },
-            runs: c.runs.map_or(d.runs, |n| n as usize),
-            laps: c.laps.unwrap_or(d.laps),
-            batches: c.batches.map_or(d.batches, |n| n as usize),
-            first_seed: c.first_seed.unwrap_or(d.first_seed),
-            linearization: c.linearization.unwrap_or(d.linearization),
-            stop: c.stop.unwrap_or(d.stop),
-        };
-        Ok(LoopLengthSweepJs { inner: labs::LoopLengthSweep::new(config).map_err(slam_error)? })
+        let inner = build::<LoopLengthSweepConfigJs, _, _>(config.map(Into::into), labs::LoopLengthSweep::new)?;
+        Ok(LoopLengthSweepJs { inner })
     }
 }
 
@@ -169,34 +124,6 @@ chunked_class! {
 }
 
 // ------------------------------------------------------------------ GateSweep, ClutterSweep
-
-/// An association sweep's `base` from JS: a `PoisonedWebConfig` over `default`, refusing
-/// the fields the sweep sets itself.
-fn base(
-    value: &JsValue,
-    default: labs::PoisonedConfig,
-    set_by_sweep: &[&'static str],
-) -> Result<labs::PoisonedConfig, JsError> {
-    let c: PoisonedConfigJs = read(Some(value.clone()), "config.base")?;
-    if let Some(f) = c.given(set_by_sweep) {
-        return Err(error(format!(
-            "config.base field `{}`: the sweep sets it for every run",
-            super::convert::camel_case(f)
-        )));
-    }
-    Ok(c.over(default))
-}
-
-#[derive(Debug, Clone, Default, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "camelCase")]
-struct GateSweepConfigJs {
-    #[serde(default, with = "serde_wasm_bindgen::preserve")]
-    base: JsValue,
-    gates: Option<Vec<f64>>,
-    seeds: Option<u32>,
-    first_seed: Option<u64>,
-    laps: Option<u32>,
-}
 
 /// Exercise 6 over many seeds: duplicates, wrong associations and false landmarks after
 /// `laps` laps against γ_gate. Config: `base` (a `PoisonedWebConfig` without `seed` and
@@ -216,13 +143,12 @@ impl GateSweepJs {
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<GateSweepConfigArg>) -> Result<GateSweepJs, JsError> {
         let c: GateSweepConfigJs = read(config.map(Into::into), "config")?;
-        let d = GateSweepConfig::default();
         let config = GateSweepConfig {
-            base: if c.base.is_undefined() { d.base } else { base(&c.base, d.base, &["seed", "gate"])? },
-            gates: c.gates.unwrap_or(d.gates),
-            seeds: c.seeds.map_or(d.seeds, |n| n as usize),
-            first_seed: c.first_seed.unwrap_or(d.first_seed),
-            laps: c.laps.map_or(d.laps, |n| n as usize),
+            base: read_base(&c.base, GateSweepConfig::default().base, &["seed", "gate"])?,
+            gates: c.gates,
+            seeds: c.seeds as usize,
+            first_seed: c.first_seed,
+            laps: c.laps as usize,
         };
         Ok(GateSweepJs { inner: labs::GateSweep::new(config).map_err(slam_error)? })
     }
@@ -233,18 +159,6 @@ chunked_class! {
     advance: "Does about `budget` work units (a frame weighted by its map) and returns the progress in [0, 1].";
     progress: "Work done over the estimate of all of it, never decreasing, in [0, 1].";
     result: "The gates finished so far.";
-}
-
-#[derive(Debug, Clone, Default, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "camelCase")]
-struct ClutterSweepConfigJs {
-    #[serde(default, with = "serde_wasm_bindgen::preserve")]
-    base: JsValue,
-    rates: Option<Vec<f64>>,
-    seeds: Option<u32>,
-    first_seed: Option<u64>,
-    steps: Option<u32>,
-    stop_when_list_stops_helping: Option<bool>,
 }
 
 /// Exercise 7 over many seeds: false landmarks after `steps` frames against the clutter
@@ -267,15 +181,14 @@ impl ClutterSweepJs {
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<ClutterSweepConfigArg>) -> Result<ClutterSweepJs, JsError> {
         let c: ClutterSweepConfigJs = read(config.map(Into::into), "config")?;
-        let d = ClutterSweepConfig::default();
-        let set = ["seed", "clutter_rate", "provisional"];
+        let set = ["seed", "clutterRate", "provisional"];
         let config = ClutterSweepConfig {
-            base: if c.base.is_undefined() { d.base } else { base(&c.base, d.base, &set)? },
-            rates: c.rates.unwrap_or(d.rates),
-            seeds: c.seeds.map_or(d.seeds, |n| n as usize),
-            first_seed: c.first_seed.unwrap_or(d.first_seed),
-            steps: c.steps.map_or(d.steps, |n| n as usize),
-            stop_when_list_stops_helping: c.stop_when_list_stops_helping.unwrap_or(d.stop_when_list_stops_helping),
+            base: read_base(&c.base, ClutterSweepConfig::default().base, &set)?,
+            rates: c.rates,
+            seeds: c.seeds as usize,
+            first_seed: c.first_seed,
+            steps: c.steps as usize,
+            stop_when_list_stops_helping: c.stop_when_list_stops_helping,
         };
         Ok(ClutterSweepJs { inner: labs::ClutterSweep::new(config).map_err(slam_error)? })
     }
@@ -289,37 +202,6 @@ chunked_class! {
 }
 
 // ------------------------------------------------------------------ FigureTable
-
-#[derive(Debug, Clone, Default, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "camelCase")]
-struct FigureTableConfigJs {
-    quick: Option<bool>,
-}
-
-/// One row of the figure table as JS sees it.
-#[derive(serde::Serialize)]
-#[serde(rename_all = "camelCase")]
-struct FigureRowJs<'a> {
-    figure: &'a str,
-    quantity: &'a str,
-    chapter: &'a str,
-    ours: &'a str,
-    target: String,
-    pass: bool,
-    quick: bool,
-}
-
-fn row_js(r: &Row, quick: bool) -> FigureRowJs<'_> {
-    FigureRowJs {
-        figure: r.figure,
-        quantity: &r.quantity,
-        chapter: &r.chapter,
-        ours: &r.ours,
-        target: r.target_text(),
-        pass: r.pass(),
-        quick,
-    }
-}
 
 /// The chapter's figure table (F1–F7), computed by the same code as the README's
 /// (`chapter_figures`) in small steps: each figure's rows appear as it completes. Config:
@@ -335,11 +217,8 @@ impl FigureTableJs {
     /// A table with nothing computed yet. Throws on an unknown field or a mistyped value.
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<FigureTableConfigArg>) -> Result<FigureTableJs, JsError> {
-        let c: FigureTableConfigJs = match config.map(JsValue::from) {
-            Some(v) if !v.is_undefined() && !v.is_null() => from_js_strict(&v, "config")?,
-            _ => FigureTableConfigJs::default(),
-        };
-        let setup = if c.quick.unwrap_or(false) { FigureSetup::quick() } else { FigureSetup::default() };
+        let c: FigureTableConfigJs = read(config.map(Into::into), "config")?;
+        let setup = if c.quick { FigureSetup::quick() } else { FigureSetup::default() };
         Ok(FigureTableJs { inner: FigureTable::new(&WorldConfig::default(), setup).map_err(slam_error)? })
     }
 
@@ -354,7 +233,7 @@ impl FigureTableJs {
     /// The rows of the figures done so far, in the table's order.
     pub fn rows(&self) -> FigureRowArray {
         let quick = self.inner.is_quick();
-        to_js(&self.inner.rows().iter().map(|r| row_js(r, quick)).collect::<Vec<_>>()).into()
+        to_js(&self.inner.rows().iter().map(|r| FigureRowJs::new(r.printed(), quick)).collect::<Vec<_>>()).into()
     }
 
     /// The figures done so far, in order ("F1" …).

@@ -1,89 +1,27 @@
 //! The four labs of the chapter's widgets for JavaScript, one class per Rust driver in
-//! [`crate::labs`]: `LoopLab`, `NeesLab`, `ScalingMeter`, `PoisonedWeb`.
+//! [`ekf_slam::labs`]: `LoopLab`, `NeesLab`, `ScalingMeter`, `PoisonedWeb`.
 //!
 //! Each takes a flat config object (the world's fields and the lab's own, every one
 //! optional, camelCase of the Rust field names so that a domain error names the JS key),
 //! `step(k)` returns a small plain snapshot, and the lab's filter is readable through the
 //! same block accessors as `EkfSlam` (row-major copies, and a zero-copy packed view).
 
-use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
-use super::convert::{array_from_js_strict, error, from_js_strict, slam_error, to_js};
-use super::lab_config::{js_clock, lab_config, read, PoisonedConfigJs};
 use super::reads::{self, filter_reads};
 use super::slam::WasmEkfSlam;
-use super::types::*;
-use crate::filter::Linearization;
-use crate::labs::{
-    self, LoopConfig, NeesConfig, PoisonedConfig, ScalingConfig, ScalingFit, ScalingPoint, WorldConfig,
-    MAX_SCALING_LANDMARKS,
+use ekf_slam::labs::{self, ScalingConfig, ScalingFit, ScalingPoint, WorldConfig, MAX_SCALING_LANDMARKS};
+use ekf_slam::EkfSlam;
+use ekf_slam_wasm_shared::convert::{array_from_js_strict, error, from_js_strict, slam_error, to_js};
+use ekf_slam_wasm_shared::lab_config::{
+    build, js_clock, read, LoopConfigJs, NeesConfigJs, PoisonedConfigJs, ScalingConfigJs,
 };
-use crate::sim::Bounds;
-use crate::EkfSlam;
+use ekf_slam_wasm_shared::shapes::{RunDefaultsJs, WorldJs};
+use ekf_slam_wasm_shared::types::*;
 
-lab_config!(
-    /// The loop lab's config as JS passes it (`LoopLabConfig` in the `.d.ts`).
-    LoopConfigJs {
-    seed: Option<u64>,
-    diagonal_only: Option<bool>,
-});
-
-lab_config!(
-    /// The NEES lab's config as JS passes it (`NeesLabConfig`).
-    NeesConfigJs {
-    seed: Option<u64>,
-    runs: Option<u32>,
-    laps: Option<f64>,
-    probability: Option<f64>,
-    linearization: Option<Linearization>,
-});
-
-#[derive(Debug, Clone, Default, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "camelCase")]
-struct ScalingConfigJs {
-    landmark_counts: Option<Vec<u32>>,
-    updates_per_point: Option<u32>,
-    seed: Option<u64>,
-}
-
-// ------------------------------------------------------------------ snapshot shapes
-
-/// How finely the world's lap polyline samples each half turn (chords per turn: at the
-/// chapter's r = 1.5 m a chord strays at most 1.8 mm from its arc).
-const LAP_TURN_CHORDS: usize = 32;
-
-/// The world a lab drives in, for drawing: beacons, the stadium path, its length, the
-/// lap as a polyline and the box worth drawing.
-#[derive(Serialize)]
-#[serde(rename_all = "camelCase")]
-struct WorldJs<'a> {
-    beacons: &'a [[f64; 2]],
-    straight_length_m: f64,
-    turn_radius_m: f64,
-    perimeter_m: f64,
-    steps_per_lap: usize,
-    dt: f64,
-    max_range: f64,
-    field_of_view: f64,
-    lap_path: Vec<[f64; 2]>,
-    bounds: Bounds,
-}
-
+/// The world a lab drives in, for drawing.
 fn world_js(w: &WorldConfig) -> WorldObject {
-    to_js(&WorldJs {
-        beacons: &w.beacons,
-        straight_length_m: w.straight_length_m,
-        turn_radius_m: w.turn_radius_m,
-        perimeter_m: w.lap_length_m(),
-        steps_per_lap: w.steps_per_lap(),
-        dt: w.dt,
-        max_range: w.sensor.max_range,
-        field_of_view: w.sensor.field_of_view,
-        lap_path: w.stadium().polyline(LAP_TURN_CHORDS),
-        bounds: w.bounds(),
-    })
-    .into()
+    to_js(&WorldJs::from(w)).into()
 }
 
 /// `filterCopy`, beside the filter reads of every lab class.
@@ -122,14 +60,7 @@ impl LoopLabJs {
     /// Throws on an unknown field, a mistyped value or a value out of its domain.
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<LoopConfigArg>) -> Result<LoopLabJs, JsError> {
-        let c: LoopConfigJs = read(config.map(Into::into), "config")?;
-        let d = LoopConfig::default();
-        let config = LoopConfig {
-            world: c.world(d.world),
-            seed: c.seed.unwrap_or(d.seed),
-            diagonal_only: c.diagonal_only.unwrap_or(d.diagonal_only),
-        };
-        Ok(LoopLabJs { inner: labs::LoopLab::new(config).map_err(slam_error)? })
+        Ok(LoopLabJs { inner: build::<LoopConfigJs, _, _>(config.map(Into::into), labs::LoopLab::new)? })
     }
 
     /// Advances k frames (k = 0 just reads) and returns the lab after them, with the
@@ -191,17 +122,7 @@ impl NeesLabJs {
     /// probability outside (0, 1), an invalid world field), naming the field.
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<NeesConfigArg>) -> Result<NeesLabJs, JsError> {
-        let c: NeesConfigJs = read(config.map(Into::into), "config")?;
-        let d = NeesConfig::default();
-        let config = NeesConfig {
-            world: c.world(d.world),
-            seed: c.seed.unwrap_or(d.seed),
-            runs: c.runs.map_or(d.runs, |r| r as usize),
-            laps: c.laps.unwrap_or(d.laps),
-            probability: c.probability.unwrap_or(d.probability),
-            linearization: c.linearization.unwrap_or(d.linearization),
-        };
-        Ok(NeesLabJs { inner: labs::NeesLab::new(config).map_err(slam_error)? })
+        Ok(NeesLabJs { inner: build::<NeesConfigJs, _, _>(config.map(Into::into), labs::NeesLab::new)? })
     }
 
     /// Does up to `budget` run-steps (one filter step of one run each) and returns the
@@ -330,39 +251,22 @@ pub fn default_loop_seed() -> f64 {
 
 // ------------------------------------------------------------------ runDefaults
 
-/// What the runs module's long runs do with a config that leaves these out.
-#[derive(Serialize)]
-#[serde(rename_all = "camelCase")]
-struct RunDefaultsJs {
-    seed_pool: SeedPoolDefaultsJs,
-    loop_length_sweep: LoopSweepDefaultsJs,
-}
-
-#[derive(Serialize)]
-struct SeedPoolDefaultsJs {
-    seeds: usize,
-    laps: usize,
-}
-
-#[derive(Serialize)]
-#[serde(rename_all = "camelCase")]
-struct LoopSweepDefaultsJs {
-    runs: usize,
-    batches: usize,
-}
-
 /// The defaults of the runs module's `SeedPool` (seeds, laps) and `LoopLengthSweep` (runs,
-/// batches), the package's own: what a widget names on its buttons before it runs one,
-/// without fetching that module.
+/// batches), the seeds per gate of the figure table's F5 (which a widget's gate sweep
+/// runs, so that its numbers are the table's), the chapter's γ_gate as it prints it
+/// (9.21) and F5's gates (exercise 6's, and the chapter's): the package's own, for a
+/// widget to name on its controls without fetching the runs module.
 #[wasm_bindgen(js_name = runDefaults)]
 pub fn run_defaults() -> RunDefaultsObject {
-    let pool = labs::SeedPoolConfig::default();
-    let sweep = labs::LoopLengthSweepConfig::default();
-    to_js(&RunDefaultsJs {
-        seed_pool: SeedPoolDefaultsJs { seeds: pool.seeds, laps: pool.laps },
-        loop_length_sweep: LoopSweepDefaultsJs { runs: sweep.runs, batches: sweep.batches },
-    })
-    .into()
+    to_js(&RunDefaultsJs::new()).into()
+}
+
+/// Where the *last third* of `n` steps begins, numbered from 1 like the steps: the first
+/// of the last ⌊n/3⌋ steps, whose mean NEES `lastThirdMean` averages and `staysOut` reads
+/// (n + 1 under three steps, when the last third is empty).
+#[wasm_bindgen(js_name = lastThirdStart)]
+pub fn last_third_start(n: u32) -> u32 {
+    labs::last_third_start(n as usize) as u32 + 1
 }
 
 // ------------------------------------------------------------------ ScalingMeter
@@ -390,13 +294,8 @@ impl ScalingMeterJs {
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<ScalingConfigArg>) -> Result<ScalingMeterJs, JsError> {
         let c: ScalingConfigJs = read(config.map(Into::into), "config")?;
-        let d = ScalingConfig::default();
-        let config = ScalingConfig {
-            landmark_counts: c.landmark_counts.map_or(d.landmark_counts, |v| v.iter().map(|&n| n as usize).collect()),
-            updates_per_point: c.updates_per_point.map_or(d.updates_per_point, |u| u as usize),
-            seed: c.seed.unwrap_or(d.seed),
-        };
-        let empty = EkfSlam::new(crate::filter::Config::default()).map_err(slam_error)?;
+        let config = ScalingConfig::from(c);
+        let empty = EkfSlam::new(ekf_slam::filter::Config::default()).map_err(slam_error)?;
         Ok(ScalingMeterJs { inner: labs::ScalingMeter::new(config).map_err(slam_error)?, empty })
     }
 
@@ -488,9 +387,7 @@ impl PoisonedWebJs {
     /// positive χ² value, `newOverGate` ≤ 1, an invalid world field), naming the field.
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<PoisonedConfigArg>) -> Result<PoisonedWebJs, JsError> {
-        let c: PoisonedConfigJs = read(config.map(Into::into), "config")?;
-        let config = c.over(PoisonedConfig::default());
-        Ok(PoisonedWebJs { inner: labs::PoisonedWeb::new(config).map_err(slam_error)? })
+        Ok(PoisonedWebJs { inner: build::<PoisonedConfigJs, _, _>(config.map(Into::into), labs::PoisonedWeb::new)? })
     }
 
     /// Advances k frames and returns the lab after them, with every event of the k

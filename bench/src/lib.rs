@@ -1,4 +1,4 @@
-//! The wasm half of the benchmark (built only with the `bench` feature, by
+//! The wasm half of the benchmark, a crate of its own (`ekf-slam-bench`, built by
 //! `scripts/bench.sh`; the npm package leaves it out): `bench/workload.rs` (the same file
 //! the native binary includes) exported to JS, timed with a JS-supplied clock
 //! (`performance.now()`), with peak memory read off the wasm memory's size.
@@ -19,10 +19,18 @@ use js_sys::{Array, Float64Array, Function, Object, Reflect};
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 
-use crate as slam;
+use ekf_slam as slam;
 
-#[path = "../../bench/workload.rs"]
+#[path = "../workload.rs"]
 mod workload;
+
+/// Installs the panic hook once, when the module is instantiated, so that a Rust panic
+/// (should one ever happen) is printed to the console with its message instead of a bare
+/// `unreachable`.
+#[wasm_bindgen(start)]
+pub fn start() {
+    console_error_panic_hook::set_once();
+}
 
 struct JsClock(Function);
 
@@ -179,7 +187,7 @@ pub fn bench_association(n: u32, clock: Function) -> String {
 }
 
 /// Times the covariance invariant's full check (`workload::covariance_check`) if `n` is
-/// its map size ([`workload::COVARIANCE_CHECK_N`]); returns `{ "<N>": { "median": ms,
+/// its map size (`workload::COVARIANCE_CHECK_N`); returns `{ "<N>": { "median": ms,
 /// "min": ms, "checks": k } }` (empty for another `n`) and keeps it for
 /// [`bench_report`]'s `covariance_check` key.
 #[wasm_bindgen(js_name = benchCovarianceCheck)]
@@ -193,7 +201,7 @@ pub fn bench_covariance_check(n: u32, clock: Function) -> String {
 }
 
 /// Times one update under each correction policy, with the probe
-/// (`workload::update_forms`), if `n` is its map size ([`workload::UPDATE_FORMS_N`]);
+/// (`workload::update_forms`), if `n` is its map size (`workload::UPDATE_FORMS_N`);
 /// returns `{ "<N>": { "<form>": ms, …, "min": { … } } }` (empty for another `n`) and
 /// keeps it for [`bench_report`]'s `update_forms` key.
 #[wasm_bindgen(js_name = benchUpdateForms)]
