@@ -1,6 +1,7 @@
 // Puts bench.json together from the benchmark's halves (not a test): the native half
 // (examples/bench_native), wasm under Node (bench/run.mjs), wasm in Chromium
-// (bench/browser.mjs) and the page loads (bench/page.mjs), each from its file in
+// (bench/browser.mjs), the page loads (bench/page.mjs) and the page's long runs on 1 and 2
+// workers (bench/long-runs.mjs), each from its file in
 // bench-output/; prints the tables and writes bench-output/bench.json, and with --commit
 // its committed copy docs/bench.json (the README's performance section is generated from
 // that file by scripts/readme-performance.mjs).
@@ -38,12 +39,14 @@ const native = part('native', true);
 // A full run needs every half; a partial one (scripts/bench.sh --sizes) may lack some.
 const browser = part('browser', commit);
 const page = part('page', commit);
+const longRuns = part('long-runs', commit);
 
 const bench = {
   wasm,
   browser,
   native,
   page,
+  long_runs: longRuns,
   meta: {
     date: new Date().toISOString().slice(0, 10),
     node: wasm.runtime?.node,
@@ -97,6 +100,10 @@ for (const platform of ['wasm', 'browser', 'native']) {
 const sums = ['wasm', 'browser', 'native'].filter((k) => bench[k]).map((k) => `${k} ${bench[k].folding.checksum}`);
 console.log(`\ndeterminism: checksums ${sums.join(', ')}`);
 if (page) console.log(`page: ${JSON.stringify(page.median)}`);
+for (const r of longRuns?.runs ?? []) {
+  const [one, two] = [r.workers[1], r.workers[2]];
+  console.log(`${r.name}: ${fmt(one.seconds)} s on 1 worker, ${fmt(two.seconds)} s on 2 (${r.speedup_2.toFixed(2)}×); serial ${(100 * r.serial_fraction).toFixed(1)} %, ≤ ${r.speedup_bound_8.toFixed(1)}× on 8`);
+}
 
 const text = JSON.stringify(bench, null, 2) + '\n';
 mkdirSync(resolve(root, 'bench-output'), { recursive: true });

@@ -5,7 +5,8 @@
 # and its two JavaScript peers (bench/js/), prediction, birth and whole steps, for
 # N in {10, 50, 100, 250, 500, 1000, 2000}, and at the N they name one frame's association
 # (individual ML, JCBB), the covariance check and the update's correction forms — then cold
-# loads of the built page (bench/page.mjs). Writes bench-output/bench.json, its committed
+# loads of the built page (bench/page.mjs) and its long runs on 1 and on 2 workers
+# (bench/long-runs.mjs). Writes bench-output/bench.json, its committed
 # copy docs/bench.json, and regenerates the README's performance section.
 #   bash scripts/bench.sh                 everything (ten minutes or more on 2 cores)
 #   bash scripts/bench.sh --sizes 10,100  a quick partial run (docs/ and README untouched)
@@ -32,6 +33,8 @@ if ! bash scripts/pkg-current.sh 2>/dev/null; then bash scripts/build-pkg.sh >&2
 vite build --config web/vite.config.ts --logLevel warn >&2
 node bench/page.mjs
 if [ ${#sizes[@]} -eq 0 ]; then
+  echo "[bench] the page's long runs on 1 and on 2 workers" >&2
+  node bench/long-runs.mjs
   node bench/merge.mjs --commit
   node scripts/readme-performance.mjs
 else

@@ -54,6 +54,7 @@ const w = bench.wasm;
 const br = bench.browser;
 const nat = bench.native;
 const page = bench.page;
+const longRuns = bench.long_runs;
 const m = bench.meta ?? {};
 const at = 1000;
 const engines = [
@@ -174,6 +175,47 @@ function pageSection() {
 }
 
 /** One frame's association, individual ML against JCBB, in every engine that measured it (absent before the benchmark did). */
+/** Seconds with three significant digits. */
+const secs = (v) => (v >= 100 ? `${v.toFixed(0)} s` : v >= 10 ? `${v.toFixed(1)} s` : `${v.toFixed(2)} s`);
+
+function longRunsSection() {
+  const lr = longRuns;
+  if (!lr) return 'Not measured in this run.\n\n';
+  const rows = lr.runs.map((r) => {
+    const [one, two] = [r.workers[1], r.workers[2]];
+    const gap = Math.max(one.max_frame_gap_ms, two.max_frame_gap_ms);
+    return `| ${r.name} | ${secs(one.seconds)} | ${secs(two.seconds)} | ${ratio(r.speedup_2)} × | ${(100 * r.serial_fraction).toFixed(1)} % | ${ratio(r.speedup_bound_8, 1)} × | ${secs(one.longest_cell_seconds)} | ${gap.toFixed(0)} ms |`;
+  });
+  const target = 1.7;
+  const long = lr.runs.filter((r) => r.workers[1].seconds > 5);
+  const missed = long.filter((r) => r.speedup_2 < target);
+  const full = lr.runs.find((r) => r.key === 'figures');
+  const gaps = lr.runs.flatMap((r) => Object.values(r.workers).map((x) => x.max_frame_gap_ms));
+  const worstGap = Math.max(...gaps);
+  const list = (xs) => xs.map((r) => `${r.name} ${ratio(r.speedup_2)} ×`).join(', ');
+  return `Generated from the \`long_runs\` object (\`node bench/long-runs.mjs\`, run by \`npm run bench\`): each long run of the built
+page started by its button in ${lr.browser}, once with the element's \`workers\` attribute at 1 and once at 2, in the
+same browser, each in a fresh context, one after the other; the widgets at their defaults (1-minute load average
+${lr.load_average.map((x) => x.toFixed(2)).join(' → ')} over the runs). The time is the run's own (\`ekf-run-done\`'s
+\`detail.seconds\`: button to result); the pool reports where it went (\`detail.pool\`). The serial fraction s is
+the set-up (until the first cell starts in a worker) and the page thread's time in the pool's handlers (merging each
+cell's partial result, handing out cells, drawing the partial results) over the one-worker time, and
+1 / (s + (1 − s)/8) the speed-up it allows on 8 cores; the longest cell is a bound of its own, since no pool finishes
+before its slowest run does. The frame gap is the largest between animation frames on the page while either run
+was under way.
+
+| run | 1 worker | 2 workers | speed-up | serial fraction | bound on 8 cores | longest cell | largest frame gap |
+| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |
+${rows.join('\n')}
+
+Targets on this ${m.cores ?? '?'}-core machine: every run over 5 s on one worker at least ${target} × faster on two —
+${missed.length ? `**not met** by ${list(missed)}` : `met (${list(long)})`}; the full figure table at least ${target} × —
+${full ? (full.speedup_2 >= target ? `met (${ratio(full.speedup_2)} ×)` : `**not met** (${ratio(full.speedup_2)} ×)`) : 'not measured'};
+no frame gap over ${lr.frame_gap_limit_ms} ms while a pool runs — ${worstGap <= lr.frame_gap_limit_ms ? `met (${worstGap.toFixed(0)} ms at most)` : `**not met** (${worstGap.toFixed(0)} ms)`}.
+
+`;
+}
+
 function associationSection() {
   const cols = [
     ['Node', w],
@@ -386,7 +428,9 @@ memory-bound probe slows more than the arithmetic-bound kernels, which flatters 
 
 ${pageSection()}
 
-${associationSection()}### Memory at N = 2000
+### The long runs on 1 and 2 workers
+
+${longRunsSection()}${associationSection()}### Memory at N = 2000
 
 Peak memory of the filter alone (grow a map to 2000 landmarks with the default \`max_landmarks\`, then update,
 predict and step, once per update mode): **wasm ${mb(w.peak_memory_bytes['2000'])}** (\`memory.buffer.byteLength\`

@@ -70,7 +70,7 @@
 //! after the pairings' updates.
 
 use nalgebra::{Matrix2, Matrix5, Vector2};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::correct::Linearized;
 use super::{chi2_quantile, EkfSlam, Feature, Result, SlamError};
@@ -78,7 +78,8 @@ use crate::math::ln;
 
 /// The search's work, summed over the frames JCBB associated since this filter was
 /// built (or imported). Serde form: camelCase keys.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct JcbbStats {
     /// Frames with at least one bare feature associated by JCBB.

@@ -19,8 +19,8 @@
 use serde::Serialize;
 
 use crate::filter::JcbbStats;
-use crate::labs::chunked::{chunked_runner, Plan, WebCell};
-use crate::labs::{PoisonedConfig, PoisonedSnapshot, PoisonedWeb, Spread};
+use crate::labs::chunked::{chunked_runner, slowest_first, Plan, WebCell, WebRun};
+use crate::labs::{PoisonedConfig, PoisonedWeb, Spread};
 use crate::sim::WorldConfig;
 use crate::SlamError;
 
@@ -70,8 +70,8 @@ fn check_sweep(field: &'static str, points: &[f64], seeds: usize, first_seed: u6
     Ok(())
 }
 
-fn counts(snaps: &[PoisonedSnapshot], f: fn(&PoisonedSnapshot) -> usize) -> Spread {
-    Spread::of(snaps.iter().map(|s| f(s) as f64).collect())
+fn counts(runs: &[WebRun], f: fn(&WebRun) -> usize) -> Spread {
+    Spread::of(runs.iter().map(|s| f(s) as f64).collect())
 }
 
 // ------------------------------------------------------------------ gate sweep
@@ -162,14 +162,16 @@ pub struct GateSweepResult {
     pub points: Vec<GatePoint>,
 }
 
-/// The cells of a gate sweep: gate after gate, seed after seed.
+/// The cells of a gate sweep: gate after gate, seed after seed (cell `g × seeds + s` is
+/// seed `first_seed + s` at the g-th gate).
 #[derive(Debug, Clone)]
 pub(crate) struct GateSweepPlan {
     config: GateSweepConfig,
     frames: usize,
+    /// The gate under way, and the cells taken there.
     gi: usize,
     si: usize,
-    current: Vec<PoisonedSnapshot>,
+    current: Vec<WebRun>,
     points: Vec<GatePoint>,
     /// JCBB's search work over every finished run (zero under individual association).
     search: JcbbStats,
@@ -208,24 +210,36 @@ impl GateSweepPlan {
 impl Plan for GateSweepPlan {
     type Cell = WebCell;
 
-    fn next_cell(&mut self) -> Result<Option<WebCell>, SlamError> {
-        let Some(&gate) = self.config.gates.get(self.gi) else { return Ok(None) };
-        let seed = self.config.first_seed + self.si as u64;
-        self.si += 1;
-        let web = PoisonedWeb::new(PoisonedConfig { seed, gate, ..self.config.base.clone() })?;
-        Ok(Some(WebCell::new(web, self.frames)))
+    fn cells(&self) -> usize {
+        self.config.gates.len() * self.config.seeds
     }
 
-    fn take(&mut self, cell: WebCell) {
-        self.search.merge(&cell.web.filter().jcbb_stats());
-        self.current.push(cell.web.snapshot());
+    fn cell(&self, index: usize) -> Result<WebCell, SlamError> {
+        let seed = self.config.first_seed + (index % self.config.seeds) as u64;
+        let gate = self.config.gates[index / self.config.seeds];
+        let web = PoisonedWeb::new(PoisonedConfig { seed, gate, ..self.config.base.clone() })?;
+        Ok(WebCell::new(web, self.frames))
+    }
+
+    fn cell_units(&self, _: usize) -> u64 {
+        self.frames as u64
+    }
+
+    fn next_index(&self) -> Option<usize> {
+        (self.gi < self.config.gates.len()).then_some(self.gi * self.config.seeds + self.si)
+    }
+
+    fn take(&mut self, index: usize, run: WebRun) {
+        self.search.merge(&run.search);
+        self.current.push(run);
+        self.si = index % self.config.seeds + 1;
         if self.si == self.config.seeds {
-            let snaps = core::mem::take(&mut self.current);
+            let runs = core::mem::take(&mut self.current);
             self.points.push(GatePoint {
                 gate: self.config.gates[self.gi],
-                duplicates: counts(&snaps, |s| s.duplicates),
-                wrong: counts(&snaps, |s| s.wrong_associations),
-                false_landmarks: counts(&snaps, |s| s.false_landmarks),
+                duplicates: counts(&runs, |s| s.duplicates),
+                wrong: counts(&runs, |s| s.wrong_associations),
+                false_landmarks: counts(&runs, |s| s.false_landmarks),
             });
             self.gi += 1;
             self.si = 0;
@@ -236,12 +250,20 @@ impl Plan for GateSweepPlan {
         let cells = (self.config.gates.len() - self.gi) * self.config.seeds - self.si;
         (cells * self.frames) as u64
     }
+
+    fn wanted(&self) -> Vec<usize> {
+        match self.next_index() {
+            Some(next) => slowest_first(self, next..self.cells()),
+            None => Vec::new(),
+        }
+    }
 }
 
 chunked_runner! {
     /// Exercise 6's gate sweep, in chunks (see the module docs).
     pub struct GateSweep(Stepper<GateSweepPlan>);
     config: GateSweepConfig, result: GateSweepResult;
+    share: GateSweepShare, merge: GateSweepMerge, partial: GateSweepPartial = WebRun, name: "gateSweep";
     advance: "Does about `budget` work units: a frame weighs `1 + (3 + 2N)² / 4096` for a map of N landmarks.";
     progress: "Work units done over the estimate of all of them (which grows with the maps), never decreasing.";
     result: "The gates finished so far.";
@@ -365,15 +387,16 @@ pub fn list_stops_helping_at(points: &[ClutterPoint]) -> Option<f64> {
 }
 
 /// The cells of a clutter sweep: rate after rate, seed after seed, with the list then
-/// without.
+/// without (cell `r × 2 seeds + 2s` is seed `first_seed + s` at the r-th rate with the
+/// list, the next one the same without it).
 #[derive(Debug, Clone)]
 pub(crate) struct ClutterSweepPlan {
     config: ClutterSweepConfig,
-    /// Cells handed out at the rate under way.
+    /// The rate under way, and the cells taken there.
     ri: usize,
     ci: usize,
-    with: Vec<PoisonedSnapshot>,
-    without: Vec<PoisonedSnapshot>,
+    with: Vec<WebRun>,
+    without: Vec<WebRun>,
     points: Vec<ClutterPoint>,
     /// Work units per frame of the last finished cell with the list and without it: the
     /// estimate for the cells to come (an underestimate as the rate grows).
@@ -426,28 +449,39 @@ impl ClutterSweepPlan {
 impl Plan for ClutterSweepPlan {
     type Cell = WebCell;
 
-    fn next_cell(&mut self) -> Result<Option<WebCell>, SlamError> {
-        if self.stopped() {
-            return Ok(None);
-        }
-        let Some(&rate) = self.config.rates.get(self.ri) else { return Ok(None) };
-        let seed = self.config.first_seed + (self.ci / 2) as u64;
-        let provisional = self.ci % 2 == 0;
-        self.ci += 1;
-        let web = PoisonedWeb::new(self.config.run_config(rate, seed, provisional))?;
-        Ok(Some(WebCell::new(web, self.config.steps)))
+    fn cells(&self) -> usize {
+        self.config.rates.len() * 2 * self.config.seeds
     }
 
-    fn take(&mut self, cell: WebCell) {
-        self.search.merge(&cell.web.filter().jcbb_stats());
-        let s = cell.web.snapshot();
-        let setting = usize::from(!cell.web.config().provisional);
-        self.units_per_frame[setting] = (cell.units as f64 / self.config.steps as f64).max(1.0);
-        if cell.web.config().provisional {
-            self.with.push(s);
-        } else {
-            self.without.push(s);
+    fn cell(&self, index: usize) -> Result<WebCell, SlamError> {
+        let per_rate = 2 * self.config.seeds;
+        let (rate, ci) = (self.config.rates[index / per_rate], index % per_rate);
+        let seed = self.config.first_seed + (ci / 2) as u64;
+        let web = PoisonedWeb::new(self.config.run_config(rate, seed, ci % 2 == 0))?;
+        Ok(WebCell::new(web, self.config.steps))
+    }
+
+    fn cell_units(&self, index: usize) -> u64 {
+        (self.units_per_frame[index % 2] * self.config.steps as f64) as u64
+    }
+
+    fn next_index(&self) -> Option<usize> {
+        if self.stopped() || self.ri >= self.config.rates.len() {
+            return None;
         }
+        Some(self.ri * 2 * self.config.seeds + self.ci)
+    }
+
+    fn take(&mut self, index: usize, run: WebRun) {
+        self.search.merge(&run.search);
+        let setting = index % 2;
+        self.units_per_frame[setting] = (run.units as f64 / self.config.steps as f64).max(1.0);
+        if setting == 0 {
+            self.with.push(run);
+        } else {
+            self.without.push(run);
+        }
+        self.ci = index % (2 * self.config.seeds) + 1;
         if self.ci == 2 * self.config.seeds {
             let with = counts(&core::mem::take(&mut self.with), |s| s.false_landmarks);
             let without = counts(&core::mem::take(&mut self.without), |s| s.false_landmarks);
@@ -472,6 +506,17 @@ impl Plan for ClutterSweepPlan {
         let per_frame = (cells - without) as f64 * self.units_per_frame[0] + without as f64 * self.units_per_frame[1];
         (per_frame * self.config.steps as f64) as u64
     }
+
+    fn wanted(&self) -> Vec<usize> {
+        let Some(next) = self.next_index() else { return Vec::new() };
+        // Rate by rate: whether the sweep reaches the next rate is decided at this one.
+        let per_rate = 2 * self.config.seeds;
+        let mut v = slowest_first(self, next..(self.ri + 1) * per_rate);
+        for r in self.ri + 1..self.config.rates.len() {
+            v.extend(slowest_first(self, r * per_rate..(r + 1) * per_rate));
+        }
+        v
+    }
 }
 
 impl ClutterSweepPlan {
@@ -484,6 +529,7 @@ chunked_runner! {
     /// Exercise 7's clutter sweep, in chunks (see the module docs).
     pub struct ClutterSweep(Stepper<ClutterSweepPlan>);
     config: ClutterSweepConfig, result: ClutterSweepResult;
+    share: ClutterSweepShare, merge: ClutterSweepMerge, partial: ClutterSweepPartial = WebRun, name: "clutterSweep";
     advance: "Does about `budget` work units: a frame weighs `1 + (3 + 2N)² / 4096` for a map of N landmarks, so a budget buys about as much time at high clutter as at low.";
     progress: "Work units done over the estimate of all of them (which grows with the maps), never decreasing.";
     result: "The rates finished so far.";

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::filter::consistency::mean_chi2_band;
 use crate::filter::Linearization;
-use crate::labs::chunked::{chunked_runner, NeesCell, Plan, Stepper};
+use crate::labs::chunked::{chunked_runner, slowest_first, Cell, Plan, Stepper};
 use crate::labs::{NeesConfig, NeesLab, NeesStats};
 use crate::sim::WorldConfig;
 use crate::stats::median_in_place;
@@ -44,8 +44,11 @@ impl LoopSweep {
     }
 }
 
-/// One loop length's M-run NEES (one batch: run i uses `run_seed(seed, i)`).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// One loop length's M-run NEES (one batch: run i uses `run_seed(seed, i)`). Serialized
+/// camelCase.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
+#[serde(rename_all = "camelCase")]
 pub struct NeesRun {
     /// The loop's straight length (m).
     pub loop_length_m: f64,
@@ -81,6 +84,28 @@ impl NeesRun {
             leaves_and_stays_out: stats.stays_out,
             mean_nees: lab.mean_nees().to_vec(),
         }
+    }
+}
+
+/// A NEES lab run to its end (its config says what it was run for): one batch.
+#[derive(Debug, Clone)]
+pub(crate) struct NeesCell {
+    /// The lab.
+    pub lab: NeesLab,
+}
+
+impl Cell for NeesCell {
+    type Output = NeesRun;
+    fn run(&mut self, budget: usize, _: &mut dyn FnMut() -> f64) -> usize {
+        let before = self.lab.remaining_run_steps();
+        self.lab.advance(budget);
+        before - self.lab.remaining_run_steps()
+    }
+    fn remaining(&self) -> u64 {
+        self.lab.remaining_run_steps() as u64
+    }
+    fn output(&self) -> NeesRun {
+        NeesRun::of(&self.lab)
     }
 }
 
@@ -148,17 +173,40 @@ impl NeesListPlan {
 
 impl Plan for NeesListPlan {
     type Cell = NeesCell;
-    fn next_cell(&mut self) -> Result<Option<NeesCell>, SlamError> {
-        let Some(c) = self.configs.get(self.next) else { return Ok(None) };
-        self.next += 1;
-        Ok(Some(NeesCell { lab: NeesLab::new(c.clone())? }))
+    fn cells(&self) -> usize {
+        self.configs.len()
     }
-    fn take(&mut self, cell: NeesCell) {
-        self.runs.push(NeesRun::of(&cell.lab));
+    fn cell(&self, index: usize) -> Result<NeesCell, SlamError> {
+        Ok(NeesCell { lab: NeesLab::new(self.configs[index].clone())? })
+    }
+    fn cell_units(&self, index: usize) -> u64 {
+        let c = &self.configs[index];
+        (c.runs * c.steps_per_run()) as u64
+    }
+    fn next_index(&self) -> Option<usize> {
+        (self.next < self.configs.len()).then_some(self.next)
+    }
+    fn take(&mut self, index: usize, run: NeesRun) {
+        self.next = index + 1;
+        self.runs.push(run);
     }
     fn remaining_units(&self) -> u64 {
-        self.configs[self.next.min(self.configs.len())..].iter().map(|c| (c.runs * c.steps_per_run()) as u64).sum()
+        (self.next.min(self.configs.len())..self.configs.len()).map(|i| self.cell_units(i)).sum()
     }
+    fn wanted(&self) -> Vec<usize> {
+        slowest_first(self, self.next..self.configs.len())
+    }
+    fn fits(&self, index: usize, run: &NeesRun) -> bool {
+        run_fits(&self.configs[index], run)
+    }
+}
+
+/// Whether `run` can be what the batch of `config` gives: its loop, seed, runs and steps.
+fn run_fits(config: &NeesConfig, run: &NeesRun) -> bool {
+    run.loop_length_m.to_bits() == config.world.straight_length_m.to_bits()
+        && run.seed == config.seed
+        && run.runs == config.runs
+        && run.steps == config.steps_per_run()
 }
 
 /// When a sweep stops before its last loop length.
@@ -316,13 +364,14 @@ pub fn median_shortest(shortest: &[f64]) -> f64 {
     median_in_place(&mut shortest.iter().map(|v| if v.is_nan() { f64::INFINITY } else { *v }).collect::<Vec<_>>())
 }
 
-/// The cells of a loop-length sweep: length after length, batch after batch.
+/// The cells of a loop-length sweep: length after length, batch after batch (cell
+/// `l × batches + b` is batch b at the sweep's l-th length).
 #[derive(Debug, Clone)]
 pub(crate) struct LoopSweepPlan {
     config: LoopLengthSweepConfig,
     lengths: Vec<f64>,
     band: (f64, f64),
-    /// The loop length under way, and the next batch to hand out there.
+    /// The loop length under way, and the first batch there not taken yet.
     li: usize,
     bi: usize,
     /// The batches finished at the loop length under way.
@@ -416,26 +465,42 @@ impl LoopSweepPlan {
     }
 }
 
+impl LoopSweepPlan {
+    /// The work units of one batch at `length`.
+    fn cost(&self, length: f64) -> u64 {
+        let c = self.config.batch(length, 0);
+        (c.runs * c.steps_per_run()) as u64
+    }
+}
+
 impl Plan for LoopSweepPlan {
     type Cell = NeesCell;
 
-    fn next_cell(&mut self) -> Result<Option<NeesCell>, SlamError> {
-        if self.stopped {
-            return Ok(None);
-        }
-        let Some(b) = self.next_batch(self.bi) else {
-            // Every batch of this length is skipped (a PerBatch sweep only reaches this
-            // when some batch still runs, so it cannot be the first call).
-            self.finish_length();
-            return self.next_cell();
-        };
-        self.bi = b + 1;
-        let lab = NeesLab::new(self.config.batch(self.lengths[self.li], b))?;
-        Ok(Some(NeesCell { lab }))
+    fn cells(&self) -> usize {
+        self.lengths.len() * self.config.batches
     }
 
-    fn take(&mut self, cell: NeesCell) {
-        self.current.push(NeesRun::of(&cell.lab));
+    fn cell(&self, index: usize) -> Result<NeesCell, SlamError> {
+        let b = self.config.batches;
+        Ok(NeesCell { lab: NeesLab::new(self.config.batch(self.lengths[index / b], index % b))? })
+    }
+
+    fn cell_units(&self, index: usize) -> u64 {
+        self.cost(self.lengths[index / self.config.batches])
+    }
+
+    fn next_index(&self) -> Option<usize> {
+        if self.stopped {
+            return None;
+        }
+        // A length holds a batch to run whenever the sweep goes on (a PerBatch sweep
+        // stops once every batch has stayed out).
+        self.next_batch(self.bi).map(|b| self.li * self.config.batches + b)
+    }
+
+    fn take(&mut self, index: usize, run: NeesRun) {
+        self.bi = index % self.config.batches + 1;
+        self.current.push(run);
         if self.next_batch(self.bi).is_none() {
             self.finish_length();
         }
@@ -445,13 +510,9 @@ impl Plan for LoopSweepPlan {
         if self.stopped {
             return 0;
         }
-        let cost = |length: f64| {
-            let c = self.config.batch(length, 0);
-            (c.runs * c.steps_per_run()) as u64
-        };
         let here =
-            (self.bi..self.config.batches).filter(|&b| self.runs_batch(b)).count() as u64 * cost(self.lengths[self.li]);
-        let later = self.lengths[self.li + 1..].iter().map(|&l| cost(l));
+            (self.bi..self.config.batches).filter(|&b| self.runs_batch(b)).count() as u64 * self.cost(self.lengths[self.li]);
+        let later = self.lengths[self.li + 1..].iter().map(|&l| self.cost(l));
         let active = (0..self.config.batches).filter(|&b| self.runs_batch(b)).count() as u64;
         match self.config.stop {
             // One length ahead: whether the sweep goes on is decided as it goes.
@@ -459,12 +520,38 @@ impl Plan for LoopSweepPlan {
             _ => here + later.sum::<u64>() * active,
         }
     }
+
+    fn wanted(&self) -> Vec<usize> {
+        if self.stopped {
+            return Vec::new();
+        }
+        let nb = self.config.batches;
+        let here = (self.bi..nb).filter(|&b| self.runs_batch(b)).map(|b| self.li * nb + b);
+        // Batches that stayed out are not run again; which batches do at a later length,
+        // and whether the sweep gets there, is decided as it goes.
+        let later = (self.li + 1..self.lengths.len())
+            .flat_map(|l| (0..nb).filter(|&b| self.runs_batch(b)).map(move |b| l * nb + b));
+        match self.config.stop {
+            SweepStop::Never => slowest_first(self, here.chain(later)),
+            _ => {
+                let mut v = slowest_first(self, here);
+                v.extend(later);
+                v
+            }
+        }
+    }
+
+    fn fits(&self, index: usize, run: &NeesRun) -> bool {
+        let b = self.config.batches;
+        run_fits(&self.config.batch(self.lengths[index / b], index % b), run)
+    }
 }
 
 chunked_runner! {
     /// Exercise 5's loop-length sweep, in chunks (see the module docs).
     pub struct LoopLengthSweep(Stepper<LoopSweepPlan>);
     config: LoopLengthSweepConfig, result: LoopLengthSweepResult;
+    share: LoopLengthSweepShare, merge: LoopLengthSweepMerge, partial: LoopLengthSweepPartial = NeesRun, name: "loopLengthSweep";
     advance: "Does at most `budget` run-steps (one step of one of a NEES lab's runs).";
     progress: "Run-steps done over the estimate of all of them, never decreasing.";
     result: "The finished loop lengths and what they give.";

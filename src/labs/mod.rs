@@ -22,7 +22,11 @@
 //! progress: [`SeedPool`] (exercise 4 over many seeds, and [`default_loop_seed`]),
 //! [`LoopLengthSweep`] (exercise 5 over loop lengths), [`GateSweep`] and [`ClutterSweep`]
 //! (exercises 6 and 7 over many seeds). Each summarizes its seeds or batches by a
-//! [`Spread`].
+//! [`Spread`]. Each also splits across workers: built for a [`Share`] of its cells (its
+//! `share`), its partial results merged in cell order by its `merge` into the bits of the
+//! one-worker run; [`NeesMonteCarlo`] does the same for the NEES lab's runs, and the
+//! figure table's [`figures::FigureTable::share`] and [`figures::FigureTableMerge`] for
+//! every figure's.
 //!
 //! [`figures`] computes the chapter's figures F1–F7 and their table, from the same code.
 
@@ -32,24 +36,30 @@ pub mod figures;
 mod loop_lab;
 mod loop_sweep;
 mod nees;
+mod nees_runs;
 mod poisoned;
 mod scaling;
 mod seed_pool;
 
 pub use association_sweeps::{
-    list_stops_helping_at, ClutterPoint, ClutterSweep, ClutterSweepConfig, ClutterSweepResult, GatePoint, GateSweep,
-    GateSweepConfig, GateSweepResult, CLUTTER_SWEEP_RATES, GATE_SWEEP_GATES, LIST_HELPS_FACTOR, MAX_ASSOCIATION_POINTS,
+    list_stops_helping_at, ClutterPoint, ClutterSweep, ClutterSweepConfig, ClutterSweepMerge, ClutterSweepPartial,
+    ClutterSweepResult, ClutterSweepShare, GatePoint, GateSweep, GateSweepConfig, GateSweepMerge, GateSweepPartial,
+    GateSweepResult, GateSweepShare, CLUTTER_SWEEP_RATES, GATE_SWEEP_GATES, LIST_HELPS_FACTOR, MAX_ASSOCIATION_POINTS,
     MAX_ASSOCIATION_SEEDS,
 };
-pub use chunked::Spread;
+pub use chunked::{CellResult, LandmarkSigma, LoopMark, LoopRun, Share, ShareResult, Spread, WebRun};
 pub use loop_lab::{LoopConfig, LoopLab, LoopSnapshot};
 pub use loop_sweep::{
-    median_shortest, nees_batch_config, LoopLengthPoint, LoopLengthSweep, LoopLengthSweepConfig, LoopLengthSweepResult,
-    LoopSweep, SweepStop, MAX_SWEEP_BATCHES, MAX_SWEEP_LENGTHS,
+    median_shortest, nees_batch_config, LoopLengthPoint, LoopLengthSweep, LoopLengthSweepConfig, LoopLengthSweepMerge,
+    LoopLengthSweepPartial, LoopLengthSweepResult, LoopLengthSweepShare, LoopSweep, NeesRun, SweepStop,
+    MAX_SWEEP_BATCHES, MAX_SWEEP_LENGTHS,
 };
 pub use nees::{
     last_third_start, nees_band, runs_for_band_fraction, NeesConfig, NeesLab, NeesSnapshot, NeesStats, MAX_LAPS,
     MAX_RUNS, MIN_BAND_FRACTION,
+};
+pub use nees_runs::{
+    NeesMonteCarlo, NeesMonteCarloMerge, NeesMonteCarloPartial, NeesMonteCarloResult, NeesMonteCarloShare, NeesTrace,
 };
 pub use poisoned::{
     chi2_2_probability, LandmarkStatus, PoisonedConfig, PoisonedSnapshot, PoisonedWeb, WebEvent, CHAPTER_GATE,
@@ -60,7 +70,7 @@ pub use scaling::{
 };
 pub use seed_pool::{
     default_loop_seed, first_seed_showing_the_ablation, pool_lap, pool_rms, ClaimAndError, PooledLap, SeedLap,
-    SeedPool, SeedPoolConfig, SeedPoolResult, SeedRecord, DEFAULT_SEED_MIN_ABLATED_RATIO,
+    SeedPool, SeedPoolConfig, SeedPoolMerge, SeedPoolPartial, SeedPoolResult, SeedPoolShare, SeedRecord, DEFAULT_SEED_MIN_ABLATED_RATIO,
     DEFAULT_SEED_MIN_HONEST_RATIO, DEFAULT_SEED_SEARCH_LIMIT, MAX_POOL_LAPS, MAX_POOL_SEEDS,
 };
 

@@ -240,10 +240,88 @@ pub struct NeesSnapshot {
     pub runs_for_half_band: usize,
 }
 
+/// One of the Monte Carlo's runs: its true world and its filter. Run i depends on the
+/// config and i alone, so a run can be driven anywhere ([`super::nees_runs`] drives each
+/// as a cell of its own) and give the same NEES, step for step.
 #[derive(Debug, Clone)]
-struct Run {
+pub(crate) struct Run {
     sim: Simulator,
     filter: EkfSlam,
+}
+
+impl Run {
+    /// Run `i` of `config` at its start: the world seeded by [`run_seed`]`(seed, i)` and a
+    /// filter with an empty map, linearized as the config says.
+    ///
+    /// # Errors
+    /// The filter's or the world's [`SlamError`] for a config that fails to validate.
+    pub(crate) fn new(config: &NeesConfig, i: usize) -> Result<Run, SlamError> {
+        let filter = EkfSlam::new(Config { linearization: config.linearization, ..filter_config(&config.world) })?;
+        Ok(Run { sim: Simulator::new(config.world.clone(), run_seed(config.seed, i))?, filter })
+    }
+
+    /// One frame; returns its pose NEES (NaN if the filter refused it or Σxx is not
+    /// positive definite — a NaN mean is visible rather than hidden). `features` is
+    /// scratch space.
+    pub(crate) fn step(&mut self, features: &mut Vec<Feature>) -> f64 {
+        let frame = self.sim.step();
+        features.clear();
+        features.extend(
+            frame.detections.iter().filter_map(|d| d.beacon.map(|b| Feature::known(d.range, d.bearing, b as u32))),
+        );
+        if self.filter.predict(frame.v, frame.omega, frame.dt).is_err() || self.filter.observe(features).is_err() {
+            return f64::NAN;
+        }
+        self.filter.nees(&self.sim.true_pose()).unwrap_or(f64::NAN)
+    }
+}
+
+/// The bands of a config's M-run mean and of one run, and the runs a band of half the
+/// width needs: what every summary of its Monte Carlo states beside the curves.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Bands {
+    pub band: (f64, f64),
+    pub single_band: (f64, f64),
+    pub runs_for_half_band: usize,
+}
+
+impl Bands {
+    /// The bands of `config` (validated).
+    ///
+    /// # Errors
+    /// As [`runs_for_band_fraction`].
+    pub(crate) fn of(config: &NeesConfig) -> Result<Bands, SlamError> {
+        let p = config.probability;
+        Ok(Bands {
+            band: mean_chi2_band(config.runs, 3, p),
+            single_band: mean_chi2_band(1, 3, p),
+            runs_for_half_band: runs_for_band_fraction(config.runs, p, 0.5)?,
+        })
+    }
+
+    /// The summary of a Monte Carlo with `mean` (the M-run mean per completed step) and
+    /// `single` (run 0 per step) after `steps_done` of `steps_per_run` steps, `progress`
+    /// of its run-steps done.
+    pub(crate) fn snapshot(
+        &self,
+        steps_done: usize,
+        steps_per_run: usize,
+        progress: f64,
+        mean: &[f64],
+        single: &[f64],
+    ) -> NeesSnapshot {
+        NeesSnapshot {
+            steps_done,
+            steps_per_run,
+            progress,
+            mean_nees: mean.last().copied().unwrap_or(f64::NAN),
+            single_nees: single.last().copied().unwrap_or(f64::NAN),
+            band: [self.band.0, self.band.1],
+            single_band: [self.single_band.0, self.single_band.1],
+            stats: NeesStats::of(mean, single, self.band, self.single_band),
+            runs_for_half_band: self.runs_for_half_band,
+        }
+    }
 }
 
 /// w14.2, Monte-Carlo NEES: M independent runs of the loop (known correspondences), and
@@ -260,9 +338,7 @@ pub struct NeesLab {
     partial: f64,
     mean: Vec<f64>,
     single: Vec<f64>,
-    band: (f64, f64),
-    single_band: (f64, f64),
-    runs_for_half_band: usize,
+    bands: Bands,
     features: Vec<Feature>,
 }
 
@@ -276,20 +352,13 @@ impl NeesLab {
     /// built.
     pub fn new(config: NeesConfig) -> Result<Self, SlamError> {
         config.validate()?;
-        let p = config.probability;
-        let filter = EkfSlam::new(Config { linearization: config.linearization, ..filter_config(&config.world) })?;
         let mut runs = Vec::with_capacity(config.runs);
         for i in 0..config.runs {
-            runs.push(Run {
-                sim: Simulator::new(config.world.clone(), run_seed(config.seed, i))?,
-                filter: filter.clone(),
-            });
+            runs.push(Run::new(&config, i)?);
         }
         let steps_per_run = config.steps_per_run();
         Ok(NeesLab {
-            band: mean_chi2_band(config.runs, 3, p),
-            single_band: mean_chi2_band(1, 3, p),
-            runs_for_half_band: runs_for_band_fraction(config.runs, p, 0.5)?,
+            bands: Bands::of(&config)?,
             mean: Vec::with_capacity(steps_per_run),
             single: Vec::with_capacity(steps_per_run),
             steps_per_run,
@@ -320,11 +389,11 @@ impl NeesLab {
     }
     /// The two-sided band for the mean of M χ²(3) values.
     pub fn band(&self) -> (f64, f64) {
-        self.band
+        self.bands.band
     }
     /// The band for a single χ²(3) value.
     pub fn single_band(&self) -> (f64, f64) {
-        self.single_band
+        self.bands.single_band
     }
     /// Every run has done every step.
     pub fn is_done(&self) -> bool {
@@ -336,7 +405,7 @@ impl NeesLab {
     }
     /// What exercise 5 reads off the curves so far ([`NeesStats`]).
     pub fn stats(&self) -> NeesStats {
-        NeesStats::of(&self.mean, &self.single, self.band, self.single_band)
+        NeesStats::of(&self.mean, &self.single, self.bands.band, self.bands.single_band)
     }
     /// Run-steps done over run-steps in total, in [0, 1].
     pub fn progress(&self) -> f64 {
@@ -363,7 +432,7 @@ impl NeesLab {
             if self.is_done() {
                 break;
             }
-            let nees = self.run_step(self.r);
+            let nees = self.runs[self.r].step(&mut self.features);
             if self.r == 0 {
                 self.single.push(nees);
             }
@@ -389,31 +458,6 @@ impl NeesLab {
 
     /// The current summary, without advancing.
     pub fn snapshot(&self) -> NeesSnapshot {
-        NeesSnapshot {
-            steps_done: self.t,
-            steps_per_run: self.steps_per_run,
-            progress: self.progress(),
-            mean_nees: self.mean.last().copied().unwrap_or(f64::NAN),
-            single_nees: self.single.last().copied().unwrap_or(f64::NAN),
-            band: [self.band.0, self.band.1],
-            single_band: [self.single_band.0, self.single_band.1],
-            stats: self.stats(),
-            runs_for_half_band: self.runs_for_half_band,
-        }
-    }
-
-    /// One frame of run `r`; returns its pose NEES (NaN if the filter refused it or
-    /// Σxx is not positive definite — a NaN mean is visible rather than hidden).
-    fn run_step(&mut self, r: usize) -> f64 {
-        let run = &mut self.runs[r];
-        let frame = run.sim.step();
-        self.features.clear();
-        self.features.extend(
-            frame.detections.iter().filter_map(|d| d.beacon.map(|b| Feature::known(d.range, d.bearing, b as u32))),
-        );
-        if run.filter.predict(frame.v, frame.omega, frame.dt).is_err() || run.filter.observe(&self.features).is_err() {
-            return f64::NAN;
-        }
-        run.filter.nees(&run.sim.true_pose()).unwrap_or(f64::NAN)
+        self.bands.snapshot(self.t, self.steps_per_run, self.progress(), &self.mean, &self.single)
     }
 }

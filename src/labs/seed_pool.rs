@@ -13,8 +13,8 @@ use std::sync::OnceLock;
 
 use serde::Serialize;
 
-use crate::labs::chunked::{chunked_runner, LoopCell, Plan};
-use crate::labs::{LoopConfig, LoopLab, LoopSnapshot};
+use crate::labs::chunked::{chunked_runner, slowest_first, LoopCell, LoopMark, LoopRun, Plan};
+use crate::labs::{LoopConfig, LoopLab};
 use crate::sim::WorldConfig;
 use crate::stats::mean;
 use crate::SlamError;
@@ -92,8 +92,8 @@ impl ClaimAndError {
     pub fn new(claimed_sigma_m: f64, map_rmse_m: f64) -> Self {
         ClaimAndError { claimed_sigma_m, map_rmse_m, ratio: map_rmse_m / claimed_sigma_m }
     }
-    fn of(s: &LoopSnapshot) -> Self {
-        ClaimAndError::new(s.claimed_map_sigma_m, s.map_rmse_m)
+    fn of(m: &LoopMark) -> Self {
+        ClaimAndError::new(m.claimed_map_sigma_m, m.map_rmse_m)
     }
 }
 
@@ -177,14 +177,15 @@ pub fn pool_lap(records: &[SeedRecord], lap: usize) -> Option<PooledLap> {
     Some(PooledLap { lap, seeds: at.len(), honest: pool(|l| l.honest), ablated: pool(|l| l.ablated) })
 }
 
-/// The cells of a pool: seed after seed, honest then ablated.
+/// The cells of a pool: seed after seed, honest then ablated (cell `2s` is seed
+/// `first_seed + s` honest, `2s + 1` the same seed ablated).
 #[derive(Debug, Clone)]
 pub(crate) struct SeedPoolPlan {
     config: SeedPoolConfig,
     steps_per_lap: usize,
-    /// Cells handed out so far.
+    /// Cells taken so far.
     next: usize,
-    honest: Vec<LoopSnapshot>,
+    honest: Vec<LoopMark>,
     records: Vec<SeedRecord>,
 }
 
@@ -213,27 +214,36 @@ impl SeedPoolPlan {
 impl Plan for SeedPoolPlan {
     type Cell = LoopCell;
 
-    fn next_cell(&mut self) -> Result<Option<LoopCell>, SlamError> {
-        if self.next >= 2 * self.config.seeds {
-            return Ok(None);
-        }
-        let seed = self.config.first_seed + (self.next / 2) as u64;
-        let diagonal_only = self.next % 2 == 1;
-        self.next += 1;
-        let lab = LoopLab::new(LoopConfig { world: self.config.world.clone(), seed, diagonal_only })?;
-        let marks = (1..=self.config.laps).map(|k| k * self.steps_per_lap).collect();
-        Ok(Some(LoopCell::new(lab, self.frames(), marks)))
+    fn cells(&self) -> usize {
+        2 * self.config.seeds
     }
 
-    fn take(&mut self, cell: LoopCell) {
-        if !cell.lab.diagonal_only() {
-            self.honest = cell.snapshots;
+    fn cell(&self, index: usize) -> Result<LoopCell, SlamError> {
+        let seed = self.config.first_seed + (index / 2) as u64;
+        let diagonal_only = index % 2 == 1;
+        let lab = LoopLab::new(LoopConfig { world: self.config.world.clone(), seed, diagonal_only })?;
+        let marks = (1..=self.config.laps).map(|k| k * self.steps_per_lap).collect();
+        Ok(LoopCell::new(lab, self.frames(), marks, false))
+    }
+
+    fn cell_units(&self, _: usize) -> u64 {
+        self.frames() as u64
+    }
+
+    fn next_index(&self) -> Option<usize> {
+        (self.next < self.cells()).then_some(self.next)
+    }
+
+    fn take(&mut self, index: usize, run: LoopRun) {
+        self.next = index + 1;
+        if index % 2 == 0 {
+            self.honest = run.marks;
             return;
         }
         let laps = self
             .honest
             .iter()
-            .zip(&cell.snapshots)
+            .zip(&run.marks)
             .enumerate()
             .map(|(k, (h, a))| SeedLap {
                 lap: k + 1,
@@ -242,11 +252,20 @@ impl Plan for SeedPoolPlan {
                 ablated: ClaimAndError::of(a),
             })
             .collect();
-        self.records.push(SeedRecord { seed: cell.lab.config().seed, laps });
+        self.records.push(SeedRecord { seed: self.config.first_seed + (index / 2) as u64, laps });
     }
 
     fn remaining_units(&self) -> u64 {
         ((2 * self.config.seeds - self.next) * self.frames()) as u64
+    }
+
+    fn wanted(&self) -> Vec<usize> {
+        slowest_first(self, self.next..self.cells())
+    }
+
+    fn fits(&self, _: usize, run: &LoopRun) -> bool {
+        run.marks.len() == self.config.laps
+            && run.marks.iter().enumerate().all(|(k, m)| m.step == (k + 1) * self.steps_per_lap)
     }
 }
 
@@ -255,6 +274,7 @@ chunked_runner! {
     /// honest lap then the ablated one.
     pub struct SeedPool(Stepper<SeedPoolPlan>);
     config: SeedPoolConfig, result: SeedPoolResult;
+    share: SeedPoolShare, merge: SeedPoolMerge, partial: SeedPoolPartial = LoopRun, name: "seedPool";
     advance: "Does at most `budget` frames (of one loop lab each); a seed costs `2 × laps × steps per lap` frames.";
     progress: "Frames done over frames in all, never decreasing.";
     result: "The finished seeds and their pool.";

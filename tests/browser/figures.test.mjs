@@ -2,13 +2,16 @@
 // Rust code as the README's. In CI the quick setting (fewer batches: ~30 s here) runs to
 // the end: every row of the README's table appears, in its order, each saying it is
 // quick, with the pass count the rows show, and the rows the quick setting computes at
-// the README's sizes (F1–F3, F6) print the README's numbers. The full table (a minute or
-// more on a loaded machine) runs with EKF_FIGURES_FULL=1: it ends as the README does —
-// the same rows passing — with every value the README's, digit for digit.
+// the README's sizes (F1–F3, F6) print the README's numbers. It runs on 3 workers (the page
+// is told the machine has 8 cores), and every row is the one-worker table's, computed
+// again by the package in Node. The full table (a minute or more on a loaded machine) runs
+// with EKF_FIGURES_FULL=1: it ends as the README does — the same rows passing — with every
+// value the README's, digit for digit.
 import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync, writeFileSync } from 'node:fs';
 import { breakableWorkers, clickButton, launch, num, outDir, root, shadowText, startServer, waitRun, waitState, watchedPage } from './harness.mjs';
+import { runs } from '../node/load.mjs';
 
 const el = 'ekf-figures';
 const full = process.env.EKF_FIGURES_FULL === '1';
@@ -54,6 +57,8 @@ before(async () => {
   server = await startServer();
   browser = await launch();
   w = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
+  // More cores than this machine has, so that the table can run on 3 workers.
+  await w.context.addInitScript(() => Object.defineProperty(Navigator.prototype, 'hardwareConcurrency', { get: () => 8 }));
   await w.page.goto(server.url);
   await w.page.locator(el).scrollIntoViewIfNeeded();
   await waitState(w.page, el, ['ready']);
@@ -76,12 +81,13 @@ describe('the figure table in the browser', () => {
     assert.equal(await visible('p.pass-rule'), false);
     const quickBox = w.page.locator(el).getByLabel('Quick (fewer batches)');
     if (!full) await quickBox.check();
+    await w.page.evaluate((s) => document.querySelector(s).setAttribute('workers', '3'), el);
     const t0 = Date.now();
     // The table's ekf-run-done event, heard on the document: it carries the rows shown.
     const heard = w.page.evaluate(
       () =>
         new Promise((resolve) =>
-          document.addEventListener('ekf-run-done', (e) => e.detail.run === 'figures' && resolve({ result: e.detail.result, sameAsProperty: e.target.figuresResult === e.detail.result })),
+          document.addEventListener('ekf-run-done', (e) => e.detail.run === 'figures' && resolve({ result: e.detail.result, pool: e.detail.pool, sameAsProperty: e.target.figuresResult === e.detail.result })),
         ),
     );
     await clickButton(w.page, el, 'Compute the table');
@@ -104,6 +110,9 @@ describe('the figure table in the browser', () => {
     const total = await num(w.page, el, 'data-rows-total');
     const event = await heard;
     assert.equal(event.sameAsProperty, true);
+    assert.equal(event.pool.workers, 3, 'the table ran on 3 workers');
+    assert.equal(await w.page.getAttribute(el, 'data-figures-workers'), '3');
+    assert.match(await shadowText(w.page, el, '.controls'), /done in [\d.]+ (ms|s) on 3 workers/);
     assert.deepEqual([event.result.rowsPassed, event.result.rowsTotal, event.result.quick], [passed, total, !full]);
     assert.deepEqual(event.result.rows.map((r) => [r.figure, r.ours, r.pass]), rows.map((r) => [r.figure, r.ours, r.pass]));
     console.log(
@@ -143,6 +152,12 @@ describe('the figure table in the browser', () => {
       const note = await shadowText(w.page, el, 'p.compare');
       if (passed < total) assert.match(note, /can miss it by chance .* run the full table for the verdict\.$/);
       else assert.doesNotMatch(note, /by chance/);
+      // Merged from 3 workers, the one-worker table's rows: the package's FigureTable in Node.
+      const table = new runs.FigureTable({ quick: true });
+      while (!table.isDone) table.advance(1e6);
+      const one = table.rows();
+      table.free();
+      assert.deepEqual(rows.map((r) => [r.figure, r.quantity, r.ours, r.target, r.pass]), one.map((r) => [r.figure, r.quantity, r.ours, r.target, r.pass]));
       // F1–F3 and F6 run at the README's sizes in the quick setting too.
       const same = rows.filter((r) => ['F1', 'F2', 'F3', 'F6'].includes(r.figure));
       assert.ok(same.length >= 4);

@@ -13,13 +13,16 @@
 
 use wasm_bindgen::prelude::*;
 
-use ekf_slam::labs::figures::{FigureSetup, FigureTable};
-use ekf_slam::labs::{self, ClutterSweepConfig, GateSweepConfig, WorldConfig};
+use ekf_slam::labs::figures::{FigureSetup, FigureTable, FigureTableMerge, FigureTablePartial, FigureTableShare};
+use ekf_slam::labs::{
+    self, ClutterSweepConfig, GateSweepConfig, LoopLengthSweepConfig, SeedPoolConfig, WorldConfig,
+};
 use ekf_slam_wasm_shared::convert::{slam_error, to_js};
 use ekf_slam_wasm_shared::lab_config::{
-    build, js_clock, read, read_base, ClutterSweepConfigJs, FigureTableConfigJs, GateSweepConfigJs,
-    LoopLengthSweepConfigJs, SeedPoolConfigJs,
+    js_clock, read, read_base, ClutterSweepConfigJs, FigureTableConfigJs, GateSweepConfigJs, LoopLengthSweepConfigJs,
+    SeedPoolConfigJs,
 };
+use ekf_slam_wasm_shared::shares::{read_partial, read_share};
 use ekf_slam_wasm_shared::shapes::FigureRowJs;
 use ekf_slam_wasm_shared::types::*;
 
@@ -51,6 +54,50 @@ macro_rules! chunked_class {
     };
 }
 
+// ------------------------------------------------------------------ configs
+
+/// A seed pool's config from its JS form.
+fn seed_pool_config(config: Option<SeedPoolConfigArg>) -> Result<SeedPoolConfig, JsError> {
+    Ok(read::<SeedPoolConfigJs>(config.map(Into::into), "config")?.into())
+}
+
+/// A loop-length sweep's config from its JS form.
+fn loop_sweep_config(config: Option<LoopLengthSweepConfigArg>) -> Result<LoopLengthSweepConfig, JsError> {
+    Ok(read::<LoopLengthSweepConfigJs>(config.map(Into::into), "config")?.into())
+}
+
+/// A gate sweep's config from its JS form: `base` over the sweep's default base.
+fn gate_sweep_config(config: Option<GateSweepConfigArg>) -> Result<GateSweepConfig, JsError> {
+    let c: GateSweepConfigJs = read(config.map(Into::into), "config")?;
+    Ok(GateSweepConfig {
+        base: read_base(&c.base, GateSweepConfig::default().base, &["seed", "gate"])?,
+        gates: c.gates,
+        seeds: c.seeds as usize,
+        first_seed: c.first_seed,
+        laps: c.laps as usize,
+    })
+}
+
+/// A clutter sweep's config from its JS form: `base` over the sweep's default base.
+fn clutter_sweep_config(config: Option<ClutterSweepConfigArg>) -> Result<ClutterSweepConfig, JsError> {
+    let c: ClutterSweepConfigJs = read(config.map(Into::into), "config")?;
+    let set = ["seed", "clutterRate", "provisional"];
+    Ok(ClutterSweepConfig {
+        base: read_base(&c.base, ClutterSweepConfig::default().base, &set)?,
+        rates: c.rates,
+        seeds: c.seeds as usize,
+        first_seed: c.first_seed,
+        steps: c.steps as usize,
+        stop_when_list_stops_helping: c.stop_when_list_stops_helping,
+    })
+}
+
+/// The figure table's setup from its JS form.
+fn table_setup(config: Option<FigureTableConfigArg>) -> Result<FigureSetup, JsError> {
+    let c: FigureTableConfigJs = read(config.map(Into::into), "config")?;
+    Ok(if c.quick { FigureSetup::quick() } else { FigureSetup::default() })
+}
+
 // ------------------------------------------------------------------ SeedPool
 
 /// Exercise 4 over many seeds: for seeds `firstSeed …` the loop lab's laps honest and
@@ -69,7 +116,7 @@ impl SeedPoolJs {
     /// world field), naming the field.
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<SeedPoolConfigArg>) -> Result<SeedPoolJs, JsError> {
-        Ok(SeedPoolJs { inner: build::<SeedPoolConfigJs, _, _>(config.map(Into::into), labs::SeedPool::new)? })
+        Ok(SeedPoolJs { inner: labs::SeedPool::new(seed_pool_config(config)?).map_err(slam_error)? })
     }
 
     /// Finishes the seed under way (honest and ablated) and returns the progress.
@@ -111,8 +158,7 @@ impl LoopLengthSweepJs {
     /// 1..=100, runs, laps or a world field the NEES lab refuses), naming the field.
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<LoopLengthSweepConfigArg>) -> Result<LoopLengthSweepJs, JsError> {
-        let inner = build::<LoopLengthSweepConfigJs, _, _>(config.map(Into::into), labs::LoopLengthSweep::new)?;
-        Ok(LoopLengthSweepJs { inner })
+        Ok(LoopLengthSweepJs { inner: labs::LoopLengthSweep::new(loop_sweep_config(config)?).map_err(slam_error)? })
     }
 }
 
@@ -142,15 +188,7 @@ impl GateSweepJs {
     /// naming the field.
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<GateSweepConfigArg>) -> Result<GateSweepJs, JsError> {
-        let c: GateSweepConfigJs = read(config.map(Into::into), "config")?;
-        let config = GateSweepConfig {
-            base: read_base(&c.base, GateSweepConfig::default().base, &["seed", "gate"])?,
-            gates: c.gates,
-            seeds: c.seeds as usize,
-            first_seed: c.first_seed,
-            laps: c.laps as usize,
-        };
-        Ok(GateSweepJs { inner: labs::GateSweep::new(config).map_err(slam_error)? })
+        Ok(GateSweepJs { inner: labs::GateSweep::new(gate_sweep_config(config)?).map_err(slam_error)? })
     }
 }
 
@@ -180,17 +218,7 @@ impl ClutterSweepJs {
     /// outside 1..=100000), naming the field.
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<ClutterSweepConfigArg>) -> Result<ClutterSweepJs, JsError> {
-        let c: ClutterSweepConfigJs = read(config.map(Into::into), "config")?;
-        let set = ["seed", "clutterRate", "provisional"];
-        let config = ClutterSweepConfig {
-            base: read_base(&c.base, ClutterSweepConfig::default().base, &set)?,
-            rates: c.rates,
-            seeds: c.seeds as usize,
-            first_seed: c.first_seed,
-            steps: c.steps as usize,
-            stop_when_list_stops_helping: c.stop_when_list_stops_helping,
-        };
-        Ok(ClutterSweepJs { inner: labs::ClutterSweep::new(config).map_err(slam_error)? })
+        Ok(ClutterSweepJs { inner: labs::ClutterSweep::new(clutter_sweep_config(config)?).map_err(slam_error)? })
     }
 }
 
@@ -217,9 +245,7 @@ impl FigureTableJs {
     /// A table with nothing computed yet. Throws on an unknown field or a mistyped value.
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<FigureTableConfigArg>) -> Result<FigureTableJs, JsError> {
-        let c: FigureTableConfigJs = read(config.map(Into::into), "config")?;
-        let setup = if c.quick { FigureSetup::quick() } else { FigureSetup::default() };
-        Ok(FigureTableJs { inner: FigureTable::new(&WorldConfig::default(), setup).map_err(slam_error)? })
+        Ok(FigureTableJs { inner: FigureTable::new(&WorldConfig::default(), table_setup(config)?).map_err(slam_error)? })
     }
 
     /// Does about `budget` work units and returns the progress in [0, 1] (1 exactly when
@@ -279,6 +305,205 @@ impl FigureTableJs {
         self.inner.rows().len() as u32
     }
 
+    /// Every figure's numbers and the table as `chapter_figures --json` prints them, once
+    /// the table is done; undefined before.
+    #[wasm_bindgen(js_name = toJson)]
+    pub fn to_json(&self) -> Option<String> {
+        self.inner.figures().map(|f| f.to_json())
+    }
+}
+
+// ------------------------------------------------------------------ shares and merges
+
+ekf_slam_wasm_shared::share_classes! {
+    "a seed pool";
+    share SeedPoolShareJs as "SeedPoolShare", merge SeedPoolMergeJs as "SeedPoolMerge";
+    runner: labs::SeedPool, core share: labs::SeedPoolShare, core merge: labs::SeedPoolMerge, core partial: labs::SeedPoolPartial;
+    config: SeedPoolConfigArg, read: seed_pool_config;
+    partial: SeedPoolPartialObject, result: SeedPoolResultObject;
+}
+
+ekf_slam_wasm_shared::share_classes! {
+    "a loop-length sweep";
+    share LoopLengthSweepShareJs as "LoopLengthSweepShare", merge LoopLengthSweepMergeJs as "LoopLengthSweepMerge";
+    runner: labs::LoopLengthSweep, core share: labs::LoopLengthSweepShare, core merge: labs::LoopLengthSweepMerge,
+    core partial: labs::LoopLengthSweepPartial;
+    config: LoopLengthSweepConfigArg, read: loop_sweep_config;
+    partial: LoopLengthSweepPartialObject, result: LoopLengthSweepResultObject;
+}
+
+ekf_slam_wasm_shared::share_classes! {
+    "a gate sweep";
+    share GateSweepShareJs as "GateSweepShare", merge GateSweepMergeJs as "GateSweepMerge";
+    runner: labs::GateSweep, core share: labs::GateSweepShare, core merge: labs::GateSweepMerge, core partial: labs::GateSweepPartial;
+    config: GateSweepConfigArg, read: gate_sweep_config;
+    partial: GateSweepPartialObject, result: GateSweepResultObject;
+}
+
+ekf_slam_wasm_shared::share_classes! {
+    "a clutter sweep";
+    share ClutterSweepShareJs as "ClutterSweepShare", merge ClutterSweepMergeJs as "ClutterSweepMerge";
+    runner: labs::ClutterSweep, core share: labs::ClutterSweepShare, core merge: labs::ClutterSweepMerge,
+    core partial: labs::ClutterSweepPartial;
+    config: ClutterSweepConfigArg, read: clutter_sweep_config;
+    partial: ClutterSweepPartialObject, result: ClutterSweepResultObject;
+}
+
+/// Some of the figure table's cells, for one of several workers: built from the table's
+/// config, a share (`{ shard: { k, of } }` or `{ cells: [i, …] }`) of its candidate cells
+/// and, for F7's cells (numbered after F1–F6's), the loop F7 drives (`f7LoopM`, what a
+/// `FigureTableMerge` says once F4 is in); advanced in chunks, its `result()` the partial
+/// to hand to the merge.
+#[wasm_bindgen(js_name = FigureTableShare)]
+pub struct FigureTableShareJs {
+    inner: FigureTableShare,
+}
+
+#[wasm_bindgen(js_class = FigureTableShare)]
+impl FigureTableShareJs {
+    /// Nothing run yet. Throws on the config as `FigureTable` does, and on a share with an
+    /// index of no candidate (F7's without `f7LoopM`), an index twice, or `k ≥ of`.
+    #[wasm_bindgen(constructor)]
+    pub fn new(
+        config: Option<FigureTableConfigArg>,
+        share: ShareArg,
+        f7_loop_m: Option<f64>,
+    ) -> Result<FigureTableShareJs, JsError> {
+        let setup = table_setup(config)?;
+        let share = read_share(share.into())?;
+        let inner = FigureTable::share(&WorldConfig::default(), setup, f7_loop_m, &share).map_err(slam_error)?;
+        Ok(FigureTableShareJs { inner })
+    }
+    /// Does about `budget` work units (F6's measurement timed by `clock`, a function
+    /// returning ms, if given, else `performance.now()`) and returns the share's progress
+    /// in [0, 1], 1 exactly when every cell of it is done.
+    pub fn advance(&mut self, budget: u32, clock: Option<js_sys::Function>) -> Result<f64, JsError> {
+        let mut c = js_clock(&clock);
+        self.inner.advance(budget as usize, &mut c).map_err(slam_error)
+    }
+    /// Every cell of the share is done.
+    #[wasm_bindgen(getter, js_name = isDone)]
+    pub fn is_done(&self) -> bool {
+        self.inner.is_done()
+    }
+    /// Work units done over the estimate of the share's, never decreasing.
+    #[wasm_bindgen(getter)]
+    pub fn progress(&self) -> f64 {
+        self.inner.progress()
+    }
+    /// Work units done so far.
+    #[wasm_bindgen(getter, js_name = unitsDone)]
+    pub fn units_done(&self) -> f64 {
+        self.inner.units_done() as f64
+    }
+    /// The share's cells, in the order they run.
+    pub fn indices(&self) -> Vec<u32> {
+        self.inner.indices().iter().map(|&i| i as u32).collect()
+    }
+    /// The cells finished so far, for the merge.
+    pub fn result(&self) -> FigureTablePartialObject {
+        to_js(&self.inner.result()).into()
+    }
+}
+
+/// The figure table merged from partial results as they come (each a
+/// `FigureTableShare`'s `result()`, in any order): every cell's output is taken in the
+/// table's order as soon as the cells before it are in, so the rows fill figure by figure
+/// as `FigureTable`'s do and end as its bits. F7's cells are candidates once F4 is in
+/// (`f7LoopM`).
+#[wasm_bindgen(js_name = FigureTableMerge)]
+pub struct FigureTableMergeJs {
+    inner: FigureTableMerge,
+}
+
+#[wasm_bindgen(js_class = FigureTableMerge)]
+impl FigureTableMergeJs {
+    /// A merge that has taken nothing. Throws on the config as `FigureTable` does.
+    #[wasm_bindgen(constructor)]
+    pub fn new(config: Option<FigureTableConfigArg>) -> Result<FigureTableMergeJs, JsError> {
+        let inner = FigureTableMerge::new(&WorldConfig::default(), table_setup(config)?).map_err(slam_error)?;
+        Ok(FigureTableMergeJs { inner })
+    }
+    /// Takes a partial result and every output the table can take now. Throws, taking
+    /// nothing, on a partial of another setup, an index of no cell known (F7's before F4
+    /// is in), or an output that cannot be its cell's (F7's at another loop) or differs
+    /// from the one already in.
+    pub fn add(&mut self, partial: FigureTablePartialObject) -> Result<(), JsError> {
+        let p: FigureTablePartial = read_partial(partial.into())?;
+        self.inner.add(&p).map_err(slam_error)
+    }
+    /// The loop F7 drives (m), once F4 is in: what a share of F7's cells is built for.
+    #[wasm_bindgen(getter, js_name = f7LoopM)]
+    pub fn f7_loop_m(&self) -> Option<f64> {
+        self.inner.f7_loop_m()
+    }
+    /// Every figure is done.
+    #[wasm_bindgen(getter, js_name = isDone)]
+    pub fn is_done(&self) -> bool {
+        self.inner.is_done()
+    }
+    /// The cells the table may still need that no partial has brought, in the order a
+    /// pool should start them: F4's first (F7's wait for it), F7's once known, then F5's
+    /// and the rest.
+    pub fn wanted(&self) -> Vec<u32> {
+        self.inner.wanted().into_iter().map(|i| i as u32).collect()
+    }
+    /// How many candidate cells are known (F7's once F4 is in).
+    #[wasm_bindgen(getter)]
+    pub fn cells(&self) -> u32 {
+        self.inner.cells() as u32
+    }
+    /// Records that cell `index` is under way with `units` done (undefined: no longer).
+    #[wasm_bindgen(js_name = setRunning)]
+    pub fn set_running(&mut self, index: u32, units: Option<f64>) {
+        self.inner.set_running(index as usize, units.map(|u| u.max(0.0) as u64))
+    }
+    /// Work in (and under way) over that and the estimate of the rest, never decreasing,
+    /// 1 exactly when every figure is done.
+    #[wasm_bindgen(getter)]
+    pub fn progress(&self) -> f64 {
+        self.inner.progress()
+    }
+    /// The rows of the figures done so far, in the table's order.
+    pub fn rows(&self) -> FigureRowArray {
+        let quick = self.inner.is_quick();
+        to_js(&self.inner.rows().iter().map(|r| FigureRowJs::new(r.printed(), quick)).collect::<Vec<_>>()).into()
+    }
+    /// The figures done so far, in order ("F1" …).
+    #[wasm_bindgen(js_name = figuresDone)]
+    pub fn figures_done(&self) -> Vec<String> {
+        self.inner.figures_done().into_iter().map(String::from).collect()
+    }
+    /// The figure of cell `index` ("F1" … "F7"); undefined for no cell known.
+    #[wasm_bindgen(js_name = figureOf)]
+    pub fn figure_of(&self, index: u32) -> Option<String> {
+        self.inner.figure_of(index as usize).map(String::from)
+    }
+    /// The figure the table waits for ("F1" … "F7"); undefined once every figure is done.
+    #[wasm_bindgen(getter, js_name = currentFigure)]
+    pub fn current_figure(&self) -> Option<String> {
+        self.inner.current_figure().map(String::from)
+    }
+    /// The share of the figure waited for that is in, in [0, 1].
+    #[wasm_bindgen(getter, js_name = figureProgress)]
+    pub fn figure_progress(&self) -> f64 {
+        self.inner.figure_progress()
+    }
+    /// The table runs the quick setting (its rows are not the README's numbers).
+    #[wasm_bindgen(getter, js_name = isQuick)]
+    pub fn is_quick(&self) -> bool {
+        self.inner.is_quick()
+    }
+    /// Rows filled so far that meet their target.
+    #[wasm_bindgen(getter, js_name = rowsPassed)]
+    pub fn rows_passed(&self) -> u32 {
+        self.inner.rows().iter().filter(|r| r.pass()).count() as u32
+    }
+    /// Rows filled so far (the whole table's count once it is done).
+    #[wasm_bindgen(getter, js_name = rowsTotal)]
+    pub fn rows_total(&self) -> u32 {
+        self.inner.rows().len() as u32
+    }
     /// Every figure's numbers and the table as `chapter_figures --json` prints them, once
     /// the table is done; undefined before.
     #[wasm_bindgen(js_name = toJson)]

@@ -46,6 +46,14 @@ impl Declarations {
         Declarations { cfg: Config::new().with_large_int("number"), by_name: BTreeMap::new() }
     }
 
+    /// `export type $alias = $T;` for a share's partial result (`ShareResult<…>`, declared
+    /// with what it names).
+    fn alias<T: TS + 'static>(&mut self, alias: &str, docs: &str) {
+        self.visit::<T>();
+        let decl = format!("/**\n * {docs}\n */\nexport type {alias} = {};", T::name(&self.cfg));
+        self.by_name.insert(alias.to_string(), decl);
+    }
+
     fn text(self) -> String {
         let mut out = String::from("\n");
         for decl in self.by_name.into_values() {
@@ -82,6 +90,12 @@ pub fn main_module() -> String {
     d.visit::<PoisonedSnapshot>();
     d.visit::<LandmarkStatus>();
     d.visit::<RunDefaultsJs>();
+    d.visit::<ekf_slam::labs::Share>();
+    d.visit::<ekf_slam::labs::NeesMonteCarloResult>();
+    d.alias::<ekf_slam::labs::NeesMonteCarloPartial>(
+        "NeesMonteCarloPartial",
+        "What a `NeesMonteCarloShare` gives (its `result()`), for a `NeesMonteCarloMerge`'s `add`.",
+    );
     // The spread over seeds, which the runs module's results hold: declared here too, as
     // the package always has, for a page that types them before it loads that module.
     d.visit::<ekf_slam::labs::Spread>();
@@ -107,6 +121,19 @@ pub fn runs_module() -> String {
     d.visit::<ClutterSweepResult>();
     d.visit::<FigureTableConfigJs>();
     d.visit::<FigureRowJs>();
+    d.visit::<ekf_slam::labs::Share>();
+    let what = |share: &str, merge: &str| format!("What a `{share}` gives (its `result()`), for a `{merge}`'s `add`.");
+    d.alias::<ekf_slam::labs::SeedPoolPartial>("SeedPoolPartial", &what("SeedPoolShare", "SeedPoolMerge"));
+    d.alias::<ekf_slam::labs::LoopLengthSweepPartial>(
+        "LoopLengthSweepPartial",
+        &what("LoopLengthSweepShare", "LoopLengthSweepMerge"),
+    );
+    d.alias::<ekf_slam::labs::GateSweepPartial>("GateSweepPartial", &what("GateSweepShare", "GateSweepMerge"));
+    d.alias::<ekf_slam::labs::ClutterSweepPartial>("ClutterSweepPartial", &what("ClutterSweepShare", "ClutterSweepMerge"));
+    d.alias::<ekf_slam::labs::figures::FigureTablePartial>(
+        "FigureTablePartial",
+        &what("FigureTableShare", "FigureTableMerge"),
+    );
     d.visit::<SnapshotJs>();
     d.visit::<SummaryJs>();
     d.text()

@@ -10,6 +10,7 @@
 //! | [`convert`] | the strict reader of JS objects, errors, conversions |
 //! | [`mod@lab_config`] | the flat lab configs the labs and the runs read, and the JS clock |
 //! | [`shapes`] | the plain objects the modules build (the world, the defaults, the covariance check, a figure row, the replay's) |
+//! | [`shares`] | the share and merge classes of a long run split across workers (`share_classes!`), and their readers |
 //! | `declarations` | (feature `typescript`) every shape's TypeScript declaration, for the modules' build scripts |
 //! | [`types`] | the `.d.ts` interfaces both modules hold, and the opaque JS types that carry every shape's name |
 
@@ -21,6 +22,7 @@ pub mod convert;
 pub mod declarations;
 pub mod lab_config;
 pub mod shapes;
+pub mod shares;
 pub mod types;
 
 /// What the crate's macros name from the crate's callers.

@@ -100,6 +100,31 @@ extern "C" {
     #[wasm_bindgen(typescript_type = "FigureRow[]")]
     pub type FigureRowArray;
 
+    /// A `Share` (which cells a worker runs) from JS.
+    #[wasm_bindgen(typescript_type = "Share")]
+    pub type ShareArg;
+    /// A `NeesMonteCarloPartial`, to or from JS.
+    #[wasm_bindgen(typescript_type = "NeesMonteCarloPartial")]
+    pub type NeesMonteCarloPartialObject;
+    /// A `NeesMonteCarloResult` returned to JS.
+    #[wasm_bindgen(typescript_type = "NeesMonteCarloResult")]
+    pub type NeesMonteCarloResultObject;
+    /// A `SeedPoolPartial`, to or from JS.
+    #[wasm_bindgen(typescript_type = "SeedPoolPartial")]
+    pub type SeedPoolPartialObject;
+    /// A `LoopLengthSweepPartial`, to or from JS.
+    #[wasm_bindgen(typescript_type = "LoopLengthSweepPartial")]
+    pub type LoopLengthSweepPartialObject;
+    /// A `GateSweepPartial`, to or from JS.
+    #[wasm_bindgen(typescript_type = "GateSweepPartial")]
+    pub type GateSweepPartialObject;
+    /// A `ClutterSweepPartial`, to or from JS.
+    #[wasm_bindgen(typescript_type = "ClutterSweepPartial")]
+    pub type ClutterSweepPartialObject;
+    /// A `FigureTablePartial`, to or from JS.
+    #[wasm_bindgen(typescript_type = "FigureTablePartial")]
+    pub type FigureTablePartialObject;
+
     /// A `UtiasSnapshot` returned to JS.
     #[wasm_bindgen(typescript_type = "UtiasSnapshot")]
     pub type UtiasSnapshotObject;

@@ -203,8 +203,30 @@ export interface RunProgressDetail<R extends string = string> {
 }
 /** `ekf-run-done`: the run finished; its result (also in the element's `<run>Result`). */
 export type RunDoneDetail<Runs = Record<string, unknown>> = {
-  [R in Keys<Runs>]: { run: R; result: Runs[R]; seconds: number };
+  [R in Keys<Runs>]: { run: R; result: Runs[R]; seconds: number; pool?: PoolStats };
 }[Keys<Runs>];
+/** How a run on a pool of workers went (`ekf-run-done`'s `detail.pool`, for every run but
+ * the scaling meter's measurement and the real-data replay): the workers it used and
+ * where its time went. */
+export interface PoolStats {
+  /** Workers the run used. */
+  workers: number;
+  /** Wall time from the start to the result, s. */
+  seconds: number;
+  /** From the start until the first cell began in a worker (the page's instance and
+   * merges, the workers and theirs), s. */
+  setupSeconds: number;
+  /** The page's own thread in the pool's handlers (merging, handing out, the widget's
+   * drawing of partial results), s. */
+  mainSeconds: number;
+  /** Every cell's time in its worker, summed, s. */
+  cellSeconds: number;
+  /** The longest cell, s. */
+  longestCellSeconds: number;
+  /** Cells run. */
+  cells: number;
+}
+
 /** `ekf-run-stop`: the run ended before it finished (Stop, a new run, or the element left the page). */
 export interface RunStopDetail<R extends string = string> {
   run: R;

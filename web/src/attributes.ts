@@ -222,6 +222,19 @@ const autoplay: AttributeDef = {
   description: 'Play on load (never under `prefers-reduced-motion`); added later it starts play, removed it pauses.',
 };
 
+/** The most background workers a long run uses, whatever the reader's machine. */
+export const MAX_WORKERS = 8;
+
+/** The cap on a long run's pool of workers (every run of the element but a measurement). */
+const workers: AttributeDef = {
+  name: 'workers',
+  type: { kind: 'number', min: 1, max: MAX_WORKERS, integer: true },
+  default: MAX_WORKERS,
+  defaultText: `one per logical core of the reader’s machine (\`navigator.hardwareConcurrency\`), at most ${MAX_WORKERS} and at most the run’s cells`,
+  description:
+    'The most background workers a long run starts: its independent runs are shared among them, and the result is the same bit for bit on any number; the run’s status says how many it used. A change applies to the next run.',
+};
+
 const autorun = (what: string): AttributeDef => ({
   name: 'autorun',
   type: { kind: 'flag' },
@@ -251,6 +264,7 @@ export const LOOP_LAB: ElementDef = {
       description: 'The ablation: cut every off-diagonal block of Σ after every update; a change replays the same world to the current step.',
     },
     autoplay,
+    workers,
   ],
   runs: [
     {
@@ -294,6 +308,7 @@ export const NEES_CHART: ElementDef = {
       description: 'Also drive the same runs with first-estimates Jacobians and the right-invariant EKF, on one chart; reruns a Monte Carlo already drawn.',
     },
     autorun('Run a Monte Carlo'),
+    workers,
   ],
   runs: [
     { name: 'monteCarlo', attribute: 'monte-carlo', description: 'The Monte Carlo of M runs at the loop length (Run Monte Carlo, or a changed setting once one is drawn).' },
@@ -381,6 +396,7 @@ export const POISONED_WEB: ElementDef = {
     laps(3),
     speed(LAP_SPEEDS, 10),
     autoplay,
+    workers,
   ],
   runs: [
     { name: 'gateSweep', attribute: 'gate-sweep', description: 'Exercise 6’s sweep: duplicates and wrong associations against the gate, both associations (Sweep gates).' },
@@ -443,6 +459,7 @@ export const FIGURES: ElementDef = {
       description: 'The smaller Monte Carlo (fewer batches and seeds): its rows say they are quick and are not the full table’s numbers; sets the Quick checkbox, and restarts a table being computed.',
     },
     autorun('Compute the table'),
+    workers,
   ],
   runs: [{ name: 'figures', attribute: 'figures', description: 'Every figure’s Monte Carlo and the table’s rows (Compute the table).' }],
   runsType: 'FiguresRuns',
@@ -604,7 +621,7 @@ export const EVENTS: readonly EventDef[] = [
   {
     name: 'ekf-run-done',
     detail: (el) => `RunDoneDetail<${el.runsType}>`,
-    description: 'The run finished: `detail.result` (also in the run’s `…Result` property) and `detail.seconds`, its wall time.',
+    description: 'The run finished: `detail.result` (also in the run’s `…Result` property) and `detail.seconds`, its wall time; for a run on a pool of workers `detail.pool` too: the workers it used (also in `data-<run>-workers`) and where its time went.',
     appliesTo: hasRuns,
   },
   {

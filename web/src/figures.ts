@@ -1,8 +1,10 @@
 // <ekf-figures>: the chapter's figure table (F1–F7) computed in the reader's browser by the
 // Rust FigureTable — the same code as `cargo run --example chapter_figures`, whose output
-// is the README's table — in a Web Worker. The rows appear figure by figure with the
-// chapter's value beside ours, the target and whether it is met; the table ends with the
-// README's pass count. The quick setting runs a smaller Monte Carlo, and its rows say so.
+// is the README's table — on a pool of Web Workers, each figure's runs shared among them and
+// merged by the package in the table's order. The rows appear figure by figure with the
+// chapter's value beside ours, the target and whether it is met, and the workers' time on
+// the figure's runs; the table ends with the README's pass count. The quick setting runs a
+// smaller Monte Carlo, and its rows say so.
 //
 // Attributes: FIGURES in attributes.ts.
 import type { FigureRow } from '../../pkg/runs/ekf_slam_runs.js';
@@ -11,8 +13,25 @@ import { h, checkbox, reducedMotion, seconds } from './ui';
 import { initWasm } from './wasm';
 import { Widget, defineElement } from './widget';
 import type { FiguresRuns, FiguresSettings } from './api-types';
-import { WorkerJob } from './worker-job';
-import type { FigureProgress } from './workers/figures';
+import { CellPool, onWorkers } from './pool';
+import type { FigureTableMerge } from '../../pkg/runs/ekf_slam_runs.js';
+
+/** Where the table stands. */
+interface FigureProgress {
+  /** Work in over the estimate of all of it, in [0, 1]. */
+  fraction: number;
+  /** The figure the table waits for ("F4"); absent once every figure is done. */
+  current?: string;
+  /** The share of that figure in, in [0, 1]. */
+  figureFraction: number;
+  /** Every row filled so far, in the table's order. */
+  rows: FigureRow[];
+  rowsPassed: number;
+  rowsTotal: number;
+  quick: boolean;
+  /** Seconds the workers spent on each figure's runs, by figure ("F1": 0.08). */
+  figureSeconds: Record<string, number>;
+}
 
 /** Below this width the table's rows become stacked cards (six columns do not fit a phone). */
 const NARROW_PX = 600;
@@ -30,7 +49,7 @@ const COLUMNS: [key: keyof FigureRow | 'result' | 'time', title: string][] = [
 export class EkfFigures extends Widget<FiguresRuns> {
   static spec = FIGURES;
 
-  private readonly job = new WorkerJob('figures', { name: 'The figure table', retry: 'Press Compute the table to try again.' });
+  private readonly job = new CellPool({ name: 'The figure table', retry: 'Press Compute the table to try again.' });
 
   private ui = {
     run: h('button', { type: 'button' }, 'Compute the table'),
@@ -44,7 +63,7 @@ export class EkfFigures extends Widget<FiguresRuns> {
       'p',
       { class: 'note idle' },
       'Nothing is computed until you press Compute the table. The full table runs every figure’s Monte Carlo and takes a while; ' +
-        'Quick (fewer batches) is much faster. The time each figure took appears in its row.',
+        'Quick (fewer batches) is much faster. The time the workers spent on each figure’s runs appears in its row.',
     ),
     passRule: h(
       'p',
@@ -86,7 +105,7 @@ export class EkfFigures extends Widget<FiguresRuns> {
       h(
         'p',
         { class: 'note' },
-        'The filter’s own Rust code, compiled to WebAssembly and run in a background worker: every figure’s Monte Carlo, ' +
+        'The filter’s own Rust code, compiled to WebAssembly and run in background workers, one per core: every figure’s Monte Carlo, ' +
           'then each row’s value beside the chapter’s and the target it must meet. The full table runs every batch and ' +
           'seed of each figure, which takes a while, and gives the same numbers on every machine; Quick runs fewer batches ' +
           'and seeds, and its rows say so — their values scatter more than the full table’s.',
@@ -165,20 +184,46 @@ export class EkfFigures extends Widget<FiguresRuns> {
     this.runStart('figures');
     this.setData({ progress: 0, quick });
     const t0 = performance.now();
+    const config = { quick };
+    const figureSeconds: Record<string, number> = {};
+    const now = (m: FigureTableMerge, fraction: number): FigureProgress => ({
+      fraction,
+      current: m.currentFigure,
+      figureFraction: m.figureProgress,
+      rows: m.rows(),
+      rowsPassed: m.rowsPassed,
+      rowsTotal: m.rowsTotal,
+      quick: m.isQuick,
+      figureSeconds: { ...figureSeconds },
+    });
+    let shown = '';
     this.job.start(
-      { quick },
+      'runs',
+      // F7's cells are built for the loop F4 gives, which the merge knows once F4 is in.
+      [{ merge: (runs) => new runs.FigureTableMerge(config), share: 'FigureTableShare', args: (m) => [config, m.f7LoopM] }],
+      this.num('workers'),
       {
-        progress: (p) => {
-          this.show(p, t0);
-          this.runProgress('figures', p.fraction);
+        progress: (fraction) => {
+          this.showProgress(fraction, t0);
+          this.runProgress('figures', fraction);
         },
-        done: (p) => {
+        merged: (_, [m], cell) => {
+          const f = m.figureOf(cell.index);
+          if (f) figureSeconds[f] = (figureSeconds[f] ?? 0) + cell.ms / 1000;
+          // The table is redrawn when a figure's rows come in or the figure waited for moves on.
+          const key = `${m.rowsTotal}:${m.currentFigure}:${(100 * m.figureProgress).toFixed(0)}`;
+          if (key === shown) return;
+          shown = key;
+          this.show(now(m, m.progress), t0);
+        },
+        done: ([m], pool) => {
+          const p = now(m, 1);
           this.show(p, t0);
-          const { rows, rowsPassed, rowsTotal, quick, figureSeconds } = p;
-          const secs = this.runDone('figures', { rows, rowsPassed, rowsTotal, quick, figureSeconds });
+          const { rows, rowsPassed, rowsTotal } = p;
+          const secs = this.runDone('figures', { rows, rowsPassed, rowsTotal, quick: p.quick, figureSeconds: p.figureSeconds }, pool);
           u.progress.value = 1;
           u.stop.disabled = true;
-          u.status.textContent = `done in ${seconds(secs)}${p.quick ? ' (quick)' : ''}`;
+          u.status.textContent = `done in ${seconds(secs)} ${onWorkers(pool.workers)}${p.quick ? ' (quick)' : ''}`;
           this.setData({
             progress: 1,
             seconds: secs.toFixed(1),
@@ -195,21 +240,28 @@ export class EkfFigures extends Widget<FiguresRuns> {
     );
   }
 
+  /** The progress bar and the status line, between redraws of the table. */
+  private showProgress(fraction: number, t0: number): void {
+    const u = this.ui;
+    u.progress.value = fraction;
+    const secs = (performance.now() - t0) / 1000;
+    this.setData({ progress: fraction.toFixed(4) });
+    const left = fraction > 0.05 ? `, about ${seconds((secs * (1 - fraction)) / fraction)} left` : '';
+    u.status.textContent = `${(100 * fraction).toFixed(0)}%, ${seconds(secs)} so far${left}`;
+  }
+
   private verdictText(p: FigureProgress): string {
     const quick = p.quick ? ' at the quick setting (fewer batches: not the full table’s numbers)' : '';
     return `${p.rowsPassed} of ${p.rowsTotal} rows pass${quick}.`;
   }
 
-  /** The rows so far, the figure under way, and the progress. */
+  /** The rows so far, the figure waited for, and the progress. */
   private show(p: FigureProgress, t0: number): void {
     const u = this.ui;
-    u.progress.value = p.fraction;
-    const secs = (performance.now() - t0) / 1000;
-    this.setData({ progress: p.fraction.toFixed(4), 'rows-done': p.rows.length });
+    this.setData({ 'rows-done': p.rows.length });
     if (p.current) {
       this.setData({ 'current-figure': p.current });
-      const left = p.fraction > 0.05 ? `, about ${seconds((secs * (1 - p.fraction)) / p.fraction)} left` : '';
-      u.status.textContent = `${(100 * p.fraction).toFixed(0)}%, ${seconds(secs)} so far${left}`;
+      this.showProgress(p.fraction, t0);
     } else this.removeAttribute('data-current-figure');
     const rows: HTMLElement[] = [];
     let last = '';

@@ -13,6 +13,7 @@ import type {
   ScalingPoint as WasmScalingPoint,
   ScalingFit as WasmScalingFit,
   NeesLabConfig,
+  NeesMonteCarloResult,
   NeesSnapshot,
 } from '../../pkg/ekf_slam.js';
 
@@ -117,14 +118,6 @@ export class LoopLabView {
 export type Linearization = NonNullable<NeesLabConfig['linearization']>;
 export const LINEARIZATIONS: readonly Linearization[] = ['standard', 'firstEstimates', 'rightInvariant'];
 
-export interface NeesRequest {
-  seed: number;
-  loopLength: number;
-  runs: number;
-  /** One Monte Carlo per entry, each on the same seeds (so the same trajectories and noise). */
-  linearizations: Linearization[];
-}
-
 /** What a finished Monte Carlo reports from the lab's last snapshot, as the lab computes
  * it: the two bands, how much of the mean and of run 1 lies inside them, the means over
  * all steps and over the last third, the one rule of "leaves the band and stays out"
@@ -152,42 +145,14 @@ export interface NeesResult extends Pick<NeesSnapshot, (typeof NEES_SUMMARY)[num
   single: Float64Array;
 }
 
-/** Runs one NeesLab per requested linearization, one after the other, each to completion
- * in chunks of about 40 ms; `progress` gets the fraction of all of them. */
-export function neesRuns(ekf: Ekf, req: NeesRequest, progress: (f: number) => void): NeesResult[] {
-  const k = req.linearizations.length;
-  return req.linearizations.map((lin, i) => neesRun(ekf, req, lin, (f) => progress((i + f) / k)));
-}
-
-/** Runs the NeesLab to completion in chunks of about 40 ms, reporting progress. */
-export function neesRun(
-  ekf: Ekf,
-  req: Omit<NeesRequest, 'linearizations'>,
-  linearization: Linearization,
-  progress: (f: number) => void,
-): NeesResult {
-  const lab = new ekf.NeesLab({ seed: req.seed, straightLengthM: req.loopLength, runs: req.runs, linearization });
-  try {
-    let budget = 500;
-    let fraction = 0;
-    while (fraction < 1) {
-      const t = performance.now();
-      fraction = lab.advance(budget);
-      progress(fraction);
-      const dt = performance.now() - t;
-      // Chunks near 40 ms: long enough to amortise the message, short enough for a
-      // smooth bar (the worker's clock is coarse, so grow the budget when it reads 0).
-      budget = dt > 1 ? Math.max(50, Math.min(1_000_000, Math.round((budget * 40) / dt))) : budget * 2;
-    }
-    const mean = lab.meanNees();
-    const single = lab.singleRunNees();
-    const steps = new Float64Array(mean.length).map((_, i) => i + 1);
-    const s = lab.snapshot();
-    const summary = Object.fromEntries(NEES_SUMMARY.map((k) => [k, s[k]])) as Pick<NeesSnapshot, (typeof NEES_SUMMARY)[number]>;
-    return { linearization, steps, mean, single, ...summary };
-  } finally {
-    lab.free();
-  }
+/** A finished Monte Carlo as the chart draws it: the merge's curves (the NEES lab's, bit
+ * for bit) with their steps, and the summary of the lab's last snapshot. */
+export function neesResult(r: NeesMonteCarloResult, linearization: Linearization): NeesResult {
+  const mean = Float64Array.from(r.meanNees);
+  const single = Float64Array.from(r.singleRunNees);
+  const steps = new Float64Array(mean.length).map((_, i) => i + 1);
+  const summary = Object.fromEntries(NEES_SUMMARY.map((k) => [k, r.snapshot[k]])) as Pick<NeesSnapshot, (typeof NEES_SUMMARY)[number]>;
+  return { linearization, steps, mean, single, ...summary };
 }
 
 // ------------------------------------------------------------------ w14.3

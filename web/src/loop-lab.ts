@@ -18,7 +18,7 @@ import { h, legend, metres, chartWidth, fitChart, swatch, choice, named, beaconN
 import { SteppedLabWidget } from './stepped';
 import { ellipsePath, strokeTrail, poseMarks, heatmap, colourBar, HEATMAP_GUTTER, ELLIPSE_PROBABILITY, type Viewport } from './draw';
 import { axis, chartCss, linearTicks, logTicks, snap125 } from './chart';
-import { WorkerJob } from './worker-job';
+import { CellPool, onWorkers } from './pool';
 import { css, sizeCss, type ColourName } from './theme';
 import { defineElement } from './widget';
 
@@ -46,7 +46,7 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
 
   /** The pool's words for a fault; the retry names the button once it shows the count. */
   private readonly poolWords = { name: 'The seed pool', retry: 'Press Pool seeds to try again.' };
-  private readonly poolJob = new WorkerJob('seedPool', this.poolWords);
+  private readonly poolJob = new CellPool(this.poolWords);
   private pool: SeedPoolResult | null = null;
   private poolChart: uPlot | null = null;
   /** Seeds and laps the package's SeedPool runs by default (read from an empty pool). */
@@ -403,21 +403,28 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
     u.poolProgress.value = 0;
     u.poolStatus.textContent = `running ${this.poolPlan.seeds} seeds, honest and diagonal-only…`;
     this.runStart('seedPool');
+    const config = { straightLengthM };
+    const seeds = this.poolPlan.seeds;
     this.poolJob.start(
-      { straightLengthM },
+      'runs',
+      [{ merge: (runs) => new runs.SeedPoolMerge(config), share: 'SeedPoolShare', args: () => [config] }],
+      this.num('workers'),
       {
-        progress: ({ fraction, seedsDone }) => {
+        progress: (fraction) => {
           u.poolProgress.value = fraction;
-          u.poolStatus.textContent = `running: ${seedsDone} of ${this.poolPlan.seeds} seeds done…`;
           this.runProgress('seedPool', fraction);
         },
-        done: (result) => {
+        merged: (_, [merge]) => {
+          u.poolStatus.textContent = `running: ${merge.result().perSeed.length} of ${seeds} seeds done…`;
+        },
+        done: ([merge], pool) => {
+          const result = merge.result();
           this.pool = result;
           this.poolWorld = straightLengthM;
           u.poolRun.disabled = false;
           u.poolProgress.value = 1;
-          const secs = this.runDone('seedPool', result);
-          u.poolStatus.textContent = `${result.perSeed.length} seeds of a ${straightLengthM} m loop in ${secs.toFixed(1)} s`;
+          const secs = this.runDone('seedPool', result, pool);
+          u.poolStatus.textContent = `${result.perSeed.length} seeds of a ${straightLengthM} m loop in ${secs.toFixed(1)} s ${onWorkers(pool.workers)}`;
           this.plotPool();
           this.setData({ 'pool-straight-length-m': straightLengthM });
           const p = result.pooled[Number(u.poolLap.value) - 1];

@@ -14,13 +14,13 @@
 import uPlot from 'uplot';
 import type { LoopLengthSweepResult } from '../../pkg/runs/ekf_slam_runs.js';
 import { NEES_CHART, definitionOf, rangeOf, type AttributeValue } from './attributes';
-import { LINEARIZATIONS, type Linearization, type NeesResult } from './labs';
+import { LINEARIZATIONS, neesResult, type Linearization, type NeesResult } from './labs';
 import { h, slider, checkbox, choice, swatch, chartWidth, fitChart, reducedMotion, named } from './ui';
 import { axis, chartCss, edgeLabels, linearTicks, logTicks, withLogMarks } from './chart';
 import { initWasm, type Ekf } from './wasm';
 import { Widget, defineElement } from './widget';
 import type { NeesChartRuns, NeesChartSettings } from './api-types';
-import { WorkerJob } from './worker-job';
+import { CellPool, onWorkers } from './pool';
 import { css, sizeCss, type ColourName } from './theme';
 
 const MEAN: ColourName = 'est';
@@ -53,8 +53,8 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
   static spec = NEES_CHART;
 
   private ekf: Ekf | null = null;
-  private readonly job = new WorkerJob('nees', { name: 'The Monte Carlo', retry: 'Press Run Monte Carlo to try again.' });
-  private readonly sweepJob = new WorkerJob('loopSweep', { name: 'The loop-length sweep', retry: 'Press Sweep loop lengths to try again.' });
+  private readonly job = new CellPool({ name: 'The Monte Carlo', retry: 'Press Run Monte Carlo to try again.' });
+  private readonly sweepJob = new CellPool({ name: 'The loop-length sweep', retry: 'Press Sweep loop lengths to try again.' });
   /** One result per filter run; the first is the standard filter's. */
   private results: NeesResult[] = [];
   /** M, loop length and seed of the results drawn. */
@@ -220,6 +220,8 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
   }
 
   protected settingChanged(name: string): void {
+    // The next run reads it.
+    if (name === 'workers') return;
     this.readSettings();
     if (name === 'straight-length-m') this.setData({ 'straight-length-m': this.lengthValue });
     if (name === 'runs') this.describe();
@@ -298,24 +300,27 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
     this.runStart('monteCarlo');
     this.ui.progress.value = 0;
     this.ui.status.textContent = `running ${what}…`;
+    const configs = linearizations.map((linearization) => ({ seed, straightLengthM: loopLength, runs, linearization }));
     this.job.start(
-      { seed, loopLength, runs, linearizations },
+      'filter',
+      configs.map((config) => ({ merge: (ekf) => new ekf.NeesMonteCarloMerge(config), share: 'NeesMonteCarloShare', args: () => [config] })),
+      this.num('workers'),
       {
-        progress: ({ fraction }) => {
+        progress: (fraction) => {
           this.ui.progress.value = fraction;
           this.runProgress('monteCarlo', fraction);
-          if (k > 1) {
-            const i = Math.min(k - 1, Math.floor(fraction * k));
-            this.ui.status.textContent = `running ${what}: ${VARIANT[linearizations[i]].name}…`;
-          }
         },
-        done: (results) => {
+        merged: (task, merges) => {
+          if (k > 1 && merges[task].isDone) this.ui.status.textContent = `running ${what}: ${VARIANT[linearizations[task]].name} done…`;
+        },
+        done: (merges, pool) => {
+          const results = merges.map((m, i) => neesResult(m.result(), linearizations[i]));
           this.results = results;
           this.shown = { runs, loopLength, seed };
           this.ui.progress.value = 1;
           this.setData({ 'loop-length': loopLength, runs, seed });
-          const secs = this.runDone('monteCarlo', results);
-          this.ui.status.textContent = `${what} of a ${loopLength} m loop in ${secs.toFixed(1)} s`;
+          const secs = this.runDone('monteCarlo', results, pool);
+          this.ui.status.textContent = `${what} of a ${loopLength} m loop in ${secs.toFixed(1)} s ${onWorkers(pool.workers)}`;
           this.plot();
           const r = results[0];
           const whose = k > 1 ? `The ${VARIANT[r.linearization].name}’s mean NEES` : 'The mean NEES';
@@ -602,26 +607,36 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
     const t0 = performance.now();
     const elapsed = () => `${((performance.now() - t0) / 1000).toFixed(1)} s`;
     u.sweepStatus.textContent = `running ${batches} batches of ${runs} runs at every loop length…`;
+    const config = { runs, batches, firstSeed: seed };
+    let lengths = 0;
     this.sweepJob.start(
-      { runs, batches, firstSeed: seed },
+      'runs',
+      [{ merge: (runs) => new runs.LoopLengthSweepMerge(config), share: 'LoopLengthSweepShare', args: () => [config] }],
+      this.num('workers'),
       {
-        progress: ({ fraction, partial }) => {
+        progress: (fraction) => {
           u.sweepProgress.value = fraction;
           this.runProgress('loopSweep', fraction);
-          if (partial) {
-            this.sweep = partial;
-            this.plotSweep();
-          }
           const done = this.sweep?.points.length ?? 0;
           u.sweepStatus.textContent = `running: ${done} loop length${done === 1 ? '' : 's'} done, ${pct(fraction)}, ${elapsed()}…`;
         },
-        done: (result) => {
+        merged: (_, [merge]) => {
+          // The curve grows as the merge takes loop lengths in order.
+          const r = merge.result();
+          if (r.points.length > lengths) {
+            lengths = r.points.length;
+            this.sweep = r;
+            this.plotSweep();
+          }
+        },
+        done: ([merge], pool) => {
+          const result = merge.result();
           this.sweep = result;
           u.sweepRun.disabled = false;
           u.sweepProgress.value = 1;
-          u.sweepStatus.textContent = `${result.points.length} loop lengths × ${result.batches} batches of ${result.runs} runs in ${elapsed()}`;
+          this.runDone('loopSweep', result, pool);
+          u.sweepStatus.textContent = `${result.points.length} loop lengths × ${result.batches} batches of ${result.runs} runs in ${elapsed()} ${onWorkers(pool.workers)}`;
           this.plotSweep();
-          this.runDone('loopSweep', result);
           this.announce(
             `Sweep done. ${result.shortestLeavingLoopM === undefined ? 'The median batch never leaves the band and stays out.' : `The median batch leaves the band and stays out from ${result.shortestLeavingLoopM} m.`}`,
           );

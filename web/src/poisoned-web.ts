@@ -12,8 +12,8 @@ import { h, slider, checkbox, choice, legend, beaconNumber } from './ui';
 import { SteppedLabWidget } from './stepped';
 import { ellipsePath, strokeTrail, poseMarks, ELLIPSE_PROBABILITY } from './draw';
 import { SweepChart, type Curve } from './sweep-chart';
-import { WorkerJob } from './worker-job';
-import type { FaultError } from './faults';
+import { CellPool, onWorkers, type PoolStats } from './pool';
+import { explain } from './faults';
 import type { PoisonedCounters as LapCounters, PoisonedWebRuns, PoisonedWebSettings } from './api-types';
 import { defineElement } from './widget';
 import { css, sizeCss, type ColourName } from './theme';
@@ -126,8 +126,8 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
     },
   };
 
-  private readonly gateJob = new WorkerJob('gateSweep', { name: 'The gate sweep', retry: 'Press Sweep gates to try again.' });
-  private readonly clutterJob = new WorkerJob('clutterSweep', { name: 'The clutter sweep', retry: 'Press Sweep clutter to try again.' });
+  private readonly gateJob = new CellPool({ name: 'The gate sweep', retry: 'Press Sweep gates to try again.' });
+  private readonly clutterJob = new CellPool({ name: 'The clutter sweep', retry: 'Press Sweep clutter to try again.' });
   /** The gate the lab was built with (the field may hold a value being typed). */
   private labGate = NaN;
   /** The `gate` setting: its value, or null for the package's chapter gate. */
@@ -328,17 +328,28 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
     const s = this.ui.gateSweep;
     const base = { straightLengthM: this.straightLength, clutterRate: 0, provisional: true };
     this.sweepStarted('gateSweep', s);
-    // Both associations on the same seeds and gates: individual ML first (the chapter's).
+    // Both associations on the same seeds and gates: individual ML first (the chapter's),
+    // each its own merge; the pool hands out its cells first.
+    const configs = ASSOCIATIONS.map((association) => ({ base: { ...base, association }, seeds: this.defaults!.gateSweep.seeds }));
+    const gates = [0, 0];
     this.gateJob.start(
-      { configs: ASSOCIATIONS.map((association) => ({ base: { ...base, association }, seeds: this.defaults!.gateSweep.seeds })) },
+      'runs',
+      configs.map((config) => ({ merge: (runs) => new runs.GateSweepMerge(config), share: 'GateSweepShare', args: () => [config] })),
+      this.num('workers'),
       {
-        progress: ({ fraction, results }) => {
-          this.sweepProgress('gateSweep', s, fraction);
+        progress: (fraction) => this.sweepProgress('gateSweep', s, fraction),
+        merged: (task, merges) => {
+          // Drawn when a gate more is in, JCBB's over the gates individual ML has.
+          const results = merges.map((m) => m.result());
+          const n = results[task].points.length;
+          if (n === gates[task]) return;
+          gates[task] = n;
           if (results[0].points.length) this.drawGateSweep(results, false);
         },
-        done: (results) => {
+        done: (merges, pool) => {
+          const results = merges.map((m) => m.result());
           this.drawGateSweep(results, true);
-          this.sweepDone('gateSweep', s, results);
+          this.sweepDone('gateSweep', s, results, pool);
           const json = (r: GateSweepResult) =>
             JSON.stringify(Object.fromEntries(r.points.map((p) => [p.gate, { duplicates: p.duplicates.mean, wrong: p.wrong.mean }])));
           this.setData({
@@ -417,16 +428,24 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
     const base = { straightLengthM: this.straightLength, gate, association };
     const promotion = this.promotion(base);
     this.sweepStarted('clutterSweep', s);
+    const config = { base };
+    let rates = 0;
     this.clutterJob.start(
-      { config: { base } },
+      'runs',
+      [{ merge: (runs) => new runs.ClutterSweepMerge(config), share: 'ClutterSweepShare', args: () => [config] }],
+      this.num('workers'),
       {
-        progress: ({ fraction, result }) => {
-          this.sweepProgress('clutterSweep', s, fraction);
-          if (result.points.length) this.drawClutterSweep(result, association, promotion, false);
+        progress: (fraction) => this.sweepProgress('clutterSweep', s, fraction),
+        merged: (_, [merge]) => {
+          const r = merge.result();
+          if (r.points.length === rates) return;
+          rates = r.points.length;
+          this.drawClutterSweep(r, association, promotion, false);
         },
-        done: (r) => {
+        done: ([merge], pool) => {
+          const r = merge.result();
           this.drawClutterSweep(r, association, promotion, true);
-          this.sweepDone('clutterSweep', s, r);
+          this.sweepDone('clutterSweep', s, r, pool);
           this.setData({
             'clutter-sweep': JSON.stringify(
               Object.fromEntries(r.points.map((p) => [p.clutterRate, { with: p.with.mean, without: p.without.mean }])),
@@ -529,16 +548,16 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
     this.runProgress(run, fraction);
   }
 
-  private sweepDone<R extends keyof PoisonedWebRuns>(run: R, s: (typeof this.ui)['gateSweep'], result: PoisonedWebRuns[R]): void {
-    const secs = this.runDone(run, result);
+  private sweepDone<R extends keyof PoisonedWebRuns>(run: R, s: (typeof this.ui)['gateSweep'], result: PoisonedWebRuns[R], pool: PoolStats): void {
+    const secs = this.runDone(run, result, pool);
     s.progress.value = 1;
-    s.status.textContent = `done in ${secs.toFixed(1)} s`;
+    s.status.textContent = `done in ${secs.toFixed(1)} s ${onWorkers(pool.workers)}`;
   }
 
   /** A sweep that failed says so in its own section: the lab above it still works, so
    * nothing covers the map and no control is disabled; the sweep's button retries. */
-  private sweepFailed(run: keyof PoisonedWebRuns, s: (typeof this.ui)['gateSweep'], e: FaultError): void {
-    const f = e.fault;
+  private sweepFailed(run: keyof PoisonedWebRuns, s: (typeof this.ui)['gateSweep'], e: unknown): void {
+    const f = explain(e, run === 'gateSweep' ? 'Press Sweep gates to try again.' : 'Press Sweep clutter to try again.');
     s.progress.value = 0;
     s.status.textContent = '';
     s.error.replaceChildren(h('strong', {}, f.what), ' ', f.todo, h('span', { class: 'detail' }, f.detail));

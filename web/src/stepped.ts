@@ -132,7 +132,8 @@ export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step
   }
 
   protected settingChanged(name: string): void {
-    if (!this.lab) return;
+    // The next long run reads it.
+    if (!this.lab || name === 'workers') return;
     if (name === 'speed') this.transport.setRate(this.num('speed'));
     else if (name === 'autoplay') {
       if (this.flag('autoplay')) this.startAutoplay();

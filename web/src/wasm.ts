@@ -63,6 +63,11 @@ function instantiate<M extends keyof Modules>(name: M): Promise<Modules[M]> {
   return p as Promise<Modules[M]>;
 }
 
+/** A module of the package, instantiated once per page (see `initWasm`, `initRuns`). */
+export function instance<M extends keyof Modules>(name: M): Promise<Modules[M]> {
+  return instantiate(name);
+}
+
 /** The package's main module (the filter and the labs), instantiated once per page. */
 export function initWasm(): Promise<Ekf> {
   return instantiate('filter');

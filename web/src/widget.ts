@@ -22,7 +22,7 @@ import {
   type ElementDef,
   type RunDef,
 } from './attributes';
-import type { FaultDetail, RunState, WidgetState } from './api-types';
+import type { FaultDetail, PoolStats, RunState, WidgetState } from './api-types';
 import { explain, type Fault } from './faults';
 import { baseCss, h, type PageBound } from './ui';
 import { sizeOf, themeOf, watchTheme, type Theme } from './theme';
@@ -489,15 +489,17 @@ export abstract class Widget<Runs extends object = Record<string, unknown>> exte
     this.emit('ekf-run-progress', { run, fraction });
   }
 
-  /** Run `run` finished with `result`; returns its wall time in seconds. */
-  protected runDone<R extends keyof Runs & string>(run: R, result: Runs[R]): number {
+  /** Run `run` finished with `result` (on a pool of workers, which `pool` describes);
+   * returns its wall time in seconds. */
+  protected runDone<R extends keyof Runs & string>(run: R, result: Runs[R], pool?: PoolStats): number {
     const def = this.runDef(run);
     const seconds = (performance.now() - (this.underWay.get(run)?.t0 ?? performance.now())) / 1000;
     this.underWay.delete(run);
     this.runResults.set(run, result);
     this.setRunState(def, 'done');
     this.setData({ [`${def.attribute}-progress`]: 1, [`${def.attribute}-seconds`]: seconds.toFixed(2) });
-    this.emit('ekf-run-done', { run, result, seconds });
+    if (pool) this.setData({ [`${def.attribute}-workers`]: pool.workers });
+    this.emit('ekf-run-done', pool ? { run, result, seconds, pool } : { run, result, seconds });
     this.showState();
     return seconds;
   }

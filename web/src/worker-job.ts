@@ -24,7 +24,8 @@ let scriptUrl: Promise<string> | null = null;
  * told why rather than to try again. */
 let refusedAt = -Infinity;
 let listening = false;
-function listenForRefusals(): void {
+/** Starts listening for the page's refusals of Blob-URL workers (once per page). */
+export function listenForRefusals(): void {
   if (listening || typeof document === 'undefined') return;
   listening = true;
   document.addEventListener('securitypolicyviolation', (e) => {
@@ -32,9 +33,15 @@ function listenForRefusals(): void {
   });
 }
 
+/** Whether the page's Content-Security-Policy refused a Blob-URL worker since `t`
+ * (`performance.now()`). */
+export function refusedSince(t: number): boolean {
+  return refusedAt >= t;
+}
+
 /** The Blob URL of the worker's script: loaded with the first job, then kept, and every
  * worker of the page starts from it. */
-function workerScript(): Promise<string> {
+export function workerScript(): Promise<string> {
   scriptUrl ??= import('./worker-source').then((m) => URL.createObjectURL(new Blob([m.default], { type: 'text/javascript' })));
   // A failed load is tried again with the next job.
   scriptUrl.catch(() => (scriptUrl = null));
@@ -75,7 +82,7 @@ export class WorkerJob<K extends keyof Jobs> {
     const fail = (what: string, detail: string) => {
       if (this.current !== token) return;
       this.stop();
-      if (refusedAt >= started)
+      if (refusedSince(started))
         on.error(
           new FaultError({
             kind: 'worker',

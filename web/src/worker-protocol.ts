@@ -1,12 +1,9 @@
-// What crosses between the page and the widgets' worker: the jobs it can run, each typed
-// by one protocol (its request, its progress messages, its result), and the envelopes.
+// What crosses between the page and the widgets' workers: the single jobs a worker can
+// run, each typed by one protocol (its request, its progress messages, its result), and
+// their envelopes; and the messages of a pool worker, which runs the cells of the long
+// runs (pool.ts).
 import type { Modules } from './glue';
-import type { NeesJob } from './workers/nees';
 import type { ScalingJob } from './workers/scaling';
-import type { SeedPoolJob } from './workers/pool';
-import type { LoopSweepJob } from './workers/loop-sweep';
-import type { ClutterSweepJob, GateSweepJob } from './workers/sweeps';
-import type { FiguresJob } from './workers/figures';
 
 /** A job's protocol: the package module it runs on, the request the page sends, the
  * progress messages the worker posts along the way, and the result that ends the job. */
@@ -20,25 +17,13 @@ export interface Protocol {
 /** Every job the worker runs, by name. A new job: its module in workers/, its entry here,
  * in `JOB_MODULES` and in the table of workers/jobs.worker.ts. */
 export interface Jobs {
-  nees: NeesJob;
   scaling: ScalingJob;
-  seedPool: SeedPoolJob;
-  loopSweep: LoopSweepJob;
-  gateSweep: GateSweepJob;
-  clutterSweep: ClutterSweepJob;
-  figures: FiguresJob;
 }
 
 /** Which of the package's modules each job runs on: the page compiles (or fetches) that one
  * and hands it to the job's worker. */
 export const JOB_MODULES: { [K in keyof Jobs]: Jobs[K]['module'] } = {
-  nees: 'filter',
   scaling: 'filter',
-  seedPool: 'runs',
-  loopSweep: 'runs',
-  gateSweep: 'runs',
-  clutterSweep: 'runs',
-  figures: 'runs',
 };
 
 /** A job's code, in the worker: gets its package module (instantiated in the worker from
@@ -63,4 +48,34 @@ export interface Start<K extends keyof Jobs> {
 export type Envelope<P extends Protocol> =
   | { kind: 'progress'; progress: P['progress'] }
   | { kind: 'done'; done: P['done'] }
+  | { kind: 'error'; message: string };
+
+// ------------------------------------------------------------------ pools
+
+/** A pool worker's first message: the compiled module of the package's `module` to
+ * instantiate (it answers `ready`). */
+export interface PoolInit {
+  kind: 'init';
+  module: WebAssembly.Module;
+  job: keyof Modules;
+}
+
+/** One cell for a pool worker to run: `new share(args[0], { cells: [index] },
+ * ...args.slice(1))` of the module's exports, to its end. */
+export interface PoolCell {
+  kind: 'cell';
+  /** The task of the pool run it belongs to, and its index among the task's cells. */
+  task: number;
+  index: number;
+  share: string;
+  args: unknown[];
+}
+
+/** What a pool worker posts: it is ready for cells; how far its cell is (work units,
+ * first 0 as it starts); a finished cell's partial result and its time in the worker;
+ * or the error that ended it. */
+export type PoolEnvelope =
+  | { kind: 'ready' }
+  | { kind: 'progress'; task: number; index: number; units: number }
+  | { kind: 'cell'; task: number; index: number; partial: unknown; ms: number }
   | { kind: 'error'; message: string };

@@ -5,8 +5,7 @@
 use serde::Serialize;
 
 use super::table::{fixed, Measured, Row, Target};
-use crate::filter::landmark_index;
-use crate::labs::chunked::{LoopCell, Plan, Stepper};
+use crate::labs::chunked::{slowest_first, LoopCell, LoopRun, Plan, Stepper};
 use crate::labs::{LoopConfig, LoopLab};
 use crate::sim::WorldConfig;
 use crate::stats::mean;
@@ -117,26 +116,36 @@ pub(crate) fn f2_plan(world: &WorldConfig, seeds: usize) -> Result<F2Plan, SlamE
 
 impl Plan for F2Plan {
     type Cell = LoopCell;
-    fn next_cell(&mut self) -> Result<Option<LoopCell>, SlamError> {
-        if self.next > self.seeds as u64 {
-            return Ok(None);
-        }
-        let lab = LoopLab::new(LoopConfig { world: self.world.clone(), seed: self.next, diagonal_only: false })?;
-        self.next += 1;
-        Ok(Some(LoopCell::new(lab, self.steps, Vec::new())))
+    fn cells(&self) -> usize {
+        self.seeds
     }
-    fn take(&mut self, cell: LoopCell) {
-        let f = cell.lab.filter();
-        for (j, id) in f.landmark_ids().into_iter().enumerate() {
-            let b = id as usize;
-            let l = landmark_index(j);
-            self.sx[b] += f.covariance_entry(l, l).unwrap_or(f64::NAN).sqrt();
-            self.sy[b] += f.covariance_entry(l + 1, l + 1).unwrap_or(f64::NAN).sqrt();
+    fn cell(&self, index: usize) -> Result<LoopCell, SlamError> {
+        let lab = LoopLab::new(LoopConfig { world: self.world.clone(), seed: index as u64 + 1, diagonal_only: false })?;
+        Ok(LoopCell::new(lab, self.steps, Vec::new(), true))
+    }
+    fn cell_units(&self, _: usize) -> u64 {
+        self.steps as u64
+    }
+    fn next_index(&self) -> Option<usize> {
+        (self.next <= self.seeds as u64).then(|| self.next as usize - 1)
+    }
+    fn take(&mut self, index: usize, run: LoopRun) {
+        for l in &run.landmarks {
+            let b = l.id as usize;
+            self.sx[b] += l.sigma_x_m;
+            self.sy[b] += l.sigma_y_m;
             self.seen[b] += 1;
         }
+        self.next = index as u64 + 2;
     }
     fn remaining_units(&self) -> u64 {
         ((self.seeds as u64 + 1).saturating_sub(self.next)) * self.steps as u64
+    }
+    fn wanted(&self) -> Vec<usize> {
+        slowest_first(self, self.next as usize - 1..self.seeds)
+    }
+    fn fits(&self, _: usize, run: &LoopRun) -> bool {
+        run.landmarks.iter().all(|l| (l.id as usize) < self.sx.len())
     }
 }
 

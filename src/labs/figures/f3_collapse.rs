@@ -1,11 +1,11 @@
 //! F3, the loop closure: after the blind return straight the first re-sighting of a
 //! west beacon collapses the pose σ by about five.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::f2_floors::CLUSTER_SPLIT_X;
 use super::table::{num, Measured, Row, Target};
-use crate::labs::chunked::{Cell, Plan, Stepper};
+use crate::labs::chunked::{slowest_first, Cell, Plan, Stepper};
 use crate::labs::{pose_sigma, LoopConfig, LoopLab, LoopSnapshot};
 use crate::sim::WorldConfig;
 use crate::stats::median;
@@ -54,6 +54,18 @@ enum Closure {
     Window { before: f64, min: f64, left: usize, at: usize },
     /// The factor (NaN if no closure happened) and the frame of the re-sighting (0).
     Done { factor: f64, at: usize },
+}
+
+/// What one seed of F3 gives. Serialized camelCase.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
+#[serde(rename_all = "camelCase")]
+pub struct ClosureRun {
+    /// σ before / min σ over the next [`F3_WINDOW`] frames (NaN if no closure happened
+    /// within three laps).
+    pub factor: f64,
+    /// The frame of the re-sighting (0 if none).
+    pub at: usize,
 }
 
 /// One seed of F3, frame by frame.
@@ -118,7 +130,8 @@ impl ClosureCell {
 }
 
 impl Cell for ClosureCell {
-    fn run(&mut self, budget: usize) -> usize {
+    type Output = ClosureRun;
+    fn run(&mut self, budget: usize, _: &mut dyn FnMut() -> f64) -> usize {
         let mut used = 0;
         while used < budget && self.remaining() > 0 {
             self.frame();
@@ -132,6 +145,12 @@ impl Cell for ClosureCell {
             Closure::Searching => (self.limit - self.prev.step + F3_WINDOW - 1) as u64,
             Closure::Window { left, .. } => left as u64,
             Closure::Done { .. } => 0,
+        }
+    }
+    fn output(&self) -> ClosureRun {
+        match self.state {
+            Closure::Done { factor, at } => ClosureRun { factor, at },
+            _ => ClosureRun { factor: f64::NAN, at: 0 },
         }
     }
 }
@@ -157,25 +176,29 @@ pub(crate) fn f3_plan(world: &WorldConfig, seeds: usize) -> Result<F3Plan, SlamE
 
 impl Plan for F3Plan {
     type Cell = ClosureCell;
-    fn next_cell(&mut self) -> Result<Option<ClosureCell>, SlamError> {
-        if self.next > self.seeds as u64 {
-            return Ok(None);
-        }
-        let cell = ClosureCell::new(&self.world, self.next)?;
-        self.next += 1;
-        Ok(Some(cell))
+    fn cells(&self) -> usize {
+        self.seeds
     }
-    fn take(&mut self, cell: ClosureCell) {
-        let (factor, at) = match cell.state {
-            Closure::Done { factor, at } => (factor, at),
-            _ => (f64::NAN, 0),
-        };
-        self.factors.push(factor);
-        self.closure_steps.push(at);
+    fn cell(&self, index: usize) -> Result<ClosureCell, SlamError> {
+        ClosureCell::new(&self.world, index as u64 + 1)
+    }
+    fn cell_units(&self, _: usize) -> u64 {
+        // A closure comes within the first lap: a lap per seed is the estimate.
+        self.world.steps_per_lap() as u64
+    }
+    fn next_index(&self) -> Option<usize> {
+        (self.next <= self.seeds as u64).then(|| self.next as usize - 1)
+    }
+    fn take(&mut self, index: usize, run: ClosureRun) {
+        self.factors.push(run.factor);
+        self.closure_steps.push(run.at);
+        self.next = index as u64 + 2;
     }
     fn remaining_units(&self) -> u64 {
-        // A closure comes within the first lap: a lap per seed is the estimate.
         ((self.seeds as u64 + 1).saturating_sub(self.next)) * self.world.steps_per_lap() as u64
+    }
+    fn wanted(&self) -> Vec<usize> {
+        slowest_first(self, self.next as usize - 1..self.seeds)
     }
 }
 

@@ -1,7 +1,7 @@
 //! F6, counting (D1, D3): an observation update writes every entry of Σ, (3+2N)² of
 //! them; a prediction writes a strip, Θ(N).
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::table::{Measured, Row, Target};
 use crate::labs::{ScalingConfig, ScalingMeter, ScalingPoint};
@@ -11,7 +11,8 @@ use crate::SlamError;
 pub const F6_COUNTS: [usize; 3] = [8, 64, 256];
 
 /// F6: the scaling meter's counts (and times) at each map size.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 pub struct F6 {
     /// One point per map size of [`F6_COUNTS`], in order (the meter's own serde form:
     /// `landmarks`, `dim`, `entriesPerUpdate`, `entriesPerPrediction`, `msPerUpdate`,

@@ -35,14 +35,14 @@ pub mod table;
 
 pub use f1_ablation::{f1, f1_pool, F1};
 pub use f2_floors::{f2, EastLandmark, WestLandmark, CLUSTER_SPLIT_X, F2};
-pub use f3_collapse::{f3, F3, F3_BLIND_STEPS, F3_WINDOW};
+pub use f3_collapse::{f3, ClosureRun, F3, F3_BLIND_STEPS, F3_WINDOW};
 pub use f4_nees::{
     f4, nees_run, nees_run_with, shortest_leaving_loop, shortest_leaving_loop_with, F4Setup, LoopSweep, NeesRun, F4,
 };
 pub use f5_association::{f5, F5Jcbb, F5, F5_GATES};
 pub use f6_counting::{f6, F6, F6_COUNTS};
 pub use f7_exits::{f7, F7Variant, SweepPoint, F7, F7_VARIANTS};
-pub use figure_table::{FigureTable, FIGURE_NAMES};
+pub use figure_table::{FigureTable, FigureTableMerge, FigureTablePartial, FigureTableShare, TableRun, FIGURE_NAMES};
 pub use readme::WorldSummary;
 pub use table::{fixed, num, Measured, Num, Row, Target};
 
