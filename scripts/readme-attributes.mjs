@@ -1,5 +1,5 @@
 // Writes the widgets' attribute tables (between <!-- BEGIN attributes --> and
-// <!-- END attributes -->) into README.md and pkg-template/README.md, from the elements'
+// <!-- END attributes -->) into docs/widgets.md and pkg-template/README.md, from the elements'
 // own attribute definitions in web/src/attributes.ts; with --check it writes nothing and
 // fails when either README differs from what the definitions give (stage 60 runs it).
 //   node scripts/readme-attributes.mjs [--check]
@@ -94,7 +94,7 @@ function section() {
 const check = process.argv.includes('--check');
 const want = section();
 let stale = false;
-for (const file of ['README.md', 'pkg-template/README.md']) {
+for (const file of ['docs/widgets.md', 'pkg-template/README.md']) {
   const url = new URL(file, root);
   const text = readFileSync(url, 'utf8');
   const a = text.indexOf(BEGIN);

@@ -99,3 +99,8 @@ pub mod stats;
 pub mod utias;
 
 pub use filter::{Candidate, Config, EkfSlam, Event, Feature, SlamError};
+
+/// The README's Rust quick start, compiled and run as a doctest (`cargo test --doc`).
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeQuickStart;

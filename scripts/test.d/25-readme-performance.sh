@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The README's performance section must be what docs/bench.json says (`npm run bench`
+# docs/performance.md must be what docs/bench.json says (`npm run bench`
 # rewrites both; `node scripts/readme-performance.mjs` only the section). The figures
 # section is checked by stage 20 (tests/figures_chapter.rs), from the same Monte Carlo
 # that checks the figures' targets.

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The chapter's page and the package's widgets: the TypeScript type-checks against pkg/
-# (stage 30), the README's attribute tables are what the elements' definitions give, the
+# (stage 30), the widgets' tables (docs/widgets.md, the package README) are what the elements' definitions give, the
 # widgets build into pkg/widgets/ and the page into web/dist/.
 set -euo pipefail
 cd "$(dirname "$0")/../.."

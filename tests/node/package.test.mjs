@@ -63,6 +63,19 @@ for (const g of ['window', 'document', 'HTMLElement', 'customElements']) if (g i
   const cem = JSON.parse(readFileSync(join(project, 'node_modules/ekf-slam/custom-elements.json'), 'utf8'));
   assert.equal(cem.schemaVersion, '2.1.0');
 
+  // The repository README's JavaScript quick start, verbatim: the worked example, then
+  // exercise 4's lesson on one lap (the diagonal-only filter's error far above its claim).
+  const top = readFileSync(new URL('README.md', repoUrl), 'utf8');
+  const quick = top.slice(top.indexOf('## JavaScript quick start')).match(/```js\n([\s\S]*?)```/)[1];
+  writeFileSync(join(project, 'quick.mjs'), quick);
+  const [worked, honest, ablated] = execFileSync('node', ['quick.mjs'], { cwd: project, encoding: 'utf8' }).trim().split('\n');
+  assert.equal(worked, '[0.005,0,0,0.005]');
+  const ratio = (line, name) => {
+    assert.ok(line.startsWith(`${name} `), line);
+    return Number(line.slice(name.length + 1));
+  };
+  assert.ok(ratio(ablated, 'diagonal only') > 5 * ratio(honest, 'honest'), `${honest}; ${ablated}`);
+
   // "In Node": verbatim.
   writeFileSync(join(project, 'node.mjs'), sample('In Node', 'js'));
   const out = execFileSync('node', ['node.mjs'], { cwd: project, encoding: 'utf8' });
