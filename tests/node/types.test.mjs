@@ -104,9 +104,12 @@ void x; void back; void progress;
 test('the package README\'s samples type-check, strictly, against the generated declarations', { skip: !existsSync(tsc) && 'no tsc' }, (t) => {
   const readme = readFileSync(new URL('pkg-template/README.md', repoUrl), 'utf8');
   // Every fenced js block, and the module script of every html block, in order.
-  const blocks = [...readme.matchAll(/```(js|html)\n([\s\S]*?)```/g)].flatMap(([, lang, body]) =>
-    lang === 'js' ? [body] : [...body.matchAll(/<script type="module">([\s\S]*?)<\/script>/g)].map((m) => m[1]),
-  );
+  // A block that imports another package than this one (a host's configuration, such as
+  // VitePress's theme file) is that host's code, typed by the host's own declarations.
+  const ours = (body) => [...body.matchAll(/\bfrom\s+'([^']+)'|\bimport\s+'([^']+)'/g)].every(([, a, b]) => /^(ekf-slam|\.|node:)/.test(a ?? b));
+  const blocks = [...readme.matchAll(/```(js|html)\n([\s\S]*?)```/g)]
+    .flatMap(([, lang, body]) => (lang === 'js' ? [body] : [...body.matchAll(/<script type="module">([\s\S]*?)<\/script>/g)].map((m) => m[1])))
+    .filter(ours);
   assert.ok(blocks.length >= 4, `${blocks.length} samples`);
   const dir = mkdtempSync(join(tmpdir(), 'ekf-slam-readme-ts-'));
   t.after(() => rmSync(dir, { recursive: true, force: true }));
