@@ -66,13 +66,13 @@ const EFFECTS = {
       assert.equal(await num(p, t, 'data-step'), 0, 'another seed is another world: the lab restarts');
       // At step 0 there is no map yet: its readouts are empty, not zero.
       assert.match(await shadowText(p, t, '.readouts'), /claimed map σ —\s+actual map RMSE —\s+RMSE \/ claimed —/);
-      assert.equal(await p.locator(t).getByLabel('seed', { exact: true }).inputValue(), '7');
+      assert.equal(await p.locator(t).getByLabel('Seed', { exact: true }).inputValue(), '7');
       const seven = await rmseAt100();
       assert.notEqual(seven, one, 'another seed, other noise');
       // Without the attribute, the seed is the package's default.
       await set(p, t, 'seed', null);
       await until(p, t, 'data-seed', slam.defaultLoopSeed());
-      assert.equal(await p.locator(t).getByLabel('seed', { exact: true }).inputValue(), String(slam.defaultLoopSeed()));
+      assert.equal(await p.locator(t).getByLabel('Seed', { exact: true }).inputValue(), String(slam.defaultLoopSeed()));
     },
     'straight-length-m': async (p) => {
       const t = 'ekf-loop-lab';
@@ -92,9 +92,14 @@ const EFFECTS = {
       const two = await num(p, t, 'data-max-steps');
       await set(p, t, 'laps', '1');
       await until(p, t, 'data-max-steps', Math.round(two / 2));
-      for (let i = 0; i < 7; i++) await clickButton(p, t, '+100 steps');
-      await settled(p, t);
+      // Stepping past the run's end is refused: the button is disabled once the lap is done.
+      const more = p.locator(t).getByRole('button', { name: '+100 steps', exact: true });
+      for (let i = 0; i < 7 && (await more.isEnabled()); i++) {
+        await more.click();
+        await settled(p, t);
+      }
       assert.equal(await num(p, t, 'data-step'), Math.round(two / 2), 'the run stops after one lap');
+      assert.ok(await more.isDisabled(), 'at the run’s end there is nothing more to step');
       await set(p, t, 'laps', null);
       await until(p, t, 'data-max-steps', two);
       await clickButton(p, t, 'Reset');

@@ -67,7 +67,7 @@ describe('exercise 4 in the loop lab', () => {
     assert.equal(await attr(w.page, LAB, 'seed'), null, 'index.html gives the loop lab no seed');
     assert.equal(await num(w.page, LAB, 'data-seed'), want);
     assert.equal(await num(w.page, LAB, 'data-default-seed'), want);
-    assert.equal(await w.page.locator(LAB).getByLabel('seed', { exact: true }).inputValue(), String(want));
+    assert.equal(await w.page.locator(LAB).getByLabel('Seed', { exact: true }).inputValue(), String(want));
   });
 
   test('play stops exactly at the end of lap 1, where the default seed shows the lesson: honest ratio ≥ 0.8, ablated ≥ 10', async () => {
