@@ -3,34 +3,24 @@
 // observed — changed after load, the widget does what its row says, read back from the
 // widget's readouts — and an invalid value is refused with a visible warning and a
 // console.warn naming the attribute and what it accepts, and the default is used instead.
-import { after, before, describe, test } from 'node:test';
+import { describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { defs } from '../../scripts/attribute-defs.mjs';
-import { clickButton, launch, num, settled, shadowText, startServer, waitRun, waitState, watchedPage } from './harness.mjs';
+import { chapterSession, clickButton, num, settled, shadowText, waitRun, waitState, watchedPage } from './harness.mjs';
 import { slam } from '../node/load.mjs';
 
 const { ELEMENTS, accepted, kebab, observedNames } = defs;
 
-let server;
-let browser;
 let w; // reduced motion: nothing starts by itself unless a test asks
 let warnings; // console.warn messages of `w`
-
-before(async () => {
-  server = await startServer();
-  browser = await launch();
-  w = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
+const chapter = chapterSession(async () => {
+  w = await watchedPage(chapter.browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
   warnings = [];
   w.page.on('console', (m) => m.type() === 'warning' && warnings.push(m.text()));
-  await w.page.goto(server.url);
+  await w.page.goto(chapter.url);
   for (const el of ELEMENTS) await waitState(w.page, el.tag, ['ready', 'deferred']);
   await w.page.locator('ekf-real-data').scrollIntoViewIfNeeded();
   await waitState(w.page, 'ekf-real-data', ['ready']);
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.close();
 });
 
 const set = (page, tag, name, value) =>
@@ -395,7 +385,7 @@ const EFFECTS = {
     src: async (p) => {
       const t = 'ekf-real-data';
       const first = await attr(p, t, 'data-src');
-      const other = new URL('data/utias-compact.json?copy', server.url).href;
+      const other = new URL('data/utias-compact.json?copy', chapter.url).href;
       const fetched = p.waitForRequest((r) => r.url() === other);
       await set(p, t, 'src', other);
       await fetched;
@@ -473,9 +463,9 @@ describe('every documented attribute', () => {
   }
 
   test('the ones that start motion (autoplay, autorun), where motion is welcome', async () => {
-    const m = await watchedPage(browser, { viewport: { width: 1280, height: 900 } });
+    const m = await watchedPage(chapter.browser, { viewport: { width: 1280, height: 900 } });
     // The page's loop lab autoplays: it is paused first, so adding autoplay is a change.
-    await m.page.goto(server.url);
+    await m.page.goto(chapter.url);
     // Loaded: playing already (running), or not yet.
     await waitState(m.page, 'ekf-loop-lab', ['ready', 'running']);
     await m.page.locator('ekf-loop-lab').evaluate((e) => e.removeAttribute('autoplay'));
@@ -570,10 +560,10 @@ describe('an invalid value', () => {
   });
 
   test('in the page source is warned about at load, under the name it was given', async () => {
-    const p = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
+    const p = await watchedPage(chapter.browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
     const said = [];
     p.page.on('console', (m) => m.type() === 'warning' && said.push(m.text()));
-    await p.page.goto(server.url);
+    await p.page.goto(chapter.url);
     await p.page.evaluate(() => {
       const d = document.createElement('div');
       d.innerHTML = '<ekf-poisoned-web id="x" clutter="lots" gate="99" laps="0"></ekf-poisoned-web>';

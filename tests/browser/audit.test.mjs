@@ -15,32 +15,21 @@ import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { writeFileSync } from 'node:fs';
 import { defs } from '../../scripts/attribute-defs.mjs';
-import { axeViolations, clickButton, launch, num, outDir, settled, startServer, waitRun, waitState, watchedPage } from './harness.mjs';
+import { axeViolations, chapterSession, clickButton, num, outDir, settled, waitRun, waitState, watchedPage } from './harness.mjs';
 import { contrast, pixelsOf, runEveryWidget } from './theme-checks.mjs';
 
 const { ELEMENTS, COLOURS } = defs;
 const TAGS = ELEMENTS.map((e) => e.tag);
 
-let server;
-let browser;
-
-before(async () => {
-  server = await startServer();
-  browser = await launch();
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.close();
-});
+const chapter = chapterSession();
 
 describe('the light and the dark set', () => {
   // One page whose widgets have all run once, audited in light, then turned dark (as a
   // reader's system would) and audited again, then printed.
   let w;
   before(async () => {
-    w = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce', colorScheme: 'light' });
-    await w.page.goto(server.url);
+    w = await watchedPage(chapter.browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce', colorScheme: 'light' });
+    await w.page.goto(chapter.url);
     for (const t of TAGS) await waitState(w.page, t, ['ready', 'deferred']);
     await runEveryWidget(w.page);
   });
@@ -106,8 +95,8 @@ describe('the light and the dark set', () => {
 
 describe('a change of the page’s theme', () => {
   test('reaches the widgets without a reload: the map is drawn again in the other set, the buttons change colour, and back', async () => {
-    const w = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce', colorScheme: 'light' });
-    await w.page.goto(server.url);
+    const w = await watchedPage(chapter.browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce', colorScheme: 'light' });
+    await w.page.goto(chapter.url);
     const LAB = 'ekf-loop-lab';
     await waitState(w.page, LAB, ['ready']);
     await clickButton(w.page, LAB, '+100 steps');
@@ -141,8 +130,8 @@ describe('a change of the page’s theme', () => {
 
 describe('keyboard and motion', () => {
   test('keyboard alone: every control is reached by Tab, buttons answer Space and Enter, sliders their arrows, and each result shows', async () => {
-    const w = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
-    await w.page.goto(server.url);
+    const w = await watchedPage(chapter.browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
+    await w.page.goto(chapter.url);
     for (const t of TAGS) await waitState(w.page, t, ['ready', 'deferred']);
     // Every enabled control of every widget, as the shadow roots hold them.
     const controls = await w.page.evaluate((tags) =>
@@ -251,8 +240,8 @@ describe('keyboard and motion', () => {
   });
 
   test('under reduced motion nothing starts by itself, and Play still plays', async () => {
-    const w = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
-    await w.page.goto(server.url);
+    const w = await watchedPage(chapter.browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
+    await w.page.goto(chapter.url);
     const LAB = 'ekf-loop-lab';
     await waitState(w.page, LAB, ['ready']);
     // The page asks the loop lab to autoplay; under reduced motion it does not.

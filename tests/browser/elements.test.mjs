@@ -6,14 +6,14 @@
 // the element is defined; two copies of the package on one page; and the events each
 // element dispatches — the ones its manifest lists and no other, bubbling out of the
 // shadow roots, with their details.
-import { after, before, describe, test } from 'node:test';
+import { describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { cpSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { defs } from '../../scripts/attribute-defs.mjs';
 import { slam } from '../node/load.mjs';
 import { manifest as generate } from '../../scripts/element-docs.mjs';
-import { breakableWorkers, clickButton, launch, num, outDir, root, settled, startServer, staticServer, waitRun, waitState, watchedPage } from './harness.mjs';
+import { breakableWorkers, chapterSession, clickButton, num, outDir, root, settled, staticServer, waitRun, waitState, watchedPage } from './harness.mjs';
 
 const { ELEMENTS, attributeProperties } = defs;
 /** The defaults the package gives where a definition's is null, from the package itself. */
@@ -22,22 +22,11 @@ const manifest = JSON.parse(readFileSync(`${root}pkg/custom-elements.json`, 'utf
 const declarations = manifest.modules.map((m) => m.declarations[0]);
 const declarationOf = (tag) => declarations.find((d) => d.tagName === tag);
 
-let server;
-let browser;
-
-before(async () => {
-  server = await startServer();
-  browser = await launch();
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.close();
-});
+const chapter = chapterSession();
 
 /** A page of the chapter with every `ekf-*` event recorded where it reaches the document. */
 async function recordingPage(init) {
-  const w = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
+  const w = await watchedPage(chapter.browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
   if (init) await w.context.addInitScript(init);
   await w.context.addInitScript(() => {
     // Every ekf-* event any element dispatches, recorded as it is dispatched (an element
@@ -63,7 +52,7 @@ async function recordingPage(init) {
       return dispatch.call(this, e);
     };
   });
-  await w.page.goto(server.url);
+  await w.page.goto(chapter.url);
   for (const el of ELEMENTS) await waitState(w.page, el.tag, ['ready', 'deferred']);
   return w;
 }
@@ -179,7 +168,7 @@ describe('properties', () => {
     writeFileSync(join(dir, 'index.html'), '<!doctype html><link rel="icon" href="data:,"><title>copies</title><body></body>');
     const s = await staticServer(dir, { cors: true });
     try {
-      const w = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
+      const w = await watchedPage(chapter.browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
       await w.page.goto(s.url);
       const r = await w.page.evaluate(async (base) => {
         const lab = document.createElement('ekf-nees-chart');
@@ -221,7 +210,7 @@ describe('a strict Content-Security-Policy', () => {
     writeFileSync(join(dir, 'noworker.html'), page("'self'"));
     const s = await staticServer(dir);
     try {
-      const w = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
+      const w = await watchedPage(chapter.browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
       await w.page.goto(s.url);
       await waitState(w.page, 'ekf-nees-chart', ['ready']);
       // The stylesheet applies: the frame's border and radius, a button's.
@@ -236,7 +225,7 @@ describe('a strict Content-Security-Policy', () => {
       assert.deepEqual(w.problems, []);
       await w.context.close();
 
-      const n = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
+      const n = await watchedPage(chapter.browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
       await n.page.goto(`${s.url}noworker.html`);
       await waitState(n.page, 'ekf-nees-chart', ['ready']);
       await clickButton(n.page, 'ekf-nees-chart', 'Run Monte Carlo');

@@ -3,27 +3,16 @@
 // shows one short message over its drawing that says what the reader can do, disables
 // the controls that cannot work, clears a stale status, replaces its message on a
 // repeated failure, and the other widgets keep working.
-import { after, before, describe, test } from 'node:test';
+import { describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { chromium } from 'playwright-core';
-import { breakableWorkers, clickButton, launch, num, root, settled, shadowText, startServer, waitRun, waitState, watchedPage } from './harness.mjs';
+import { breakableWorkers, chapterSession, clickButton, launch, num, root, settled, shadowText, waitRun, waitState, watchedPage } from './harness.mjs';
 
 const WIDGETS = ['ekf-loop-lab', 'ekf-nees-chart', 'ekf-scaling-meter', 'ekf-poisoned-web', 'ekf-real-data'];
 const EXPORT = readFileSync(`${root}web/dist/data/utias-compact.json`, 'utf8');
 
-let server;
-let browser;
-
-before(async () => {
-  server = await startServer();
-  browser = await launch();
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.close();
-});
+const chapter = chapterSession();
 
 /** The fault a widget shows: how many overlays, whether one is visible, its text, and
  * its controls' disabled states by label. */
@@ -65,9 +54,9 @@ const unexpected = (problems, ...expected) => problems.filter((p) => !expected.s
 
 describe('the wasm binary is missing', () => {
   test('every widget says so over its drawing at load, with its controls disabled; nothing appends on a retry', async () => {
-    const w = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
+    const w = await watchedPage(chapter.browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
     await w.context.route('**/*.wasm', (r) => r.fulfill({ status: 404, body: 'not found' }));
-    await w.page.goto(server.url);
+    await w.page.goto(chapter.url);
     for (const tag of WIDGETS) {
       // The real-data widget asks for its module (the package's runs module) only when it
       // comes near the viewport, with its export.
@@ -103,9 +92,9 @@ describe('the wasm binary is missing', () => {
 
 describe('the UTIAS export', () => {
   test('missing: the real-data widget says so over its map, disables its controls, clears its status; the others keep working', async () => {
-    const w = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
+    const w = await watchedPage(chapter.browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
     await routeExport(w.context, null);
-    await w.page.goto(`${server.url}#real-data`);
+    await w.page.goto(`${chapter.url}#real-data`);
     const el = 'ekf-real-data';
     await waitState(w.page, el, ['error']).catch(() => {});
     const f = await faultOf(w.page, el);
@@ -125,7 +114,7 @@ describe('the UTIAS export', () => {
       assert.equal(await num(w.page, tag, 'data-step'), 100, tag);
     }
     // A second failure (another src, missing too) replaces the message.
-    const other = new URL('data/missing-run.json', server.url).href;
+    const other = new URL('data/missing-run.json', chapter.url).href;
     await w.page.evaluate((src) => document.querySelector('ekf-real-data').setAttribute('src', src), other);
     await w.page.waitForFunction((src) => document.querySelector('ekf-real-data').getAttribute('data-error')?.startsWith(src), other);
     const again = await faultOf(w.page, el);
@@ -155,9 +144,9 @@ describe('the UTIAS export', () => {
     ['not JSON at all', '<!doctype html><title>404</title>'],
   ]) {
     test(`damaged (${what}): the message says the file is damaged and what the filter refused`, async () => {
-      const w = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
+      const w = await watchedPage(chapter.browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
       await routeExport(w.context, body);
-      await w.page.goto(server.url);
+      await w.page.goto(chapter.url);
       const el = 'ekf-real-data';
       await w.page.locator(el).scrollIntoViewIfNeeded();
       await waitState(w.page, el, ['error']).catch(() => {});
@@ -179,9 +168,9 @@ describe('the UTIAS export', () => {
 
 describe('a worker dies', () => {
   test('the NEES chart and the scaling meter say so, keep their retry, replace the message on a second failure and recover', async () => {
-    const w = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
+    const w = await watchedPage(chapter.browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
     await w.context.addInitScript(breakableWorkers);
-    await w.page.goto(server.url);
+    await w.page.goto(chapter.url);
     for (const [tag, button, words] of [
       ['ekf-nees-chart', 'Run Monte Carlo', /^The Monte Carlo stopped: its background worker failed\.\n+Press Run Monte Carlo to try again\./],
       ['ekf-scaling-meter', 'Measure', /^The measurement stopped: its background worker failed\.\n+Press Measure to try again\./],
@@ -219,7 +208,7 @@ describe('the page opened as a file', () => {
 
   test('each widget says the page must be served over http, and what to run', async () => {
     // Chromium refuses module scripts from file:// URLs: the page's classic script speaks.
-    const w = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
+    const w = await watchedPage(chapter.browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
     await w.page.goto(page);
     for (const tag of WIDGETS) {
       const text = await w.page.locator(tag).innerText();

@@ -3,6 +3,7 @@
 // with CORS, as a CDN), launches Debian's Chromium through playwright-core, and records
 // every console error, page error and failed request so a test can assert none.
 import { mkdirSync } from 'node:fs';
+import { after, before } from 'node:test';
 import { fileURLToPath } from 'node:url';
 import { PNG } from 'pngjs';
 import { chromium } from 'playwright-core';
@@ -198,4 +199,30 @@ export async function axeViolations(page, selectors) {
     [selectors, AXE_TAGS],
   );
   return violations;
+}
+
+/** One server of the chapter's built page and one Chromium, shared by the tests of the file
+ * that calls this at its top level: it registers the file's `before` hook (start both, then
+ * run `setUp(session)` if given: a file's own preparation, which must come after) and its
+ * `after` hook (close both). Read `browser` and `url` inside tests or `setUp`. */
+export function chapterSession(setUp) {
+  const held = { server: null, browser: null };
+  const session = {
+    get browser() {
+      return held.browser;
+    },
+    get url() {
+      return held.server.url;
+    },
+  };
+  before(async () => {
+    held.server = await startServer();
+    held.browser = await launch();
+    await setUp?.(session);
+  });
+  after(async () => {
+    await held.browser?.close();
+    await held.server?.close();
+  });
+  return session;
 }

@@ -2,29 +2,18 @@
 // near the viewport (and at once when the page opens scrolled to it), no widget waits for
 // another's data, and the wasm binary is fetched once per page however many widgets and
 // workers use it.
-import { after, before, describe, test } from 'node:test';
+import { describe, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { clickButton, launch, startServer, waitRun, waitState, watchedPage } from './harness.mjs';
+import { chapterSession, clickButton, waitRun, waitState, watchedPage } from './harness.mjs';
 
 const EXPORT = /\/data\/utias-compact\.json$/;
 const OTHERS = ['ekf-loop-lab', 'ekf-nees-chart', 'ekf-scaling-meter', 'ekf-poisoned-web'];
 
-let server;
-let browser;
-
-before(async () => {
-  server = await startServer();
-  browser = await launch();
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.close();
-});
+const chapter = chapterSession();
 
 /** A page that records the URLs it requests. */
 async function recordingPage(viewport = { width: 1280, height: 900 }) {
-  const w = await watchedPage(browser, { viewport, reducedMotion: 'reduce' });
+  const w = await watchedPage(chapter.browser, { viewport, reducedMotion: 'reduce' });
   w.requests = [];
   w.page.on('request', (r) => w.requests.push(r.url()));
   return w;
@@ -33,7 +22,7 @@ async function recordingPage(viewport = { width: 1280, height: 900 }) {
 describe('the UTIAS export', () => {
   test('a load of the page top does not request it; scrolling to the widget does', async () => {
     const w = await recordingPage();
-    await w.page.goto(server.url);
+    await w.page.goto(chapter.url);
     for (const tag of OTHERS) await waitState(w.page, tag, ['ready']);
     assert.equal(await w.page.getAttribute('ekf-real-data', 'data-state'), 'deferred');
     // Settle a while: nothing on the top of the page asks for the export.
@@ -54,7 +43,7 @@ describe('the UTIAS export', () => {
 
   test('opened scrolled to it (#real-data), the widget loads it at once', async () => {
     const w = await recordingPage();
-    await w.page.goto(`${server.url}#real-data`);
+    await w.page.goto(`${chapter.url}#real-data`);
     await waitState(w.page, 'ekf-real-data', ['ready']);
     assert.equal(w.requests.filter((u) => EXPORT.test(new URL(u).pathname)).length, 1);
     assert.deepEqual(w.problems, []);
@@ -69,7 +58,7 @@ describe('the UTIAS export', () => {
       await held;
       await route.continue();
     });
-    await w.page.goto(`${server.url}#real-data`);
+    await w.page.goto(`${chapter.url}#real-data`);
     await w.page.waitForFunction(() => document.querySelector('ekf-real-data').getAttribute('data-state') === 'loading');
     for (const tag of OTHERS) await waitState(w.page, tag, ['ready']);
     await w.page.locator('ekf-loop-lab').scrollIntoViewIfNeeded();
@@ -88,7 +77,7 @@ describe('the wasm binaries', () => {
     const w = await recordingPage();
     const binaries = () =>
       w.requests.filter((u) => new URL(u).pathname.endsWith('.wasm')).map((u) => new URL(u).pathname.replace(/-[\w-]{8}\.wasm$/, '.wasm'));
-    await w.page.goto(server.url);
+    await w.page.goto(chapter.url);
     for (const tag of ['ekf-loop-lab', 'ekf-poisoned-web']) await waitState(w.page, tag, ['ready']);
     // At the top of the page: the main module only (the real-data widget waits off screen).
     assert.deepEqual(binaries(), ['/assets/ekf_slam_bg.wasm']);

@@ -2,30 +2,20 @@
 // repository's, which a reader of the chapter never sees) and no `cargo` command, in the
 // page's own text, any widget's shadow text (option labels and readouts written after a
 // run included) or any title or aria-label.
-import { after, before, describe, test } from 'node:test';
+import { describe, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { clickButton, launch, startServer, waitRun, waitState, watchedPage } from './harness.mjs';
+import { chapterSession, clickButton, waitRun, waitState, watchedPage } from './harness.mjs';
 
 const DEVELOPER = /README|\bcargo\b/i;
 const TAGS = ['ekf-loop-lab', 'ekf-nees-chart', 'ekf-scaling-meter', 'ekf-poisoned-web', 'ekf-real-data', 'ekf-figures'];
 
-let server;
-let browser;
 let w;
-
-before(async () => {
-  server = await startServer();
-  browser = await launch();
-  w = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
-  await w.page.goto(server.url);
+const chapter = chapterSession(async () => {
+  w = await watchedPage(chapter.browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
+  await w.page.goto(chapter.url);
   // The real data loads once it nears the view.
   await w.page.locator('ekf-real-data').scrollIntoViewIfNeeded();
   for (const tag of TAGS) await waitState(w.page, tag, ['ready'], 60000);
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.close();
 });
 
 /** Every text a reader can meet, each with where it was found: text nodes outside

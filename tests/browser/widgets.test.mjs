@@ -1,43 +1,19 @@
 // The chapter's page in headless Chromium: each widget renders cleanly, and each does
 // the one thing the chapter relies on it for, read from its data-* readouts.
-import { after, before, describe, test } from 'node:test';
+import { describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { writeFileSync } from 'node:fs';
 import { slam } from '../node/load.mjs';
 import { defs } from '../../scripts/attribute-defs.mjs';
 import { rgbOf } from './theme-checks.mjs';
-import {
-  clickButton,
-  launch,
-  num,
-  outDir,
-  pngStats,
-  settled,
-  shadowText,
-  startGapProbe,
-  startServer,
-  stopGapProbe,
-  waitRun,
-  waitState,
-  watchedPage,
-} from './harness.mjs';
+import { chapterSession, clickButton, num, outDir, pngStats, settled, shadowText, startGapProbe, stopGapProbe, waitRun, waitState, watchedPage } from './harness.mjs';
 
 const WIDGETS = ['ekf-loop-lab', 'ekf-nees-chart', 'ekf-scaling-meter', 'ekf-poisoned-web', 'ekf-real-data'];
 
-let server;
-let browser;
 let w; // { page, context, problems } at desktop size, reduced motion (nothing autoplays)
-
-before(async () => {
-  server = await startServer();
-  browser = await launch();
-  w = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
-  await w.page.goto(server.url);
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.close();
+const chapter = chapterSession(async () => {
+  w = await watchedPage(chapter.browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
+  await w.page.goto(chapter.url);
 });
 
 async function shot(page, selector, name) {
@@ -392,9 +368,9 @@ function instrumentObservers() {
 
 describe('on and off the page', () => {
   test('a playing widget removed from the page stops and lets go of its observers; re-inserted, it plays again', async () => {
-    const p = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
+    const p = await watchedPage(chapter.browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
     await p.context.addInitScript(instrumentObservers);
-    await p.page.goto(server.url);
+    await p.page.goto(chapter.url);
     // The three widgets with a play button, and the readout that shows them moving.
     for (const [tag, readout] of [
       ['ekf-loop-lab', 'data-step'],
@@ -457,8 +433,8 @@ describe('on and off the page', () => {
 
 describe('keyboard', () => {
   test('every control is reachable with Tab', async () => {
-    const k = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
-    await k.page.goto(server.url);
+    const k = await watchedPage(chapter.browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
+    await k.page.goto(chapter.url);
     for (const tag of WIDGETS) await waitState(k.page, tag, ['ready', 'deferred']);
     const reached = new Set();
     for (let i = 0; i < 80; i++) {
@@ -498,8 +474,8 @@ describe('keyboard', () => {
 
 describe('layout', () => {
   test('at 360 px wide nothing overflows sideways, and the loop lab autoplays when motion is allowed', async () => {
-    const m = await watchedPage(browser, { viewport: { width: 360, height: 780 }, deviceScaleFactor: 2 });
-    await m.page.goto(server.url);
+    const m = await watchedPage(chapter.browser, { viewport: { width: 360, height: 780 }, deviceScaleFactor: 2 });
+    await m.page.goto(chapter.url);
     // Loaded (the loop lab autoplays: it is running).
     for (const tag of WIDGETS) await waitState(m.page, tag, ['ready', 'running', 'deferred']);
     const overflow = await m.page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
