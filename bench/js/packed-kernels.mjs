@@ -5,14 +5,32 @@
 // they differ in loop order, loads shared between rows and the views they index.
 // `node bench/js/packed-variants.mjs` times them.
 
-/** One row at a time. */
-export function rows(s, n, k0, k1, p0, p1) {
-  for (let i = 0, o = 0; i < n; i++) {
-    const ka = k0[i];
-    const kb = k1[i];
-    for (let j = 0; j <= i; j++) s[o + j] -= ka * p0[j] + kb * p1[j];
+/** Rows i0 … n − 1 one at a time, row i0 starting at offset `o`: the tail the blocked
+ * variants leave, and with i0 = 0 the whole triangle. */
+function rowsFrom(s, i0, o, n, k0, k1, p0, p1) {
+  for (let i = i0; i < n; i++) {
+    const a = k0[i];
+    const b = k1[i];
+    for (let j = 0; j <= i; j++) s[o + j] -= a * p0[j] + b * p1[j];
     o += i + 1;
   }
+}
+
+/** The corner a block of `m` rows starting at row i leaves to itself: rows i + 1 … i + m − 1,
+ * columns i + 1 … the diagonal, row i + 1 starting at offset `o1`. */
+function corner(s, i, m, o1, k0, k1, p0, p1) {
+  let o = o1;
+  for (let r = 1; r < m; r++) {
+    const a = k0[i + r];
+    const b = k1[i + r];
+    for (let j = i + 1; j <= i + r; j++) s[o + j] -= a * p0[j] + b * p1[j];
+    o += i + r + 1;
+  }
+}
+
+/** One row at a time. */
+export function rows(s, n, k0, k1, p0, p1) {
+  rowsFrom(s, 0, 0, n, k0, k1, p0, p1);
 }
 
 /** Rows i and i + 1 together: each load of p serves both rows (the Rust kernel's order). */
@@ -33,12 +51,7 @@ export function rowPairs(s, n, k0, k1, p0, p1) {
     }
     s[o1 + i + 1] -= ka1 * p0[i + 1] + kb1 * p1[i + 1];
   }
-  if (i < n) {
-    const o = (i * (i + 1)) / 2;
-    const ka = k0[i];
-    const kb = k1[i];
-    for (let j = 0; j <= i; j++) s[o + j] -= ka * p0[j] + kb * p1[j];
-  }
+  rowsFrom(s, i, (i * (i + 1)) / 2, n, k0, k1, p0, p1);
 }
 
 /** Row pairs over one interleaved p (p[2j] = p₀[j], p[2j + 1] = p₁[j]): one stream of p. */
@@ -94,10 +107,7 @@ export function rowPairsUnrolled(s, n, k0, k1, p0, p1) {
     }
     s[o1 + i + 1] -= ka1 * p0[i + 1] + kb1 * p1[i + 1];
   }
-  if (i < n) {
-    const o = (i * (i + 1)) / 2;
-    for (let j = 0; j <= i; j++) s[o + j] -= k0[i] * p0[j] + k1[i] * p1[j];
-  }
+  rowsFrom(s, i, (i * (i + 1)) / 2, n, k0, k1, p0, p1);
 }
 
 /** Four rows at a time: each load of p serves four rows; the triangle's corner on its own. */
@@ -118,18 +128,9 @@ export function rowQuads(s, n, k0, k1, p0, p1) {
       s[o2 + j] -= a2 * x + b2 * y;
       s[o3 + j] -= a3 * x + b3 * y;
     }
-    // The corner: columns i + 1 … i + 3 of rows i + 1 … i + 3.
-    for (let r = 1; r < 4; r++) {
-      const o = (((i + r) * (i + r + 1)) / 2) | 0;
-      const a = k0[i + r];
-      const b = k1[i + r];
-      for (let j = i + 1; j <= i + r; j++) s[o + j] -= a * p0[j] + b * p1[j];
-    }
+    corner(s, i, 4, o1, k0, k1, p0, p1);
   }
-  for (; i < n; i++) {
-    const o = (i * (i + 1)) / 2;
-    for (let j = 0; j <= i; j++) s[o + j] -= k0[i] * p0[j] + k1[i] * p1[j];
-  }
+  rowsFrom(s, i, (i * (i + 1)) / 2, n, k0, k1, p0, p1);
 }
 
 /** Row pairs over per-row views made once (`views[i]` = row i), indexed from 0. */
@@ -181,21 +182,10 @@ export function rowQuadsInt(s, n, k0, k1, p0, p1) {
       s[o2 + j] -= a2 * x + b2 * y;
       s[o3 + j] -= a3 * x + b3 * y;
     }
-    // The corner: columns i + 1 … i + 3 of rows i + 1 … i + 3.
-    s[o1 + i + 1] -= a1 * p0[i + 1] + b1 * p1[i + 1];
-    s[o2 + i + 1] -= a2 * p0[i + 1] + b2 * p1[i + 1];
-    s[o2 + i + 2] -= a2 * p0[i + 2] + b2 * p1[i + 2];
-    s[o3 + i + 1] -= a3 * p0[i + 1] + b3 * p1[i + 1];
-    s[o3 + i + 2] -= a3 * p0[i + 2] + b3 * p1[i + 2];
-    s[o3 + i + 3] -= a3 * p0[i + 3] + b3 * p1[i + 3];
+    corner(s, i, 4, o1, k0, k1, p0, p1);
     o0 = o3 + i + 4;
   }
-  for (; i < n; i++) {
-    const a = k0[i];
-    const b = k1[i];
-    for (let j = 0; j <= i; j++) s[o0 + j] -= a * p0[j] + b * p1[j];
-    o0 += i + 1;
-  }
+  rowsFrom(s, i, o0, n, k0, k1, p0, p1);
 }
 
 /** Eight rows at a time: each load of p serves eight rows. */
@@ -226,22 +216,10 @@ export function rowOctets(s, n, k0, k1, p0, p1) {
       s[o6 + j] -= a6 * x + b6 * y;
       s[o7 + j] -= a7 * x + b7 * y;
     }
-    // The corner: rows i + 1 … i + 7, columns i + 1 … the diagonal.
-    let o = o1;
-    for (let r = 1; r < 8; r++) {
-      const a = k0[i + r];
-      const b = k1[i + r];
-      for (let j = i + 1; j <= i + r; j++) s[o + j] -= a * p0[j] + b * p1[j];
-      o += i + r + 1;
-    }
+    corner(s, i, 8, o1, k0, k1, p0, p1);
     o0 = o7 + i + 8;
   }
-  for (; i < n; i++) {
-    const a = k0[i];
-    const b = k1[i];
-    for (let j = 0; j <= i; j++) s[o0 + j] -= a * p0[j] + b * p1[j];
-    o0 += i + 1;
-  }
+  rowsFrom(s, i, o0, n, k0, k1, p0, p1);
 }
 
 /** Four rows at a time, integer offsets, the inner loop unrolled by two. */
@@ -277,18 +255,8 @@ export function rowQuadsUnrolled(s, n, k0, k1, p0, p1) {
       s[o2 + j] -= a2 * x + b2 * y;
       s[o3 + j] -= a3 * x + b3 * y;
     }
-    s[o1 + i + 1] -= a1 * p0[i + 1] + b1 * p1[i + 1];
-    s[o2 + i + 1] -= a2 * p0[i + 1] + b2 * p1[i + 1];
-    s[o2 + i + 2] -= a2 * p0[i + 2] + b2 * p1[i + 2];
-    s[o3 + i + 1] -= a3 * p0[i + 1] + b3 * p1[i + 1];
-    s[o3 + i + 2] -= a3 * p0[i + 2] + b3 * p1[i + 2];
-    s[o3 + i + 3] -= a3 * p0[i + 3] + b3 * p1[i + 3];
+    corner(s, i, 4, o1, k0, k1, p0, p1);
     o0 = o3 + i + 4;
   }
-  for (; i < n; i++) {
-    const a = k0[i];
-    const b = k1[i];
-    for (let j = 0; j <= i; j++) s[o0 + j] -= a * p0[j] + b * p1[j];
-    o0 += i + 1;
-  }
+  rowsFrom(s, i, o0, n, k0, k1, p0, p1);
 }
