@@ -7,13 +7,13 @@
 //! compute cells the one-worker run never needs, and the merge drops them. Run in release
 //! mode: `cargo test --release --test shares`.
 
+use ekf_slam::filter::Linearization;
 use ekf_slam::labs::figures::{F4Setup, FigureSetup, FigureTable, FigureTableMerge, LoopSweep};
 use ekf_slam::labs::{
-    ClutterSweep, ClutterSweepConfig, GateSweep, GateSweepConfig, LoopLengthSweep, LoopLengthSweepConfig,
-    NeesConfig, NeesLab, NeesMonteCarlo, NeesMonteCarloMerge, SeedPool, SeedPoolConfig, SeedPoolMerge, Share,
-    SweepStop, WorldConfig,
+    ClutterSweep, ClutterSweepConfig, GateSweep, GateSweepConfig, LoopLengthSweep, LoopLengthSweepConfig, NeesConfig,
+    NeesLab, NeesMonteCarlo, NeesMonteCarloMerge, SeedPool, SeedPoolConfig, SeedPoolMerge, Share, SweepStop,
+    WorldConfig,
 };
-use ekf_slam::filter::Linearization;
 use ekf_slam::SlamError;
 
 /// An odd budget, so that chunks end inside cells and across them.
@@ -148,7 +148,8 @@ fn a_merge_refuses_what_it_cannot_use_and_names_what_it_lacks() {
     m.add(&first).unwrap();
     let before = json(&m.result());
     assert_eq!(m.waiting_for(), Some(1));
-    let other = SeedPool::share(SeedPoolConfig { seeds: 3, ..config.clone() }, &Share::Cells(vec![1])).unwrap().result();
+    let other =
+        SeedPool::share(SeedPoolConfig { seeds: 3, ..config.clone() }, &Share::Cells(vec![1])).unwrap().result();
     let mut renamed = rest.clone();
     renamed.runner = "gateSweep".into();
     let mut tampered = rest.clone();
@@ -226,7 +227,11 @@ fn ticks() -> impl FnMut() -> f64 {
     }
 }
 
-fn run_table_share(world: &WorldConfig, f7_loop: Option<f64>, cells: Vec<usize>) -> ekf_slam::labs::figures::FigureTablePartial {
+fn run_table_share(
+    world: &WorldConfig,
+    f7_loop: Option<f64>,
+    cells: Vec<usize>,
+) -> ekf_slam::labs::figures::FigureTablePartial {
     let mut s = FigureTable::share(world, tiny_table(), f7_loop, &Share::Cells(cells)).unwrap();
     let mut clock = ticks();
     while !s.is_done() {

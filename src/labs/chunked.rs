@@ -853,7 +853,11 @@ impl Cell for LoopCell {
         }
         if self.marks.get(self.taken.len()) == Some(&self.done) {
             let s = self.lab.snapshot();
-            self.taken.push(LoopMark { step: s.step, claimed_map_sigma_m: s.claimed_map_sigma_m, map_rmse_m: s.map_rmse_m });
+            self.taken.push(LoopMark {
+                step: s.step,
+                claimed_map_sigma_m: s.claimed_map_sigma_m,
+                map_rmse_m: s.map_rmse_m,
+            });
         }
         k
     }
@@ -1172,14 +1176,17 @@ mod tests {
     #[test]
     fn shares_pick_every_candidate_once_and_refuse_bad_lists() {
         for of in 1..=5 {
-            let mut all: Vec<usize> =
-                (0..of).flat_map(|k| Share::Shard { k, of }.indices(11).unwrap()).collect();
+            let mut all: Vec<usize> = (0..of).flat_map(|k| Share::Shard { k, of }.indices(11).unwrap()).collect();
             all.sort_unstable();
             assert_eq!(all, (0..11).collect::<Vec<_>>(), "{of} shards");
         }
         assert_eq!(Share::Cells(vec![4, 1]).indices(5).unwrap(), [4, 1], "a list keeps its order");
-        for bad in [Share::Shard { k: 0, of: 0 }, Share::Shard { k: 3, of: 3 }, Share::Cells(vec![5]), Share::Cells(vec![1, 1])]
-        {
+        for bad in [
+            Share::Shard { k: 0, of: 0 },
+            Share::Shard { k: 3, of: 3 },
+            Share::Cells(vec![5]),
+            Share::Cells(vec![1, 1]),
+        ] {
             assert!(matches!(bad.indices(5), Err(SlamError::InvalidConfig { field: "share", .. })), "{bad:?}");
         }
     }
@@ -1235,8 +1242,11 @@ mod tests {
         }
         m.add(&s).unwrap();
         let missing = Merger::new(plan.clone(), "cells", "f".into()).merge_all(std::slice::from_ref(&s));
-        assert!(matches!(missing, Err(SlamError::InvalidConfig { field: "partial", ref reason }) if reason.contains("cell 1")));
-        let done = Merger::new(plan, "cells", "f".into()).merge_all(&[s, shard(&Cells::new(vec![5, 1, 7], u64::MAX), 1, 2)]);
+        assert!(
+            matches!(missing, Err(SlamError::InvalidConfig { field: "partial", ref reason }) if reason.contains("cell 1"))
+        );
+        let done =
+            Merger::new(plan, "cells", "f".into()).merge_all(&[s, shard(&Cells::new(vec![5, 1, 7], u64::MAX), 1, 2)]);
         assert_eq!(done.unwrap().taken, [50, 10, 70]);
     }
 

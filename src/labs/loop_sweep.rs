@@ -510,8 +510,8 @@ impl Plan for LoopSweepPlan {
         if self.stopped {
             return 0;
         }
-        let here =
-            (self.bi..self.config.batches).filter(|&b| self.runs_batch(b)).count() as u64 * self.cost(self.lengths[self.li]);
+        let here = (self.bi..self.config.batches).filter(|&b| self.runs_batch(b)).count() as u64
+            * self.cost(self.lengths[self.li]);
         let later = self.lengths[self.li + 1..].iter().map(|&l| self.cost(l));
         let active = (0..self.config.batches).filter(|&b| self.runs_batch(b)).count() as u64;
         match self.config.stop {

@@ -70,8 +70,9 @@ pub use scaling::{
 };
 pub use seed_pool::{
     default_loop_seed, first_seed_showing_the_ablation, pool_lap, pool_rms, ClaimAndError, PooledLap, SeedLap,
-    SeedPool, SeedPoolConfig, SeedPoolMerge, SeedPoolPartial, SeedPoolResult, SeedPoolShare, SeedRecord, DEFAULT_SEED_MIN_ABLATED_RATIO,
-    DEFAULT_SEED_MIN_HONEST_RATIO, DEFAULT_SEED_SEARCH_LIMIT, MAX_POOL_LAPS, MAX_POOL_SEEDS,
+    SeedPool, SeedPoolConfig, SeedPoolMerge, SeedPoolPartial, SeedPoolResult, SeedPoolShare, SeedRecord,
+    DEFAULT_SEED_MIN_ABLATED_RATIO, DEFAULT_SEED_MIN_HONEST_RATIO, DEFAULT_SEED_SEARCH_LIMIT, MAX_POOL_LAPS,
+    MAX_POOL_SEEDS,
 };
 
 pub use crate::sim::{Detection, Simulator, WorldConfig};

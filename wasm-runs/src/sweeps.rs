@@ -14,16 +14,14 @@
 use wasm_bindgen::prelude::*;
 
 use ekf_slam::labs::figures::{FigureSetup, FigureTable, FigureTableMerge, FigureTablePartial, FigureTableShare};
-use ekf_slam::labs::{
-    self, ClutterSweepConfig, GateSweepConfig, LoopLengthSweepConfig, SeedPoolConfig, WorldConfig,
-};
+use ekf_slam::labs::{self, ClutterSweepConfig, GateSweepConfig, LoopLengthSweepConfig, SeedPoolConfig, WorldConfig};
 use ekf_slam_wasm_shared::convert::{slam_error, to_js};
 use ekf_slam_wasm_shared::lab_config::{
     js_clock, read, read_base, ClutterSweepConfigJs, FigureTableConfigJs, GateSweepConfigJs, LoopLengthSweepConfigJs,
     SeedPoolConfigJs,
 };
-use ekf_slam_wasm_shared::shares::{read_partial, read_share};
 use ekf_slam_wasm_shared::shapes::FigureRowJs;
+use ekf_slam_wasm_shared::shares::{read_partial, read_share};
 use ekf_slam_wasm_shared::types::*;
 
 /// `advance`, `progress`, `isDone` and `result` of a JS class over one of the chunked
@@ -245,7 +243,9 @@ impl FigureTableJs {
     /// A table with nothing computed yet. Throws on an unknown field or a mistyped value.
     #[wasm_bindgen(constructor)]
     pub fn new(config: Option<FigureTableConfigArg>) -> Result<FigureTableJs, JsError> {
-        Ok(FigureTableJs { inner: FigureTable::new(&WorldConfig::default(), table_setup(config)?).map_err(slam_error)? })
+        Ok(FigureTableJs {
+            inner: FigureTable::new(&WorldConfig::default(), table_setup(config)?).map_err(slam_error)?,
+        })
     }
 
     /// Does about `budget` work units and returns the progress in [0, 1] (1 exactly when

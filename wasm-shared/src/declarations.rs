@@ -129,7 +129,10 @@ pub fn runs_module() -> String {
         &what("LoopLengthSweepShare", "LoopLengthSweepMerge"),
     );
     d.alias::<ekf_slam::labs::GateSweepPartial>("GateSweepPartial", &what("GateSweepShare", "GateSweepMerge"));
-    d.alias::<ekf_slam::labs::ClutterSweepPartial>("ClutterSweepPartial", &what("ClutterSweepShare", "ClutterSweepMerge"));
+    d.alias::<ekf_slam::labs::ClutterSweepPartial>(
+        "ClutterSweepPartial",
+        &what("ClutterSweepShare", "ClutterSweepMerge"),
+    );
     d.alias::<ekf_slam::labs::figures::FigureTablePartial>(
         "FigureTablePartial",
         &what("FigureTableShare", "FigureTableMerge"),

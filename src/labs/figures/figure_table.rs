@@ -18,8 +18,7 @@ use super::f7_exits::{f7_plan, F7Plan};
 use super::table::Row;
 use super::{f1_pool, f6, FigureSetup, Figures, F1, F2, F3, F4, F5, F5_GATES, F6, F6_COUNTS, F7};
 use crate::labs::chunked::{
-    fingerprint, Cell, LoopCell, LoopRun, Merger, Plan, Share, ShareResult, ShareRunner, Stepper, WebCell,
-    WebRun,
+    fingerprint, Cell, LoopCell, LoopRun, Merger, Plan, Share, ShareResult, ShareRunner, Stepper, WebCell, WebRun,
 };
 use crate::labs::loop_sweep::{NeesCell, NeesRun};
 use crate::labs::seed_pool::SeedPoolPlan;
@@ -731,7 +730,11 @@ impl FigureTableMerge {
     /// # Errors
     /// As [`FigureTableMerge::add`], and [`SlamError::InvalidConfig`] (field `partial`)
     /// naming the first cell needed that no partial holds.
-    pub fn merge(world: &WorldConfig, setup: FigureSetup, partials: &[FigureTablePartial]) -> Result<Figures, SlamError> {
+    pub fn merge(
+        world: &WorldConfig,
+        setup: FigureSetup,
+        partials: &[FigureTablePartial],
+    ) -> Result<Figures, SlamError> {
         let m = FigureTableMerge::new(world, setup)?;
         let plan = m.inner.merge_all(partials)?;
         plan.figures().ok_or(SlamError::InvalidConfig { field: "partial", reason: "a figure is missing".into() })
