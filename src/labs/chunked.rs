@@ -900,7 +900,7 @@ pub struct WebRun {
     pub false_landmarks: usize,
     /// JCBB's search work over the run (zero under individual association).
     pub search: crate::filter::JcbbStats,
-    /// Work units the run took (its frames weighted by the map, [`web_frame_units`]).
+    /// Work units the run took (its frames, each weighted by the size of the map then).
     pub units: u64,
 }
 

@@ -212,23 +212,41 @@ describe('faults', () => {
     await f.context.close();
   });
 
-  test('a worker that dies: the table says so, keeps Compute and Quick, and the retry clears it', async () => {
+  test('workers that die: the table says so once, keeps Compute and Quick; the retry clears it, and Stop ends every worker', async () => {
     const f = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
+    // A pool of 4 (the page is told the machine has 8 cores): all 4 die, one fault is shown.
+    await f.context.addInitScript(() => Object.defineProperty(Navigator.prototype, 'hardwareConcurrency', { get: () => 8 }));
     await f.context.addInitScript(breakableWorkers);
     await f.page.goto(server.url);
     await waitState(f.page, el, ['ready']);
+    await f.page.evaluate((s) => {
+      const e = document.querySelector(s);
+      e.setAttribute('workers', '4');
+      window.__faults = 0;
+      e.addEventListener('ekf-fault', () => window.__faults++);
+    }, el);
     await clickButton(f.page, el, 'Compute the table');
     await waitState(f.page, el, ['error']).catch(() => {});
     assert.equal(await f.page.getAttribute(el, 'data-fault'), 'worker');
     assert.match(await faultText(f.page), /^The figure table stopped: its background worker failed\.\n+Press Compute the table to try again\.\n+simulated crash/);
     assert.deepEqual(await disabled(f.page), { 'Compute the table': false, Stop: true, 'Quick (fewer batches)': false });
+    // Every worker's crash has arrived by now (each 20 ms after its start): still one fault.
+    await f.page.waitForTimeout(300);
+    assert.equal(await f.page.evaluate(() => window.__faults), 1, 'four dead workers are reported once');
+    assert.equal(await f.page.locator(el).locator('.fault:not([hidden])').count(), 1);
     await f.page.evaluate(() => (window.__breakWorkers = false));
     await clickButton(f.page, el, 'Compute the table');
     await waitState(f.page, el, ['running']);
     assert.equal(await faultText(f.page), '');
     assert.equal(await f.page.getAttribute(el, 'data-fault'), null);
+    // The pool's 4 workers run; Stop ends every one of them.
+    const deadline = Date.now() + 30000;
+    while (f.page.workers().length < 4 && Date.now() < deadline) await f.page.waitForTimeout(50);
+    assert.equal(f.page.workers().length, 4, 'the table runs on 4 workers');
     await clickButton(f.page, el, 'Stop');
     await waitState(f.page, el, ['ready']);
+    while (f.page.workers().length > 0 && Date.now() < deadline + 5000) await f.page.waitForTimeout(50);
+    assert.equal(f.page.workers().length, 0, 'Stop ended every worker');
     assert.deepEqual(f.problems.filter((p) => !p.includes('stopped: its background worker failed')), []);
     await f.context.close();
   });
