@@ -27,6 +27,9 @@ impl TypeVisitor for Declarations {
         if T::output_path().is_some() {
             let name = T::ident(&self.cfg);
             if self.by_name.contains_key(&name) {
+                // Declared once, but each use of a generic type names its own arguments
+                // (`ShareResult<LoopRun>`, `ShareResult<WebRun>`): those are declared too.
+                T::visit_generics(self);
                 return;
             }
             let docs = T::docs().unwrap_or_default();
