@@ -35,6 +35,50 @@ const until = (page, tag, name, want, timeout = 30000) =>
     .waitForFunction(([t, n, v]) => document.querySelector(t).getAttribute(n) === v, [tag, name, String(want)], { timeout, polling: 20 })
     .catch(async () => assert.fail(`${tag} ${name} stayed ${await attr(page, tag, name)}, not ${want}`));
 
+/** The background workers the page runs now, once the count has settled (a pool starts
+ * all of its workers at once, as its run starts). */
+async function liveWorkers(p, atLeast = 1) {
+  const deadline = Date.now() + 30000;
+  while (p.workers().length < atLeast && Date.now() < deadline) await p.waitForTimeout(50);
+  await p.waitForTimeout(500);
+  return p.workers().length;
+}
+
+/** Workers gone: every one the page started has ended. */
+async function noWorkers(p) {
+  const deadline = Date.now() + 10000;
+  while (p.workers().length > 0 && Date.now() < deadline) await p.waitForTimeout(50);
+  assert.equal(p.workers().length, 0, 'every worker ended');
+}
+
+/** The `workers` cap: a long run started with `workers` at 1 runs on one worker, and at 2
+ * on as many as the reader's cores allow (`navigator.hardwareConcurrency`, at most 2);
+ * `stop(p)` ends the run, which ends its workers. */
+const workersCap = (tag, button, stop) => async (p) => {
+  const cores = await p.evaluate(() => navigator.hardwareConcurrency || 1);
+  for (const [cap, want] of [
+    ['1', 1],
+    ['2', Math.min(2, cores)],
+  ]) {
+    await set(p, tag, 'workers', cap);
+    assert.equal(await p.$eval(tag, (e) => e.workers), Number(cap), 'the property reads the attribute');
+    await clickButton(p, tag, button);
+    assert.equal(await liveWorkers(p, want), want, `${tag} workers=${cap}`);
+    await stop(p);
+    await noWorkers(p);
+  }
+  await set(p, tag, 'workers', null);
+};
+
+/** Ends an element's runs by taking it off the page and putting it back. */
+const bounce = (tag) => (p) =>
+  p.evaluate((t) => {
+    const e = document.querySelector(t);
+    const [parent, next] = [e.parentNode, e.nextSibling];
+    e.remove();
+    parent.insertBefore(e, next);
+  }, tag);
+
 /**
  * One case per documented attribute: `run(page)` changes it on the loaded page and
  * asserts the effect, then puts it back. `motion`: run in a page where motion is allowed
@@ -119,6 +163,12 @@ const EFFECTS = {
       await settled(p, t);
     },
     autoplay: { motion: true, run: (p) => autoplay(p, 'ekf-loop-lab') },
+    workers: async (p) => {
+      const t = 'ekf-loop-lab';
+      const button = await p.locator(t).getByRole('button', { name: /^Pool \d+ seeds$/ }).innerText();
+      await workersCap(t, button, bounce(t))(p);
+      await waitState(p, t, ['ready']);
+    },
   },
   'ekf-nees-chart': {
     'straight-length-m': async (p) => {
@@ -194,6 +244,24 @@ const EFFECTS = {
         await waitRun(p, t, 'monte-carlo', ['done'], 60000);
         assert.equal(await num(p, t, 'data-runs'), 4);
       },
+    },
+    workers: async (p) => {
+      const t = 'ekf-nees-chart';
+      const cores = await p.evaluate(() => navigator.hardwareConcurrency || 1);
+      // The earlier cases left a 4-run Monte Carlo drawn; the cap applies to the next run.
+      for (const [cap, want] of [
+        ['1', 1],
+        ['2', Math.min(2, cores)],
+      ]) {
+        await set(p, t, 'workers', cap);
+        await clickButton(p, t, 'Run Monte Carlo');
+        await waitRun(p, t, 'monte-carlo', ['running'], 5000).catch(() => {});
+        await waitRun(p, t, 'monte-carlo', ['done'], 60000);
+        assert.equal(await num(p, t, 'data-monte-carlo-workers'), want, `workers=${cap}`);
+        assert.match(await shadowText(p, t, '.controls'), new RegExp(`on ${want} workers?\\b`));
+      }
+      await set(p, t, 'workers', null);
+      await noWorkers(p);
     },
   },
   'ekf-scaling-meter': {
@@ -352,6 +420,11 @@ const EFFECTS = {
       await until(p, t, 'data-speed', 10);
     },
     autoplay: { motion: true, run: (p) => autoplay(p, 'ekf-poisoned-web') },
+    workers: async (p) => {
+      const t = 'ekf-poisoned-web';
+      await workersCap(t, 'Sweep gates', bounce(t))(p);
+      await waitState(p, t, ['ready']);
+    },
   },
   'ekf-real-data': {
     mode: async (p) => {
@@ -427,6 +500,13 @@ const EFFECTS = {
         await until(p, t, 'data-state', 'ready');
         for (const a of ['autorun', 'quick']) await set(p, t, a, null);
       },
+    },
+    workers: async (p) => {
+      const t = 'ekf-figures';
+      await workersCap(t, 'Compute the table', async (q) => {
+        await clickButton(q, t, 'Stop');
+        await until(q, t, 'data-state', 'ready');
+      })(p);
     },
   },
 };

@@ -443,7 +443,18 @@ impl Plan for TablePlan {
         let o = self.offsets();
         let shift = |k: usize, v: Vec<usize>| v.into_iter().map(move |i| i + o[k]);
         let mut v = Vec::new();
-        // F4 first: F7's cells wait for it. Then F7's, then the rest, the largest first.
+        // F1–F3 first: a few seconds of runs, and the table's first rows (shown in the
+        // table's order) appear at once instead of after the long figures. Then F4, whose
+        // result F7's cells wait for, then F7's, then F5's, the largest first; F6 last.
+        if self.done.f1.is_none() {
+            v.extend(shift(0, self.f1.wanted()));
+        }
+        if self.done.f2.is_none() {
+            v.extend(shift(1, self.f2.wanted()));
+        }
+        if self.done.f3.is_none() {
+            v.extend(shift(2, self.f3.wanted()));
+        }
         if self.done.f4.is_none() {
             v.extend(shift(3, self.f4.wanted()));
         }
@@ -454,15 +465,6 @@ impl Plan for TablePlan {
         }
         if self.done.f5.is_none() {
             v.extend(shift(4, self.f5.wanted()));
-        }
-        if self.done.f1.is_none() {
-            v.extend(shift(0, self.f1.wanted()));
-        }
-        if self.done.f2.is_none() {
-            v.extend(shift(1, self.f2.wanted()));
-        }
-        if self.done.f3.is_none() {
-            v.extend(shift(2, self.f3.wanted()));
         }
         if self.done.f6.is_none() {
             v.push(o[5]);
