@@ -35,15 +35,6 @@ const until = (page, tag, name, want, timeout = 30000) =>
     .waitForFunction(([t, n, v]) => document.querySelector(t).getAttribute(n) === v, [tag, name, String(want)], { timeout, polling: 20 })
     .catch(async () => assert.fail(`${tag} ${name} stayed ${await attr(page, tag, name)}, not ${want}`));
 
-/** The background workers the page runs now, once the count has settled (a pool starts
- * all of its workers at once, as its run starts). */
-async function liveWorkers(p, atLeast = 1) {
-  const deadline = Date.now() + 30000;
-  while (p.workers().length < atLeast && Date.now() < deadline) await p.waitForTimeout(50);
-  await p.waitForTimeout(500);
-  return p.workers().length;
-}
-
 /** Workers gone: every one the page started has ended. */
 async function noWorkers(p) {
   const deadline = Date.now() + 10000;
@@ -51,10 +42,11 @@ async function noWorkers(p) {
   assert.equal(p.workers().length, 0, 'every worker ended');
 }
 
-/** The `workers` cap: a long run started with `workers` at 1 runs on one worker, and at 2
- * on as many as the reader's cores allow (`navigator.hardwareConcurrency`, at most 2);
- * `stop(p)` ends the run, which ends its workers. */
-const workersCap = (tag, button, stop) => async (p) => {
+/** The `workers` cap: run `run` (its state attribute `data-<state>-state`) started by
+ * `button` with `workers` at 1 starts one worker, and at 2 as many as the reader's cores
+ * allow (`navigator.hardwareConcurrency`, at most 2); a run still under way is ended by
+ * `stop(p)`, one done says how many it used; either way every worker ends. */
+const workersCap = (tag, button, state, stop) => async (p) => {
   const cores = await p.evaluate(() => navigator.hardwareConcurrency || 1);
   for (const [cap, want] of [
     ['1', 1],
@@ -62,9 +54,18 @@ const workersCap = (tag, button, stop) => async (p) => {
   ]) {
     await set(p, tag, 'workers', cap);
     assert.equal(await p.$eval(tag, (e) => e.workers), Number(cap), 'the property reads the attribute');
+    let started = 0;
+    const count = () => started++;
+    p.on('worker', count);
     await clickButton(p, tag, button);
-    assert.equal(await liveWorkers(p, want), want, `${tag} workers=${cap}`);
-    await stop(p);
+    const deadline = Date.now() + 30000;
+    while (started < want && Date.now() < deadline) await p.waitForTimeout(50);
+    // A pool starts all of its workers at once: none comes later.
+    await p.waitForTimeout(500);
+    p.off('worker', count);
+    assert.equal(started, want, `${tag} workers=${cap}: workers started`);
+    if ((await attr(p, tag, `data-${state}-state`)) === 'done') assert.equal(await num(p, tag, `data-${state}-workers`), want);
+    else await stop(p);
     await noWorkers(p);
   }
   await set(p, tag, 'workers', null);
@@ -166,7 +167,7 @@ const EFFECTS = {
     workers: async (p) => {
       const t = 'ekf-loop-lab';
       const button = await p.locator(t).getByRole('button', { name: /^Pool \d+ seeds$/ }).innerText();
-      await workersCap(t, button, bounce(t))(p);
+      await workersCap(t, button, 'pool', bounce(t))(p);
       await waitState(p, t, ['ready']);
     },
   },
@@ -422,7 +423,7 @@ const EFFECTS = {
     autoplay: { motion: true, run: (p) => autoplay(p, 'ekf-poisoned-web') },
     workers: async (p) => {
       const t = 'ekf-poisoned-web';
-      await workersCap(t, 'Sweep gates', bounce(t))(p);
+      await workersCap(t, 'Sweep gates', 'gate-sweep', bounce(t))(p);
       await waitState(p, t, ['ready']);
     },
   },
@@ -503,7 +504,7 @@ const EFFECTS = {
     },
     workers: async (p) => {
       const t = 'ekf-figures';
-      await workersCap(t, 'Compute the table', async (q) => {
+      await workersCap(t, 'Compute the table', 'figures', async (q) => {
         await clickButton(q, t, 'Stop');
         await until(q, t, 'data-state', 'ready');
       })(p);
