@@ -14,7 +14,7 @@ use std::sync::OnceLock;
 
 use ekf_slam::filter::Linearization;
 use ekf_slam::labs::figures::{self, readme, FigureSetup, FigureTable, Figures};
-use ekf_slam::labs::{ClutterSweep, ClutterSweepConfig, GateSweep, GateSweepConfig};
+use ekf_slam::labs::{self, ClutterSweep, ClutterSweepConfig, GateSweep, GateSweepConfig};
 use ekf_slam::sim::WorldConfig;
 
 /// The figures of the README, with F6 timed by a clock that ticks 1 ms per read.
@@ -77,6 +77,26 @@ fn f1_cutting_the_threads_shrinks_the_claim_and_grows_the_error() {
 }
 
 #[test]
+fn the_seed_beside_the_pooled_numbers_is_the_loop_labs_default() {
+    // F1 names the first seed of its pool whose lap shows the chapter's numbers: the loop
+    // lab's default seed, whose own numbers F2 and F3 show beside theirs.
+    let f = figs();
+    let seed = f.f1.default_seed.expect("a seed of F1's pool shows the chapter's lap");
+    assert_eq!(seed, labs::default_loop_seed());
+    let lap = f.f1.default_seed_lap.unwrap();
+    assert!(labs::lap_shows_the_chapter(&lap));
+    let ours = |figure: &str| f.rows().into_iter().filter(|r| r.figure == figure).map(|r| r.ours).collect::<Vec<_>>();
+    assert!(ours("F1")[1..].iter().all(|o| o.contains(&format!("(seed {seed}: "))), "{:?}", ours("F1"));
+    let i = seed as usize - 1;
+    assert!(ours("F2")[0].contains(&format!("seed {seed}: {:.3}", f.f2.west_sigma_mean_by_seed[i])), "{:?}", ours("F2"));
+    assert!(ours("F2")[1].contains(&format!("seed {seed}: {:.3}", f.f2.east_cross_sigma_by_seed[i])));
+    assert!(ours("F3")[0].contains(&format!("seed {seed}: {:.2}", f.f3.factors[i])), "{:?}", ours("F3"));
+    // F2's per-seed means average to its pooled one (up to rounding).
+    let west: f64 = f.f2.west_sigma_mean_by_seed.iter().sum::<f64>() / f.f2.seeds as f64;
+    assert!((west - f.f2.west_sigma_mean_m).abs() < 1e-12, "{west} vs {}", f.f2.west_sigma_mean_m);
+}
+
+#[test]
 fn f2_every_beacon_is_mapped_in_its_cluster() {
     let f = &figs().f2;
     assert_eq!(f.west.len(), 4, "{:?}", f.west);
@@ -87,12 +107,17 @@ fn f2_every_beacon_is_mapped_in_its_cluster() {
 }
 
 #[test]
-fn f3_every_seed_closes_the_loop_on_the_first_return_straight() {
+fn f3_every_seed_closes_the_loop_in_its_first_lap_after_a_long_blind_stretch() {
     let f = &figs().f3;
     assert_eq!(f.factors.len(), f.seeds);
     assert!(f.factors.iter().all(|x| x.is_finite()), "every seed closes the loop: {:?}", f.factors);
     let lap = WorldConfig::default().steps_per_lap();
-    assert!(f.closure_steps.iter().all(|&s| s > lap / 2 && s < lap), "{:?}", f.closure_steps);
+    assert!(f.closure_steps.iter().all(|&s| s > lap / 2 && s <= lap), "{:?}", f.closure_steps);
+    // The re-sighted landmark had gone unmeasured for at least F3_BLIND_STEPS frames, and
+    // no re-sighting can have waited longer than the frames since the lap began.
+    for (&blind, &at) in f.frames_without_west.iter().zip(&f.closure_steps) {
+        assert!(blind >= figures::F3_BLIND_STEPS && blind < at, "{blind} frames before frame {at}");
+    }
 }
 
 #[test]

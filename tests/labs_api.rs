@@ -6,7 +6,7 @@
 use ekf_slam::filter::consistency::mean_chi2_band;
 use ekf_slam::filter::landmark_index;
 use ekf_slam::labs::{
-    self, build_dense_filter, chi2_2_probability, fit_points, LoopConfig, LoopLab, NeesConfig, NeesLab, PoisonedConfig,
+    self, build_dense_filter, chapter, chi2_2_probability, fit_points, LoopConfig, LoopLab, NeesConfig, NeesLab, PoisonedConfig,
     PoisonedWeb, ScalingConfig, ScalingMeter, ScalingPoint, MAX_SCALING_LANDMARKS,
 };
 use ekf_slam::sim::WorldConfig;
@@ -52,7 +52,7 @@ fn the_loop_lab_snapshot_describes_its_filter() {
     assert!(s0.events.is_empty());
     let s = lab.step(lab.world().config().steps_per_lap());
     let f = lab.filter();
-    assert_eq!(s.step, 499);
+    assert_eq!(s.step as f64, chapter::LAP_STEPS.chapter, "one lap is the chapter's 400 steps");
     assert_eq!(s.rejected_frames, 0);
     assert_eq!(s.landmark_count, 8, "one lap sees every beacon");
     let mut ids = f.landmark_ids();
@@ -112,7 +112,7 @@ fn the_nees_lab_mean_is_the_mean_of_its_runs() {
     assert_eq!(lab.band(), mean_chi2_band(5, 3, 0.95));
     assert_eq!(lab.single_band(), mean_chi2_band(1, 3, 0.95));
     let steps = lab.steps_per_run();
-    assert_eq!(steps, (0.3f64 * 499.0).ceil() as usize);
+    assert_eq!(steps, (0.3 * WorldConfig::default().steps_per_lap() as f64).ceil() as usize);
     let snap = lab.step(10);
     assert_eq!(snap.steps_done, 10);
     assert_eq!(lab.mean_nees().len(), 10);

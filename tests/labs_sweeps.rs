@@ -9,10 +9,10 @@
 
 use ekf_slam::filter::consistency::mean_chi2_band;
 use ekf_slam::labs::{
-    self, default_loop_seed, first_seed_showing_the_ablation, nees_band, runs_for_band_fraction, ClutterSweep,
-    ClutterSweepConfig, GateSweep, GateSweepConfig, LoopConfig, LoopLab, LoopLengthSweep, LoopLengthSweepConfig,
-    LoopSweep, NeesConfig, NeesLab, NeesStats, PoisonedConfig, PoisonedWeb, SeedPool, SeedPoolConfig, Spread,
-    SweepStop, DEFAULT_SEED_MIN_ABLATED_RATIO, DEFAULT_SEED_MIN_HONEST_RATIO, LIST_HELPS_FACTOR,
+    self, chapter, default_loop_seed, first_seed_showing_the_chapter, lap_shows_the_chapter, nees_band,
+    runs_for_band_fraction, ClaimAndError, ClutterSweep, ClutterSweepConfig, GateSweep, GateSweepConfig, LoopConfig,
+    LoopLab, LoopLengthSweep, LoopLengthSweepConfig, LoopSweep, NeesConfig, NeesLab, NeesStats, PoisonedConfig,
+    PoisonedWeb, SeedLap, SeedPool, SeedPoolConfig, Spread, SweepStop, LIST_HELPS_FACTOR,
 };
 use ekf_slam::sim::WorldConfig;
 use ekf_slam::SlamError;
@@ -51,9 +51,10 @@ fn the_seed_pool_shows_the_chapters_lesson_pooled_over_twenty_seeds() {
     assert_eq!((pool.seeds_total, pool.per_seed.len(), pool.laps), (20, 20, 2));
     let lap1 = pool.pooled[0];
     assert_eq!((lap1.lap, lap1.seeds), (1, 20));
-    // The acceptance: honest ratio in [0.8, 3], ablated above 10.
-    assert!((0.8..=3.0).contains(&lap1.honest.ratio), "{lap1:?}");
-    assert!(lap1.ablated.ratio > 10.0, "{lap1:?}");
+    // The chapter's numbers after one lap, pooled: the honest filter on the wrong side of
+    // honest, the diagonal-only one far surer than it should be.
+    assert!(chapter::HONEST.ratio.contains(lap1.honest.ratio), "{lap1:?}");
+    assert!(chapter::ABLATED.ratio.contains(lap1.ablated.ratio), "{lap1:?}");
     // The ablation shrinks the claim and grows the error, at both laps.
     for p in &pool.pooled {
         assert!(p.ablated.claimed_sigma_m < p.honest.claimed_sigma_m / 5.0, "{p:?}");
@@ -99,26 +100,41 @@ fn the_seed_pool_in_chunks_and_seed_by_seed_gives_the_same_bits() {
 }
 
 #[test]
-fn the_loop_labs_default_seed_is_the_smallest_that_shows_the_lesson() {
+fn the_loop_labs_default_seed_is_the_smallest_that_shows_the_chapters_numbers() {
     let seed = default_loop_seed();
     assert_eq!(LoopConfig::default().seed, seed);
     let lap = WorldConfig::default().steps_per_lap();
-    let ratio = |s, d| {
-        let (claim, err) = loop_lap(s, d, lap);
-        err / claim
+    let seed_lap = |s| {
+        let (hc, he) = loop_lap(s, false, lap);
+        let (ac, ae) = loop_lap(s, true, lap);
+        SeedLap { lap: 1, step: lap, honest: ClaimAndError::new(hc, he), ablated: ClaimAndError::new(ac, ae) }
     };
-    // The acceptance at the default: honest ≥ 0.8, ablated ≥ 10 after one lap.
-    assert!(ratio(seed, false) >= 0.8, "honest {}", ratio(seed, false));
-    assert!(ratio(seed, true) >= 10.0, "ablated {}", ratio(seed, true));
-    // No smaller seed meets the rule.
-    for s in 1..seed {
-        assert!(
-            ratio(s, false) < DEFAULT_SEED_MIN_HONEST_RATIO || ratio(s, true) < DEFAULT_SEED_MIN_ABLATED_RATIO,
-            "seed {s} meets the rule too"
-        );
+    // Its one lap, straight from the loop lab, lands every number the chapter prints in
+    // its range.
+    let l = seed_lap(seed);
+    for (printed, ours) in [(chapter::HONEST, l.honest), (chapter::ABLATED, l.ablated)] {
+        assert!(printed.claimed_sigma_m.contains(ours.claimed_sigma_m), "seed {seed}: {ours:?}");
+        assert!(printed.map_rmse_m.contains(ours.map_rmse_m), "seed {seed}: {ours:?}");
+        assert!(printed.ratio.contains(ours.ratio), "seed {seed}: {ours:?}");
     }
-    assert_eq!(first_seed_showing_the_ablation(&WorldConfig::default(), seed).unwrap(), Some(seed));
-    assert_eq!(first_seed_showing_the_ablation(&WorldConfig::default(), seed - 1).unwrap(), None);
+    // No smaller seed does.
+    for s in 1..seed {
+        assert!(!lap_shows_the_chapter(&seed_lap(s)), "seed {s} shows the chapter's numbers too");
+    }
+    assert_eq!(first_seed_showing_the_chapter(&WorldConfig::default(), seed).unwrap(), Some(seed));
+    assert_eq!(first_seed_showing_the_chapter(&WorldConfig::default(), seed - 1).unwrap(), None);
+    // A lap just outside one range fails the rule: below the honest claim's, above the
+    // diagonal-only RMSE's.
+    for (k, nudge) in [0.999, 1.001].iter().enumerate() {
+        let mut off = l;
+        let c = if k == 0 { chapter::HONEST.claimed_sigma_m.lo } else { chapter::ABLATED.map_rmse_m.hi };
+        if k == 0 {
+            off.honest = ClaimAndError::new(c * nudge, off.honest.map_rmse_m);
+        } else {
+            off.ablated = ClaimAndError::new(off.ablated.claimed_sigma_m, c * nudge);
+        }
+        assert!(!lap_shows_the_chapter(&off), "{off:?}");
+    }
 }
 
 #[test]

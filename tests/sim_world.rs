@@ -151,28 +151,30 @@ fn the_controller_keeps_the_true_robot_on_the_stadium_and_counts_laps() {
 }
 
 #[test]
-fn the_corridor_is_blind_and_the_return_lane_never_sees_the_east() {
+fn the_corridor_between_the_clusters_is_blind_and_no_beacon_sits_on_the_path() {
+    // The layout the calibration keeps to (examples/calibrate.rs): two clusters about ten
+    // metres apart, a blind stretch of at least 3 m on each straight between them, and no
+    // beacon within 0.5 m of the path. Checked here by driving the world.
     let world = WorldConfig::default();
+    assert_eq!(world.beacons, CHAPTER_BEACONS.to_vec());
+    let centre = |bs: &[[f64; 2]]| bs.iter().map(|b| b[0]).sum::<f64>() / bs.len() as f64;
+    let apart = centre(&world.beacons[4..]) - centre(&world.beacons[..4]);
+    assert!((9.0..=12.0).contains(&apart), "the clusters are {apart} m apart");
     let mut sim = Simulator::new(world.clone(), 2).unwrap();
-    let mut blind_run = 0;
-    let mut longest = 0;
+    let step = world.speed * world.dt;
+    // Per straight (outbound, return): the longest run of frames without a detection.
+    let (mut run, mut longest) = ([0usize; 2], [0usize; 2]);
     for _ in 0..2 * world.steps_per_lap() {
         let f = sim.step().clone();
         let (x, y) = (f.true_pose[0], f.true_pose[1]);
-        if (4.5..7.0).contains(&x) {
-            assert!(f.detections.is_empty(), "nothing is visible from the corridor at x = {x}");
-        }
-        if y > 2.5 {
-            assert!(
-                f.detections.iter().all(|d| d.beacon.is_none_or(|b| world.beacons[b][0] < 5.0)),
-                "the return lane sees no east beacon"
-            );
-        }
-        blind_run = if f.detections.is_empty() { blind_run + 1 } else { 0 };
-        longest = longest.max(blind_run);
+        let lane = if y < world.turn_radius_m { 0 } else { 1 };
+        let on_straight = (0.0..=world.straight_length_m).contains(&x);
+        run[lane] = if on_straight && f.detections.is_empty() { run[lane] + 1 } else { 0 };
+        longest[lane] = longest[lane].max(run[lane]);
     }
-    assert!(longest > 100, "the blind stretch is long: {longest} frames");
-    assert_eq!(world.beacons, CHAPTER_BEACONS.to_vec());
+    for (lane, frames) in longest.iter().enumerate() {
+        assert!(*frames as f64 * step >= 2.9, "straight {lane}: blind for {frames} frames only");
+    }
     // No beacon sits on the path (a range of ~0 has no bearing).
     let path = *sim.path();
     for b in &world.beacons {

@@ -156,7 +156,7 @@ pub struct Config {
     pub max_dt: f64,
     /// Largest plausible speed |v| (m/s): [`EkfSlam::predict`](super::EkfSlam::predict)
     /// refuses a faster control, before anything changes. Default 50 m/s (180 km/h),
-    /// far above the chapter's robot (0.75 m/s) and the UTIAS run (0.09 m/s): it catches
+    /// far above the chapter's robot (about 1 m/s) and the UTIAS run (0.09 m/s): it catches
     /// unit errors (mm/s for m/s) and garbage, not driving.
     pub max_speed: f64,
     /// Largest plausible turn rate |ω| (rad/s): `predict` refuses a faster turn, before

@@ -28,8 +28,10 @@ pub struct NoiseConfig {
 }
 
 impl Default for NoiseConfig {
-    /// The chapter's lab: 2 cm/m along track, 1 cm/m across, 0.08 rad/m and
-    /// 0.02 rad/rad of heading, σ_r = 0.1 m, σ_φ = 0.05 rad.
+    /// A filter's default: 2 cm/m along track, 1 cm/m across, 0.08 rad/m and 0.02 rad/rad
+    /// of heading, and the chapter's sensor, σ_r = 0.1 m, σ_φ = 0.05 rad. The chapter's
+    /// apartment (`WorldConfig::default()`) has its own, calibrated odometry noise, which
+    /// its labs' filters assume.
     fn default() -> Self {
         NoiseConfig {
             along_track: 0.02,

@@ -10,7 +10,7 @@ use crate::{EkfSlam, Event};
 
 /// The loop lab's setup. `Default` is the chapter's: the apartment, the full covariance,
 /// and the seed [`default_loop_seed`](crate::labs::default_loop_seed) (the smallest whose
-/// one lap shows exercise 4's lesson plainly).
+/// one lap shows the numbers the chapter prints).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoopConfig {
     /// The world the robot drives in; its `straight_length_m` is the loop length.

@@ -27,6 +27,7 @@
 //! [`figures`] computes the chapter's figures F1–F7 and their table, from the same code.
 
 mod association_sweeps;
+pub mod chapter;
 mod chunked;
 pub mod figures;
 mod loop_lab;
@@ -57,9 +58,9 @@ pub use scaling::{
     MAX_SCALING_LANDMARKS,
 };
 pub use seed_pool::{
-    default_loop_seed, first_seed_showing_the_ablation, pool_lap, pool_rms, ClaimAndError, PooledLap, SeedLap,
-    SeedPool, SeedPoolConfig, SeedPoolResult, SeedRecord, DEFAULT_SEED_MIN_ABLATED_RATIO,
-    DEFAULT_SEED_MIN_HONEST_RATIO, DEFAULT_SEED_SEARCH_LIMIT, MAX_POOL_LAPS, MAX_POOL_SEEDS,
+    default_loop_seed, first_seed_showing_the_chapter, lap_shows_the_chapter, pool_lap, pool_rms, ClaimAndError,
+    PooledLap, SeedLap, SeedPool, SeedPoolConfig, SeedPoolResult, SeedRecord, DEFAULT_SEED_SEARCH_LIMIT, MAX_POOL_LAPS,
+    MAX_POOL_SEEDS,
 };
 
 pub use crate::sim::{Detection, Simulator, WorldConfig};

@@ -6,13 +6,14 @@
 //! One seed's lap is one draw: its RMSE over its claim scatters widely around the pool's
 //! (the honest filter looks pessimistic on some seeds, the ablated one barely
 //! overconfident on others). [`default_loop_seed`] picks, by a stated rule, the seed the
-//! loop lab starts at, so that the lesson the pool shows is visible on the one seed a
-//! reader sees first.
+//! loop lab starts at: the first whose lap shows the numbers the chapter prints, so that
+//! the one seed a reader sees first reads as the text does.
 
 use std::sync::OnceLock;
 
 use serde::Serialize;
 
+use crate::labs::chapter;
 use crate::labs::chunked::{chunked_runner, LoopCell, Plan};
 use crate::labs::{LoopConfig, LoopLab, LoopSnapshot};
 use crate::sim::WorldConfig;
@@ -270,38 +271,43 @@ impl SeedPool {
     }
 }
 
-/// The default seed's rule: its one-lap honest RMSE / claimed σ is at least this…
-pub const DEFAULT_SEED_MIN_HONEST_RATIO: f64 = 0.8;
-/// …and its one-lap ablated RMSE / claimed σ at least this.
-pub const DEFAULT_SEED_MIN_ABLATED_RATIO: f64 = 10.0;
-/// The search for the default seed gives up after this many seeds.
+/// The default seed's search gives up after this many seeds.
 pub const DEFAULT_SEED_SEARCH_LIMIT: u64 = 1000;
 
-/// The smallest seed in 1..=`limit` whose one lap on `world` shows exercise 4's lesson
-/// plainly: the honest filter's RMSE / claimed σ at least
-/// [`DEFAULT_SEED_MIN_HONEST_RATIO`] (it does not look pessimistic) and the ablated
-/// filter's at least [`DEFAULT_SEED_MIN_ABLATED_RATIO`] (it overstates its certainty
-/// tenfold or more). `None` if no seed up to `limit` does. Returns the loop lab's
-/// [`SlamError`] for an invalid world.
-pub fn first_seed_showing_the_ablation(world: &WorldConfig, limit: u64) -> Result<Option<u64>, SlamError> {
+/// Whether one seed's lap shows the chapter's numbers: the honest filter's claimed map σ,
+/// map RMSE and their ratio, and the diagonal-only filter's, each inside its range of
+/// [`chapter::HONEST`] and [`chapter::ABLATED`] — the figure table's F1 targets, met by
+/// one seed.
+pub fn lap_shows_the_chapter(lap: &SeedLap) -> bool {
+    [(chapter::HONEST, &lap.honest), (chapter::ABLATED, &lap.ablated)].iter().all(|(printed, ours)| {
+        printed.claimed_sigma_m.contains(ours.claimed_sigma_m)
+            && printed.map_rmse_m.contains(ours.map_rmse_m)
+            && printed.ratio.contains(ours.ratio)
+    })
+}
+
+/// The smallest seed in 1..=`limit` whose first lap on `world` shows the chapter's
+/// numbers ([`lap_shows_the_chapter`]); `None` if no seed up to `limit` does. Returns the
+/// loop lab's [`SlamError`] for an invalid world.
+pub fn first_seed_showing_the_chapter(world: &WorldConfig, limit: u64) -> Result<Option<u64>, SlamError> {
     for seed in 1..=limit {
         let config = SeedPoolConfig { world: world.clone(), first_seed: seed, seeds: 1, laps: 1 };
         let r = SeedPool::run(config)?;
-        let Some(lap) = r.per_seed.first().and_then(|s| s.laps.first()) else { continue };
-        if lap.honest.ratio >= DEFAULT_SEED_MIN_HONEST_RATIO && lap.ablated.ratio >= DEFAULT_SEED_MIN_ABLATED_RATIO {
+        if r.per_seed.first().and_then(|s| s.laps.first()).is_some_and(lap_shows_the_chapter) {
             return Ok(Some(seed));
         }
     }
     Ok(None)
 }
 
-/// The loop lab's default seed ([`LoopConfig::default`]): the smallest seed whose one
-/// lap of the chapter's apartment shows exercise 4's lesson plainly, by the rule of
-/// [`first_seed_showing_the_ablation`] (searched up to [`DEFAULT_SEED_SEARCH_LIMIT`];
-/// 1 if none did, which the tests rule out). Searched once, then remembered.
+/// The loop lab's default seed ([`LoopConfig::default`]): the smallest seed whose one lap
+/// of the chapter's apartment shows the chapter's numbers, by the rule of
+/// [`lap_shows_the_chapter`] (searched up to [`DEFAULT_SEED_SEARCH_LIMIT`]; 1 if none did,
+/// which the tests rule out), so that the page at its defaults prints the text's numbers.
+/// Searched once, then remembered.
 pub fn default_loop_seed() -> u64 {
     static SEED: OnceLock<u64> = OnceLock::new();
     *SEED.get_or_init(|| {
-        first_seed_showing_the_ablation(&WorldConfig::default(), DEFAULT_SEED_SEARCH_LIMIT).ok().flatten().unwrap_or(1)
+        first_seed_showing_the_chapter(&WorldConfig::default(), DEFAULT_SEED_SEARCH_LIMIT).ok().flatten().unwrap_or(1)
     })
 }

@@ -49,8 +49,8 @@ struct ScalingConfigJs {
 
 // ------------------------------------------------------------------ snapshot shapes
 
-/// How finely the world's lap polyline samples each half turn (chords per turn: at the
-/// chapter's r = 1.5 m a chord strays at most 1.8 mm from its arc).
+/// How finely the world's lap polyline samples each half turn (chords per turn: a chord
+/// strays at most r (1 − cos(π/64)) from its arc, 1.2 mm per metre of turn radius).
 const LAP_TURN_CHORDS: usize = 32;
 
 /// The world a lab drives in, for drawing: beacons, the stadium path, its length, the
@@ -320,12 +320,24 @@ impl NeesLabJs {
 // ------------------------------------------------------------------ defaultLoopSeed
 
 /// The loop lab's default seed: the smallest seed whose one lap of the chapter's
-/// apartment shows exercise 4's lesson plainly — honest RMSE / claimed σ ≥ 0.8 and
-/// diagonal-only RMSE / claimed σ ≥ 10 (searched once, then remembered). A `LoopLab`
+/// apartment shows the numbers the chapter prints — every claim, error and ratio of the
+/// honest and the diagonal-only filter inside its range (`chapterNumbers()`; searched once,
+/// then remembered). A `LoopLab`
 /// built without a `seed` uses it.
 #[wasm_bindgen(js_name = defaultLoopSeed)]
 pub fn default_loop_seed() -> f64 {
     labs::default_loop_seed() as f64
+}
+
+// ------------------------------------------------------------------ chapterNumbers
+
+/// What the chapter prints about one lap of the loop lab — the lap's length in frames and
+/// the honest and diagonal-only filters' claimed map σ, map RMSE and ratio — each with
+/// the range ours must land in: the figure table's F1 targets, for a page to set beside
+/// its own numbers.
+#[wasm_bindgen(js_name = chapterNumbers)]
+pub fn chapter_numbers() -> ChapterNumbersObject {
+    to_js(&labs::chapter::LAP).into()
 }
 
 // ------------------------------------------------------------------ runDefaults

@@ -85,7 +85,7 @@ export interface SlamConfig {
    *  @default 10 */
   maxDt?: number;
   /** Largest plausible speed |v|, m/s: `predict` throws, naming v and this limit, for a faster control
-   *  (a unit error or garbage; the chapter's robot drives at 0.75 m/s, the UTIAS robot at most 0.09 m/s).
+   *  (a unit error or garbage; the chapter's robot drives at about 1 m/s, the UTIAS robot at most 0.09 m/s).
    *  @default 50 */
   maxSpeed?: number;
   /** Largest plausible turn rate |ω|, rad/s: `predict` throws, naming ω and this limit, for a faster turn
@@ -474,6 +474,32 @@ export interface LandmarkStatus {
   existence: number;
 }
 
+/** A number the chapter prints, and the range ours must land in: lo ≤ x ≤ hi (hi Infinity: no upper bound). */
+export interface PrintedNumber {
+  chapter: number;
+  lo: number;
+  hi: number;
+  /** Decimals the figure table prints the bounds with. */
+  digits: number;
+}
+
+/** A filter's claimed map σ (m), map RMSE (m) and their ratio, as the chapter prints them. */
+export interface PrintedClaim {
+  claimedSigmaM: PrintedNumber;
+  mapRmseM: PrintedNumber;
+  ratio: PrintedNumber;
+}
+
+/** What the chapter prints about one lap of the loop lab (`chapterNumbers()`): the figure table's F1 targets. */
+export interface ChapterNumbers {
+  /** One lap, in frames ("after 400 steps"). */
+  lapSteps: PrintedNumber;
+  /** The full-covariance filter after one lap. */
+  honest: PrintedClaim;
+  /** The diagonal-only filter after one lap. */
+  ablated: PrintedClaim;
+}
+
 /** The runs module's defaults that widgets show before they run anything (`runDefaults()`). */
 export interface RunDefaults {
   /** `SeedPool`: how many seeds, and the laps each drives. */
@@ -852,6 +878,9 @@ extern "C" {
     /// `RunDefaults` returned to JS.
     #[wasm_bindgen(typescript_type = "RunDefaults")]
     pub type RunDefaultsObject;
+    /// `ChapterNumbers` returned to JS.
+    #[wasm_bindgen(typescript_type = "ChapterNumbers")]
+    pub type ChapterNumbersObject;
 
     /// A `SeedPoolConfig` from JS.
     #[wasm_bindgen(typescript_type = "SeedPoolConfig")]

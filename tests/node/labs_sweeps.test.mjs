@@ -41,7 +41,7 @@ function assertSpread(s, n) {
   assert.ok(Math.abs(s.mean - s.values.reduce((a, b) => a + b, 0) / n) < 1e-12);
 }
 
-test('defaultLoopSeed is the LoopLab default and shows the lesson after one lap', () => {
+test('defaultLoopSeed is the LoopLab default and shows the chapter\'s numbers after one lap', () => {
   const seed = defaultLoopSeed();
   assert.ok(Number.isInteger(seed) && seed >= 1);
   const a = new LoopLab();
@@ -52,8 +52,17 @@ test('defaultLoopSeed is the LoopLab default and shows the lesson after one lap'
   assert.equal(a.stateHash(), b.stateHash(), 'no seed means the default seed');
   const ablated = new LoopLab({ seed, diagonalOnly: true });
   const sb = ablated.step(lap);
-  assert.ok(sa.mapRmseM / sa.claimedMapSigmaM >= 0.8, 'honest ratio');
-  assert.ok(sb.mapRmseM / sb.claimedMapSigmaM >= 10, 'ablated ratio');
+  const c = slam.chapterNumbers();
+  const inside = (p, x) => p.lo <= x && x <= p.hi;
+  assert.equal(lap, c.lapSteps.chapter, 'a lap is the chapter\'s');
+  for (const [s, p] of [
+    [sa, c.honest],
+    [sb, c.ablated],
+  ]) {
+    assert.ok(inside(p.claimedSigmaM, s.claimedMapSigmaM), `claimed ${s.claimedMapSigmaM}`);
+    assert.ok(inside(p.mapRmseM, s.mapRmseM), `RMSE ${s.mapRmseM}`);
+    assert.ok(inside(p.ratio, s.mapRmseM / s.claimedMapSigmaM), 'ratio');
+  }
   for (const l of [a, b, ablated]) l.free();
 });
 
@@ -263,7 +272,7 @@ test('FigureTable: rows figure by figure; the quick setting says so, its full-si
   // F1–F3 and F6 run at the README's sizes in the quick setting too: wasm gives the
   // native numbers the README prints.
   const full = rows.filter((r) => ['F1', 'F2', 'F3', 'F6'].includes(r.figure));
-  assert.equal(full.length, 9);
+  assert.equal(full.length, 12);
   for (const r of full) {
     const want = readme.rows.find((x) => x.quantity === r.quantity.replaceAll('|', '\\|'));
     assert.ok(want, r.quantity);
@@ -287,6 +296,33 @@ test('FigureTable: rows figure by figure; the quick setting says so, its full-si
   assert.ok(table.progress > 0 && table.progress < 1);
   table.free();
   assert.match(thrown(() => new FigureTable({ fast: true })).message, /unknown field `fast`/);
+});
+
+test('chapterNumbers() is what the figure table\'s F1 rows print beside ours and check ours against', () => {
+  const c = slam.chapterNumbers();
+  const table = new FigureTable({ quick: true });
+  while (!table.figuresDone().includes('F1')) table.advance(20000);
+  const rows = table.rows().filter((r) => r.figure === 'F1');
+  table.free();
+  const range = (p) => (Number.isFinite(p.hi) ? `[${p.lo.toFixed(p.digits)}, ${p.hi.toFixed(p.digits)}]` : `≥ ${p.lo.toFixed(p.digits)}`);
+  const printed = [
+    ['one lap (frames)', c.lapSteps],
+    ['honest claimed map σ after one lap (m)', c.honest.claimedSigmaM],
+    ['honest map RMSE after one lap (m)', c.honest.mapRmseM],
+    ['honest map RMSE / claimed σ', c.honest.ratio],
+    ['diagonal-only claimed map σ after one lap (m)', c.ablated.claimedSigmaM],
+    ['diagonal-only map RMSE after one lap (m)', c.ablated.mapRmseM],
+    ['diagonal-only map RMSE / claimed σ', c.ablated.ratio],
+  ];
+  assert.deepEqual(rows.map((r) => r.quantity), printed.map(([q]) => q));
+  for (const [quantity, p] of printed) {
+    const r = rows.find((x) => x.quantity === quantity);
+    assert.equal(r.target, range(p), quantity);
+    assert.ok(r.chapter.startsWith(String(p.chapter)) || r.chapter.endsWith(p.chapter.toFixed(p.digits)), `${quantity}: ${r.chapter}`);
+  }
+  // The ratios are the chapter's error over its claim.
+  assert.equal(c.honest.ratio.chapter, c.honest.mapRmseM.chapter / c.honest.claimedSigmaM.chapter);
+  assert.equal(c.ablated.ratio.chapter, c.ablated.mapRmseM.chapter / c.ablated.claimedSigmaM.chapter);
 });
 
 const tsc = fileURLToPath(new URL('node_modules/.bin/tsc', repoUrl));

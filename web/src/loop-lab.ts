@@ -4,11 +4,13 @@
 // after every update so the reader can watch the filter start to lie. Play can stop at
 // the end of lap 1 and of lap 2 (exercise 4 reads its numbers there), and "pool seeds"
 // runs the same lap for many seeds, honest and ablated, in a worker (the package's
-// SeedPool), and plots each seed's claimed map σ against its actual map error.
+// SeedPool), and plots each seed's claimed map σ against its actual map error. Beside the
+// lap's numbers sit the chapter's (the package's chapterNumbers(), the figure table's F1
+// targets), so a reader holding the text sees where ours agree with it.
 //
 // Attributes: LOOP_LAB in attributes.ts.
 import uPlot from 'uplot';
-import type { Bounds } from '../../pkg/ekf_slam.js';
+import type { Bounds, ChapterNumbers, PrintedClaim } from '../../pkg/ekf_slam.js';
 import type { ClaimAndError, SeedPoolResult } from '../../pkg/runs/ekf_slam_runs.js';
 import { initWasm, type Ekf } from './wasm';
 import { LOOP_LAB } from './attributes';
@@ -47,6 +49,8 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
   private poolChart: uPlot | null = null;
   /** Seeds and laps the package's SeedPool runs by default (read from an empty pool). */
   private poolPlan = { seeds: 0, laps: 0 };
+  /** What the chapter prints about one lap (the package's), once the module is loaded. */
+  private chapter: ChapterNumbers | null = null;
 
   private ui = {
     ablate: this.flagBox('Diagonal only (cut the correlations)'),
@@ -81,7 +85,8 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
       .stops { display: inline-flex; flex-wrap: wrap; gap: 4px 10px; align-items: center; }
       .pool { margin-top: 14px; border-top: 1px solid #e3e3ea; padding-top: 4px; }
       .pool-readouts div { white-space: normal; }
-      .sw.ring { border: 1.5px solid #111; border-radius: 50%; background: transparent; }`;
+      .sw.ring { border: 1.5px solid #111; border-radius: 50%; background: transparent; }
+      .chapter { color: var(--muted); }`;
   }
 
   protected layout(transport: HTMLElement[]): Node[] {
@@ -157,6 +162,7 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
     for (const s of u.stops) s.input.addEventListener('change', () => this.setData({ 'pause-steps': this.pauseSteps().join(',') }));
     await super.start();
     const ekf = await initWasm();
+    this.chapter = ekf.chapterNumbers();
     // What the package's pool runs by default (its runs module is fetched only when a
     // pool is run).
     this.poolPlan = ekf.runDefaults().seedPool;
@@ -178,13 +184,33 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
     else this.plotPool();
   }
 
+  /** The chapter's numbers for the filter on show (honest or diagonal-only). */
+  private printed(): PrintedClaim | null {
+    return this.chapter && (this.ui.ablate.input.checked ? this.chapter.ablated : this.chapter.honest);
+  }
+
+  /** " (the chapter: …)" after one of the lap's numbers, at the end of lap 1, where the
+   * chapter reads its numbers off; nothing elsewhere. */
+  private besideChapter(f: LoopFrame, pick: (c: PrintedClaim) => number, show: (v: number) => string): string {
+    const c = this.printed();
+    return c && f.step === this.stepsPerLap ? ` (the chapter: ${show(pick(c))})` : '';
+  }
+
+  /** The lap's claim and error, each with the chapter's beside it at the end of lap 1. */
+  private claimAndError(f: LoopFrame): string {
+    return (
+      `claimed map σ ${metres(f.claimedSigma)}${this.besideChapter(f, (c) => c.claimedSigmaM.chapter, metres)}, ` +
+      `actual map error ${metres(f.mapRmse)}${this.besideChapter(f, (c) => c.mapRmseM.chapter, metres)}`
+    );
+  }
+
   protected lapSummary(f: LoopFrame, lap: number): string {
-    return `Lap ${lap} done at step ${f.step}: claimed map σ ${metres(f.claimedSigma)}, actual map error ${metres(f.mapRmse)}, pose σ ${metres(f.poseSigma)}.`;
+    return `Lap ${lap} done at step ${f.step}: ${this.claimAndError(f)}, pose σ ${metres(f.poseSigma)}.`;
   }
 
   protected replaySummary(f: LoopFrame): string {
     const which = this.ui.ablate.input.checked ? 'Diagonal only (the ablation)' : 'Full Σ';
-    return `${which}: claimed map σ ${metres(f.claimedSigma)}, actual map error ${metres(f.mapRmse)}, pose σ ${metres(f.poseSigma)}.`;
+    return `${which}: ${this.claimAndError(f)}, pose σ ${metres(f.poseSigma)}.`;
   }
 
   protected clear(): void {
@@ -295,13 +321,28 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
     const map = (v: number) => (mapped ? metres(v) : '—');
     const ratio = mapped ? f.mapRmse / f.claimedSigma : NaN;
     const lapEnd = f.step > 0 && f.step % this.stepsPerLap === 0 ? f.step / this.stepsPerLap : 0;
-    this.setData({ step: f.step, 'claimed-sigma': f.claimedSigma, 'map-rmse': f.mapRmse, 'pose-sigma': f.poseSigma, ratio, 'lap-end': lapEnd });
+    // The chapter reads its numbers off after one lap: there they sit beside ours.
+    const c = this.printed();
+    const lap = this.chapter?.lapSteps.chapter;
+    const chapter = (v: string) => h('span', { class: 'chapter' }, ` · chapter ${v}`);
+    const times = (v: number) => `${v.toFixed(v < 10 ? 2 : 1)}×`;
+    this.setData({
+      step: f.step,
+      'claimed-sigma': f.claimedSigma,
+      'map-rmse': f.mapRmse,
+      'pose-sigma': f.poseSigma,
+      ratio,
+      'lap-end': lapEnd,
+      ...(c && lap !== undefined
+        ? { 'chapter-claimed-sigma': c.claimedSigmaM.chapter, 'chapter-map-rmse': c.mapRmseM.chapter, 'chapter-ratio': c.ratio.chapter, 'chapter-lap-steps': lap }
+        : {}),
+    });
     this.ui.readouts.replaceChildren(
-      h('div', {}, 'step ', h('b', {}, `${f.step}`), lapEnd ? ` (end of lap ${lapEnd})` : ` (lap ${f.laps.toFixed(2)})`),
+      h('div', {}, 'step ', h('b', {}, `${f.step}`), lapEnd ? ` (end of lap ${lapEnd})` : ` (lap ${f.laps.toFixed(2)})`, ...(lap !== undefined ? [chapter(`lap: ${lap} steps`)] : [])),
       h('div', {}, 'landmarks ', h('b', {}, `${f.landmarkCount}`), ` · dim Σ ${f.dim}`),
-      h('div', {}, 'claimed map σ ', h('b', {}, map(f.claimedSigma))),
-      h('div', {}, 'actual map RMSE ', h('b', {}, map(f.mapRmse))),
-      h('div', {}, 'RMSE / claimed ', h('b', {}, Number.isFinite(ratio) ? `${ratio.toFixed(ratio < 10 ? 2 : 1)}×` : '—')),
+      h('div', {}, 'claimed map σ ', h('b', {}, map(f.claimedSigma)), ...(c ? [chapter(`after lap 1: ${metres(c.claimedSigmaM.chapter)}`)] : [])),
+      h('div', {}, 'actual map RMSE ', h('b', {}, map(f.mapRmse)), ...(c ? [chapter(`after lap 1: ${metres(c.mapRmseM.chapter)}`)] : [])),
+      h('div', {}, 'RMSE / claimed ', h('b', {}, Number.isFinite(ratio) ? times(ratio) : '—'), ...(c ? [chapter(`after lap 1: ${times(c.ratio.chapter)}`)] : [])),
       h('div', {}, 'pose σ ', h('b', {}, metres(f.poseSigma))),
     );
   }
@@ -492,10 +533,15 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
       ': RMSE / claimed ',
       h('b', {}, `${c.ratio.toFixed(digits)}×`),
     ];
+    // After one lap, the chapter's claim, error and ratio beside the pool's.
+    const printed = (p: PrintedClaim | undefined, digits: number) =>
+      lap === 1 && p
+        ? [h('span', { class: 'chapter' }, `; the chapter: claims ${metres(p.claimedSigmaM.chapter)}, off by ${metres(p.mapRmseM.chapter)}, ${p.ratio.chapter.toFixed(digits)}×`)]
+        : [];
     u.poolReadouts.replaceChildren(
       h('div', {}, `Pooled over ${pooled.seeds} seeds at the end of lap ${lap} (step ${lap * r.stepsPerLap}):`),
-      h('div', {}, h('span', { class: 'sw', style: `background:${HONEST}` }), 'honest ', ...claim(pooled.honest, 2), ` (${spread(ratios((e) => e.honest))})`),
-      h('div', {}, h('span', { class: 'sw', style: `background:${ABLATED}` }), 'diagonal only ', ...claim(pooled.ablated, 1), ` (${spread(ratios((e) => e.ablated))})`),
+      h('div', {}, h('span', { class: 'sw', style: `background:${HONEST}` }), 'honest ', ...claim(pooled.honest, 2), ` (${spread(ratios((e) => e.honest))})`, ...printed(this.chapter?.honest, 1)),
+      h('div', {}, h('span', { class: 'sw', style: `background:${ABLATED}` }), 'diagonal only ', ...claim(pooled.ablated, 1), ` (${spread(ratios((e) => e.ablated))})`, ...printed(this.chapter?.ablated, 0)),
     );
     this.setData({
       'pool-lap': lap,

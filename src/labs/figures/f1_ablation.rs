@@ -1,11 +1,15 @@
 //! F1, the ablation: the honest filter against the diagonal-only one that cuts the
-//! cross-covariance threads. The honest claim matches its error; the ablated filter
-//! claims millimetres and misses by decimetres.
+//! cross-covariance threads, after one lap ("after 400 steps"). The ablated filter claims
+//! millimetres and misses by decimetres; the honest one claims decimetres and misses by
+//! more, "the wrong side of honest but the right order of magnitude". The targets are the
+//! chapter's printed numbers with their ranges ([`chapter`](crate::labs::chapter)); beside
+//! the pooled numbers, the loop lab's default seed's own.
 
 use serde::Serialize;
 
-use super::table::{fixed, num, Measured, Row, Target};
-use crate::labs::{pool_lap, SeedPool, SeedPoolConfig, SeedPoolResult};
+use super::table::{fixed, Measured, Row, Target};
+use crate::labs::chapter::{self, Printed};
+use crate::labs::{lap_shows_the_chapter, pool_lap, SeedLap, SeedPool, SeedPoolConfig, SeedPoolResult};
 use crate::sim::WorldConfig;
 use crate::SlamError;
 
@@ -25,6 +29,26 @@ pub struct F1 {
     pub ablated_claim_m: f64,
     /// The diagonal-only filter's map RMSE (m).
     pub ablated_rmse_m: f64,
+    /// The loop lab's default seed on this world: the first seed of the pool whose lap
+    /// shows the chapter's numbers ([`lap_shows_the_chapter`]); `None` if none does.
+    pub default_seed: Option<u64>,
+    /// That seed's lap.
+    pub default_seed_lap: Option<SeedLap>,
+}
+
+/// A bound of a printed number's range, as the table prints it.
+fn bound(v: f64, p: &Printed) -> super::table::Num {
+    fixed(v, p.digits)
+}
+
+/// The figure table's target for a printed number: its range, or "at least" its lower
+/// bound when it has no upper one.
+pub(crate) fn target(p: &Printed) -> Target {
+    if p.hi.is_finite() {
+        Target::Range(bound(p.lo, p), bound(p.hi, p))
+    } else {
+        Target::AtLeast(bound(p.lo, p))
+    }
 }
 
 impl F1 {
@@ -37,40 +61,74 @@ impl F1 {
         self.ablated_rmse_m / self.ablated_claim_m
     }
 
+    /// `ours`, then the default seed's value beside it when there is one.
+    fn beside(&self, ours: String, seed_value: impl Fn(&SeedLap) -> String) -> String {
+        match (self.default_seed, &self.default_seed_lap) {
+            (Some(s), Some(lap)) => format!("{ours} (seed {s}: {})", seed_value(lap)),
+            _ => format!("{ours} (no seed of the pool shows the chapter's lap)"),
+        }
+    }
+
     /// F1's rows of the figure table.
     pub fn rows(&self) -> Vec<Row> {
+        let (h, a) = (chapter::HONEST, chapter::ABLATED);
+        let lap = chapter::LAP_STEPS;
         vec![
             Row::new(
                 "F1",
+                "one lap (frames)",
+                &format!("{} (\"after {} steps\", \"a full lap\")", lap.chapter, lap.chapter),
+                format!("{}", self.steps),
+                Measured::Value(self.steps as f64),
+                target(&lap),
+            ),
+            Row::new(
+                "F1",
                 "honest claimed map σ after one lap (m)",
-                "0.15",
-                format!("{:.3}", self.honest_claim_m),
+                &format!("{}", h.claimed_sigma_m.chapter),
+                self.beside(format!("{:.3}", self.honest_claim_m), |l| format!("{:.3}", l.honest.claimed_sigma_m)),
                 Measured::Value(self.honest_claim_m),
-                Target::Range(fixed(0.10, 2), fixed(0.22, 2)),
+                target(&h.claimed_sigma_m),
+            ),
+            Row::new(
+                "F1",
+                "honest map RMSE after one lap (m)",
+                &format!("{}", h.map_rmse_m.chapter),
+                self.beside(format!("{:.3}", self.honest_rmse_m), |l| format!("{:.3}", l.honest.map_rmse_m)),
+                Measured::Value(self.honest_rmse_m),
+                target(&h.map_rmse_m),
             ),
             Row::new(
                 "F1",
                 "honest map RMSE / claimed σ",
-                "0.36 / 0.15 = 2.4",
-                format!("{:.3} / {:.3} = {:.2}", self.honest_rmse_m, self.honest_claim_m, self.honest_ratio()),
+                &format!("{} / {} = {:.1}", h.map_rmse_m.chapter, h.claimed_sigma_m.chapter, h.ratio.chapter),
+                self.beside(format!("{:.2}", self.honest_ratio()), |l| format!("{:.2}", l.honest.ratio)),
                 Measured::Value(self.honest_ratio()),
-                Target::Range(fixed(0.8, 1), fixed(3.0, 1)),
+                target(&h.ratio),
             ),
             Row::new(
                 "F1",
-                "diagonal-only claimed map σ (m)",
-                "0.006",
-                format!("{:.4}", self.ablated_claim_m),
+                "diagonal-only claimed map σ after one lap (m)",
+                &format!("{}", a.claimed_sigma_m.chapter),
+                self.beside(format!("{:.4}", self.ablated_claim_m), |l| format!("{:.4}", l.ablated.claimed_sigma_m)),
                 Measured::Value(self.ablated_claim_m),
-                Target::Below(num(0.02)),
+                target(&a.claimed_sigma_m),
+            ),
+            Row::new(
+                "F1",
+                "diagonal-only map RMSE after one lap (m)",
+                &format!("{}", a.map_rmse_m.chapter),
+                self.beside(format!("{:.3}", self.ablated_rmse_m), |l| format!("{:.3}", l.ablated.map_rmse_m)),
+                Measured::Value(self.ablated_rmse_m),
+                target(&a.map_rmse_m),
             ),
             Row::new(
                 "F1",
                 "diagonal-only map RMSE / claimed σ",
-                "0.6 / 0.006 ≈ 100",
-                format!("{:.3} / {:.4} = {:.1}", self.ablated_rmse_m, self.ablated_claim_m, self.ablated_ratio()),
+                &format!("{} / {} ≈ {:.0}", a.map_rmse_m.chapter, a.claimed_sigma_m.chapter, a.ratio.chapter),
+                self.beside(format!("{:.1}", self.ablated_ratio()), |l| format!("{:.1}", l.ablated.ratio)),
                 Measured::Value(self.ablated_ratio()),
-                Target::Above(num(15.0)),
+                target(&a.ratio),
             ),
         ]
     }
@@ -81,6 +139,7 @@ impl F1 {
     /// [`pool_rms`](crate::labs::pool_rms)). `None` if the pool has no finished seed.
     pub fn from_pool(pool: &SeedPoolResult) -> Option<F1> {
         let lap = pool_lap(&pool.per_seed, 1)?;
+        let default = pool.per_seed.iter().find(|s| s.laps.first().is_some_and(lap_shows_the_chapter));
         Some(F1 {
             seeds: lap.seeds,
             steps: pool.steps_per_lap,
@@ -88,6 +147,8 @@ impl F1 {
             honest_rmse_m: lap.honest.map_rmse_m,
             ablated_claim_m: lap.ablated.claimed_sigma_m,
             ablated_rmse_m: lap.ablated.map_rmse_m,
+            default_seed: default.map(|s| s.seed),
+            default_seed_lap: default.and_then(|s| s.laps.first().copied()),
         })
     }
 }

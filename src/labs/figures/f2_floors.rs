@@ -4,8 +4,10 @@
 
 use serde::Serialize;
 
-use super::table::{fixed, Measured, Row, Target};
+use super::f1_ablation::target;
+use super::table::{Measured, Row};
 use crate::filter::landmark_index;
+use crate::labs::chapter;
 use crate::labs::chunked::{LoopCell, Plan, Stepper};
 use crate::labs::{LoopConfig, LoopLab};
 use crate::sim::WorldConfig;
@@ -44,6 +46,9 @@ pub struct F2 {
     pub steps: usize,
     /// Every west landmark mapped, in beacon order.
     pub west: Vec<WestLandmark>,
+    /// Mean of the west landmarks' σ over landmarks and coordinates (m): what the
+    /// chapter's "about σ = 0.053 m in each coordinate" is compared with.
+    pub west_sigma_mean_m: f64,
     /// RMS of the west landmarks' σ over landmarks and coordinates (m).
     pub west_sigma_m: f64,
     /// The smallest of those σ (m).
@@ -54,6 +59,11 @@ pub struct F2 {
     pub east_cross_sigma_m: f64,
     /// Every east landmark mapped, in beacon order.
     pub east: Vec<EastLandmark>,
+    /// Per seed (seed i at index i − 1): the mean σ of its west landmarks over landmarks
+    /// and coordinates (m).
+    pub west_sigma_mean_by_seed: Vec<f64>,
+    /// Per seed: the mean cross-corridor σ of its east landmarks (m).
+    pub east_cross_sigma_by_seed: Vec<f64>,
 }
 
 impl F2 {
@@ -62,24 +72,39 @@ impl F2 {
         self.west.iter().flat_map(|w| [w.sigma_x_m, w.sigma_y_m]).collect()
     }
 
-    /// F2's rows of the figure table.
-    pub fn rows(&self) -> Vec<Row> {
+    /// F2's rows of the figure table, with the values of `seed` (the loop lab's default
+    /// seed, when it is one of F2's) beside the means.
+    pub fn rows(&self, seed: Option<u64>) -> Vec<Row> {
+        // "seed s: x" for the default seed's value, when it is one of F2's seeds.
+        let at = |v: &[f64]| {
+            seed.and_then(|s| v.get(usize::try_from(s).ok()?.checked_sub(1)?).map(|x| format!("seed {s}: {x:.3}")))
+        };
+        let (west, east) = (chapter::WEST_SIGMA_M, chapter::EAST_CROSS_SIGMA_M);
         vec![
             Row::new(
                 "F2",
-                "west landmarks' σ per coordinate after two laps (m)",
-                "0.053",
-                format!("{:.3}–{:.3}", self.west_sigma_min_m, self.west_sigma_max_m),
-                Measured::Values(self.west_sigmas()),
-                Target::EachIn(fixed(0.050, 3), fixed(0.070, 3)),
+                "west landmarks' σ per coordinate after two laps, mean over them (m)",
+                &format!("{}", west.chapter),
+                format!(
+                    "{:.3} (each {:.3}–{:.3}{})",
+                    self.west_sigma_mean_m,
+                    self.west_sigma_min_m,
+                    self.west_sigma_max_m,
+                    at(&self.west_sigma_mean_by_seed).map(|n| format!("; {n}")).unwrap_or_default()
+                ),
+                Measured::Value(self.west_sigma_mean_m),
+                target(&west),
             ),
             Row::new(
                 "F2",
                 "east landmarks' cross-corridor σ after two laps (m)",
-                "0.25–0.3",
-                format!("{:.3}", self.east_cross_sigma_m),
+                &format!("{}–{}", east.lo, east.hi),
+                match at(&self.east_cross_sigma_by_seed) {
+                    Some(n) => format!("{:.3} ({n})", self.east_cross_sigma_m),
+                    None => format!("{:.3}", self.east_cross_sigma_m),
+                },
                 Measured::Value(self.east_cross_sigma_m),
-                Target::Range(fixed(0.20, 2), fixed(0.32, 2)),
+                target(&east),
             ),
         ]
     }
@@ -95,6 +120,8 @@ pub(crate) struct F2Plan {
     sx: Vec<f64>,
     sy: Vec<f64>,
     seen: Vec<usize>,
+    west_by_seed: Vec<f64>,
+    east_by_seed: Vec<f64>,
 }
 
 /// F2's plan on `world` over seeds `1..=seeds`. Returns the loop lab's [`SlamError`] if
@@ -110,6 +137,8 @@ pub(crate) fn f2_plan(world: &WorldConfig, seeds: usize) -> Result<F2Plan, SlamE
         sx: vec![0.0; nb],
         sy: vec![0.0; nb],
         seen: vec![0; nb],
+        west_by_seed: Vec::new(),
+        east_by_seed: Vec::new(),
     })
 }
 
@@ -125,13 +154,23 @@ impl Plan for F2Plan {
     }
     fn take(&mut self, cell: LoopCell) {
         let f = cell.lab.filter();
+        let (mut west, mut east) = (Vec::new(), Vec::new());
         for (j, id) in f.landmark_ids().into_iter().enumerate() {
             let b = id as usize;
             let l = landmark_index(j);
-            self.sx[b] += f.covariance_entry(l, l).unwrap_or(f64::NAN).sqrt();
-            self.sy[b] += f.covariance_entry(l + 1, l + 1).unwrap_or(f64::NAN).sqrt();
+            let sx = f.covariance_entry(l, l).unwrap_or(f64::NAN).sqrt();
+            let sy = f.covariance_entry(l + 1, l + 1).unwrap_or(f64::NAN).sqrt();
+            self.sx[b] += sx;
+            self.sy[b] += sy;
             self.seen[b] += 1;
+            if self.world.beacons[b][0] < CLUSTER_SPLIT_X {
+                west.extend([sx, sy]);
+            } else {
+                east.push(sy);
+            }
         }
+        self.west_by_seed.push(mean(&west));
+        self.east_by_seed.push(mean(&east));
     }
     fn remaining_units(&self) -> u64 {
         ((self.seeds as u64 + 1).saturating_sub(self.next)) * self.steps as u64
@@ -160,12 +199,15 @@ impl F2 {
         F2 {
             seeds: plan.seeds,
             steps: plan.steps,
+            west_sigma_mean_m: mean(&all),
             west_sigma_m: rms,
             west_sigma_min_m: all.iter().copied().fold(f64::INFINITY, f64::min),
             west_sigma_max_m: all.iter().copied().fold(f64::NEG_INFINITY, f64::max),
             east_cross_sigma_m: mean(&east.iter().map(|e| e.sigma_y_m).collect::<Vec<_>>()),
             west,
             east,
+            west_sigma_mean_by_seed: plan.west_by_seed.clone(),
+            east_cross_sigma_by_seed: plan.east_by_seed.clone(),
         }
     }
 }

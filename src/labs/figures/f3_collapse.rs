@@ -1,18 +1,24 @@
-//! F3, the loop closure: after the blind return straight the first re-sighting of a
-//! west beacon collapses the pose σ by about five.
+//! F3, the loop closure: Rusty "sees a west beacon it has not measured in a hundred
+//! steps, and the pose uncertainty collapses by a factor of about five in a handful of
+//! frames". A re-sighting is a west landmark matched again at least [`F3_BLIND_STEPS`]
+//! frames after it was last measured (a west beacon first seen on the way back is born
+//! then, not re-sighted), and the collapse is read over the [`F3_WINDOW`] frames from it.
 
 use serde::Serialize;
 
+use super::f1_ablation::target;
 use super::f2_floors::CLUSTER_SPLIT_X;
-use super::table::{num, Measured, Row, Target};
+use super::table::{Measured, Row};
+use crate::labs::chapter;
 use crate::labs::chunked::{Cell, Plan, Stepper};
 use crate::labs::{pose_sigma, LoopConfig, LoopLab, LoopSnapshot};
 use crate::sim::WorldConfig;
 use crate::stats::median;
 use crate::{Event, SlamError};
 
-/// Blind frames that must precede the re-sighting.
-pub const F3_BLIND_STEPS: usize = 40;
+/// Frames since a west landmark was last measured for its next match to count as the
+/// re-sighting ("a hundred steps", read as at least 80).
+pub const F3_BLIND_STEPS: usize = 80;
 /// Frames after the re-sighting over which the minimum is taken.
 pub const F3_WINDOW: usize = 10;
 
@@ -26,20 +32,32 @@ pub struct F3 {
     pub factors: Vec<f64>,
     /// Per seed: the frame of the re-sighting (0 if none).
     pub closure_steps: Vec<usize>,
+    /// Per seed: the frames since the re-sighted landmark was last measured (0 if none).
+    pub frames_without_west: Vec<usize>,
     /// The median of `factors` over seeds.
     pub collapse_factor: f64,
 }
 
 impl F3 {
-    /// F3's row of the figure table.
-    pub fn rows(&self) -> Vec<Row> {
+    /// F3's row of the figure table, with the factor of `seed` (the loop lab's default
+    /// seed, when it is one of F3's) beside the median.
+    pub fn rows(&self, seed: Option<u64>) -> Vec<Row> {
+        let at = seed
+            .and_then(|s| {
+                self.factors.get(usize::try_from(s).ok()?.checked_sub(1)?).map(|x| format!("seed {s}: {x:.2}; "))
+            })
+            .unwrap_or_default();
+        let blind = median(&self.frames_without_west.iter().map(|&b| b as f64).collect::<Vec<_>>());
         vec![Row::new(
             "F3",
             &format!("pose-σ collapse at loop closure (median of {} seeds)", self.seeds),
-            "≈ 5",
-            format!("{:.2}", self.collapse_factor),
+            &format!("≈ {}", chapter::COLLAPSE_FACTOR.chapter),
+            format!(
+                "{:.2} ({at}the west beacon re-sighted after a median of {blind} frames unmeasured, at least {F3_BLIND_STEPS})",
+                self.collapse_factor
+            ),
             Measured::Value(self.collapse_factor),
-            Target::AtLeast(num(3.5)),
+            target(&chapter::COLLAPSE_FACTOR),
         )]
     }
 }
@@ -49,11 +67,12 @@ impl F3 {
 enum Closure {
     /// Looking for the re-sighting.
     Searching,
-    /// Re-sighted at `at` with σ `before` just before; the smallest σ so far and the
-    /// frames of the window left.
-    Window { before: f64, min: f64, left: usize, at: usize },
-    /// The factor (NaN if no closure happened) and the frame of the re-sighting (0).
-    Done { factor: f64, at: usize },
+    /// Re-sighted at `at` a landmark last measured `blind` frames before, with σ `before`
+    /// just before; the smallest σ so far and the frames of the window left.
+    Window { before: f64, min: f64, left: usize, at: usize, blind: usize },
+    /// The factor (NaN if no closure happened), the frame of the re-sighting and the
+    /// frames since that landmark was measured before it (0 and 0).
+    Done { factor: f64, at: usize, blind: usize },
 }
 
 /// One seed of F3, frame by frame.
@@ -63,6 +82,8 @@ pub(crate) struct ClosureCell {
     west: Vec<bool>,
     limit: usize,
     prev: LoopSnapshot,
+    /// Per beacon (= landmark id), the last frame that measured it (born or matched).
+    measured_at: Vec<Option<usize>>,
     state: Closure,
 }
 
@@ -71,12 +92,14 @@ impl ClosureCell {
         let lab = LoopLab::new(LoopConfig { world: world.clone(), seed, diagonal_only: false })?;
         let limit = 3 * world.steps_per_lap();
         let prev = lab.snapshot();
-        let state = if prev.step < limit { Closure::Searching } else { Closure::Done { factor: f64::NAN, at: 0 } };
+        let state =
+            if prev.step < limit { Closure::Searching } else { Closure::Done { factor: f64::NAN, at: 0, blind: 0 } };
         Ok(ClosureCell {
             west: world.beacons.iter().map(|b| b[0] < CLUSTER_SPLIT_X).collect(),
             lab,
             limit,
             prev,
+            measured_at: vec![None; world.beacons.len()],
             state,
         })
     }
@@ -85,31 +108,38 @@ impl ClosureCell {
         self.state = match self.state {
             Closure::Searching => {
                 let s = self.lab.step(1);
-                let resighted = s.events.iter().any(|e| match e {
-                    Event::Matched { landmark, .. } => self.west.get(*landmark as usize).copied().unwrap_or(false),
-                    _ => false,
-                });
-                if resighted && self.prev.blind_steps >= F3_BLIND_STEPS {
+                // The longest a west landmark matched this frame had gone unmeasured.
+                let mut blind = None;
+                for e in &s.events {
+                    let (Event::Matched { landmark, .. } | Event::Born { landmark }) = *e else { continue };
+                    let Some(last) = self.measured_at.get_mut(landmark as usize) else { continue };
+                    if matches!(e, Event::Matched { .. }) && self.west[landmark as usize] {
+                        let gap = last.map_or(0, |l| s.step - l);
+                        blind = blind.max(Some(gap));
+                    }
+                    *last = Some(s.step);
+                }
+                if let Some(blind) = blind.filter(|&b| b >= F3_BLIND_STEPS) {
                     let (before, min, at) = (self.prev.pose_sigma_m, s.pose_sigma_m, s.step);
                     match F3_WINDOW - 1 {
-                        0 => Closure::Done { factor: before / min, at },
-                        left => Closure::Window { before, min, left, at },
+                        0 => Closure::Done { factor: before / min, at, blind },
+                        left => Closure::Window { before, min, left, at, blind },
                     }
                 } else {
                     self.prev = s;
                     if self.prev.step < self.limit {
                         Closure::Searching
                     } else {
-                        Closure::Done { factor: f64::NAN, at: 0 }
+                        Closure::Done { factor: f64::NAN, at: 0, blind: 0 }
                     }
                 }
             }
-            Closure::Window { before, min, left, at } => {
+            Closure::Window { before, min, left, at, blind } => {
                 self.lab.step(1);
                 let min = min.min(pose_sigma(self.lab.filter()));
                 match left - 1 {
-                    0 => Closure::Done { factor: before / min, at },
-                    left => Closure::Window { before, min, left, at },
+                    0 => Closure::Done { factor: before / min, at, blind },
+                    left => Closure::Window { before, min, left, at, blind },
                 }
             }
             done => done,
@@ -144,13 +174,21 @@ pub(crate) struct F3Plan {
     next: u64,
     factors: Vec<f64>,
     closure_steps: Vec<usize>,
+    frames_without_west: Vec<usize>,
 }
 
 /// F3's plan on `world` over seeds `1..=seeds`. Returns the loop lab's [`SlamError`] if
 /// `world` is not a valid world.
 pub(crate) fn f3_plan(world: &WorldConfig, seeds: usize) -> Result<F3Plan, SlamError> {
     world.validate()?;
-    Ok(F3Plan { world: world.clone(), seeds, next: 1, factors: Vec::new(), closure_steps: Vec::new() })
+    Ok(F3Plan {
+        world: world.clone(),
+        seeds,
+        next: 1,
+        factors: Vec::new(),
+        closure_steps: Vec::new(),
+        frames_without_west: Vec::new(),
+    })
 }
 
 impl Plan for F3Plan {
@@ -164,12 +202,13 @@ impl Plan for F3Plan {
         Ok(Some(cell))
     }
     fn take(&mut self, cell: ClosureCell) {
-        let (factor, at) = match cell.state {
-            Closure::Done { factor, at } => (factor, at),
-            _ => (f64::NAN, 0),
+        let (factor, at, blind) = match cell.state {
+            Closure::Done { factor, at, blind } => (factor, at, blind),
+            _ => (f64::NAN, 0, 0),
         };
         self.factors.push(factor);
         self.closure_steps.push(at);
+        self.frames_without_west.push(blind);
     }
     fn remaining_units(&self) -> u64 {
         // A closure comes within the first lap: a lap per seed is the estimate.
@@ -185,12 +224,13 @@ impl F3 {
             collapse_factor: median(&plan.factors),
             factors: plan.factors.clone(),
             closure_steps: plan.closure_steps.clone(),
+            frames_without_west: plan.frames_without_west.clone(),
         }
     }
 }
 
 /// The pose σ on the last frame before the first re-sighting (a `Matched` event) of a
-/// west beacon that follows at least [`F3_BLIND_STEPS`] frames without any detection,
+/// west landmark last measured at least [`F3_BLIND_STEPS`] frames before,
 /// over the smallest pose σ of the [`F3_WINDOW`] frames from the re-sighting on; the
 /// median over seeds `1..=seeds`. Returns the labs' [`SlamError`] if `world` is not a
 /// valid world.

@@ -200,13 +200,13 @@ impl FigureTable {
             }
             Some(1) if self.f2.stepper.is_done() => {
                 let f = F2::from_plan(&self.f2.stepper.plan);
-                let rows = f.rows();
+                let rows = f.rows(self.done.f1.and_then(|f| f.default_seed));
                 self.done.f2 = Some(f);
                 rows
             }
             Some(2) if self.f3.stepper.is_done() => {
                 let f = F3::from_plan(&self.f3.stepper.plan);
-                let rows = f.rows();
+                let rows = f.rows(self.done.f1.and_then(|f| f.default_seed));
                 self.done.f3 = Some(f);
                 rows
             }

@@ -80,7 +80,7 @@ impl Default for FigureSetup {
         FigureSetup {
             f1_seeds: 20,
             f2_seeds: 20,
-            f3_seeds: 10,
+            f3_seeds: 20,
             f4: F4Setup::default(),
             f5_seeds: 40,
             f5_clutter_rate: 0.5,

@@ -128,7 +128,10 @@ impl Figures {
         lines.extend([
             String::new(),
             format!(
-                "**The world** (`WorldConfig::default()`, `src/sim`): a counter-clockwise stadium lap of two {} m \
+                "**The world** (`WorldConfig::default()`, `src/sim`): the calibrated apartment, chosen by \
+                 `cargo run --release --example calibrate` (its search, objective and candidates are in that \
+                 example; it writes `src/sim/apartment.rs`) as the world whose pooled numbers come closest to the \
+                 ones the chapter prints. A counter-clockwise stadium lap of two {} m \
                  straights and {} m half turns ({:.1} m, {} frames at {} m/s, dt = {} s), driven by pure pursuit on \
                  the true robot; beacons at {} m; detector range {} m, field of view {}°. Odometry noise (drawn by \
                  the simulator, assumed by the filter): {} m/m along track, {} m/m across, {} rad/m and {} rad/rad of \
@@ -156,7 +159,8 @@ impl Figures {
             String::new(),
             format!(
                 "**Monte Carlo.** F1 pools {} seeds after one lap ({} frames); F2 averages {} seeds after two laps; \
-                 F3 is the median of {} seeds. F4 runs batches of {} runs for {} laps: one batch's mean-NEES curve is \
+                 F3 is the median of {} seeds of the pose σ just before the first west landmark matched at least {} \
+                 frames after it was last measured, over the smallest σ of the {} frames from there. {} F4 runs batches of {} runs for {} laps: one batch's mean-NEES curve is \
                  one draw of the widget's chart, its level set by the runs' persistent errors, so the table reports \
                  the median over {} batches (batch b uses base seed b; every batch's value is in the JSON), and the \
                  shortest loop that leaves the band and stays out (every step of the last third outside) is the \
@@ -169,6 +173,9 @@ impl Figures {
                 f1.steps,
                 f2.seeds,
                 f3.seeds,
+                super::F3_BLIND_STEPS,
+                super::F3_WINDOW,
+                default_seed_sentence(f1),
                 s4.runs,
                 s4.laps,
                 s4.batches,
@@ -198,6 +205,19 @@ impl Figures {
             END.to_string(),
         ]);
         lines.join("\n")
+    }
+}
+
+/// Which seed stands beside the pooled numbers of F1–F3, and why.
+fn default_seed_sentence(f1: &super::F1) -> String {
+    match f1.default_seed {
+        Some(s) => format!(
+            "Beside the pooled numbers of F1–F3 stand seed {s}'s: the loop lab's default seed, the first of F1's \
+             whose one lap lands every F1 number of both filters in its range (`lap_shows_the_chapter`)."
+        ),
+        None => "No seed of F1's pool lands every F1 number in its range, so no seed's numbers stand beside \
+                 the pooled ones."
+            .to_string(),
     }
 }
 

@@ -256,8 +256,17 @@ impl Figures {
     /// The table, in the chapter's order: each figure's rows (its chapter value, ours,
     /// the target and whether we meet it).
     pub fn rows(&self) -> Vec<Row> {
-        [self.f1.rows(), self.f2.rows(), self.f3.rows(), self.f4.rows(), self.f5.rows(), self.f6.rows(), self.f7.rows()]
-            .concat()
+        let seed = self.f1.default_seed;
+        [
+            self.f1.rows(),
+            self.f2.rows(seed),
+            self.f3.rows(seed),
+            self.f4.rows(),
+            self.f5.rows(),
+            self.f6.rows(),
+            self.f7.rows(),
+        ]
+        .concat()
     }
 
     /// Every row passes.

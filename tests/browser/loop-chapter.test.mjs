@@ -1,0 +1,77 @@
+// The loop lab sets the chapter's numbers beside its own: at the end of lap 1, at its
+// default seed, every readout of the lap — step, claimed map σ, map RMSE and their ratio —
+// carries the chapter's value (the package's chapterNumbers(), the figure table's F1
+// targets), and ours lie in the chapter's ranges for the honest and the diagonal-only
+// filter alike; the lap's announcement says the chapter's numbers too.
+import { after, before, test } from 'node:test';
+import assert from 'node:assert/strict';
+import { slam } from '../node/load.mjs';
+import { clickButton, launch, num, settled, shadowText, startServer, waitState, watchedPage } from './harness.mjs';
+
+let server;
+let browser;
+let w;
+
+before(async () => {
+  server = await startServer();
+  browser = await launch();
+  w = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
+  await w.page.goto(server.url);
+  await waitState(w.page, LAB, ['ready', 'idle']);
+});
+
+after(async () => {
+  await browser?.close();
+  await server?.close();
+});
+
+const LAB = 'ekf-loop-lab';
+
+/** metres() of web/src/ui.ts, for the numbers the page prints. */
+const metres = (v) => (Math.abs(v) < 0.01 ? `${(v * 1000).toFixed(1)} mm` : Math.abs(v) < 1 ? `${(v * 100).toFixed(1)} cm` : `${v.toFixed(2)} m`);
+const inside = (p, x) => p.lo <= x && x <= p.hi;
+
+test('at the end of lap 1 the readouts carry the chapter’s numbers, and ours lie in its ranges', async () => {
+  const chapter = slam.chapterNumbers();
+  const page = w.page;
+  await page.evaluate((t) => document.querySelector(t).setAttribute('speed', '50'), LAB);
+  await page.evaluate(() => {
+    window.__said = [];
+    const host = document.querySelector('ekf-loop-lab');
+    const live = host.shadowRoot.querySelector('[aria-live]');
+    new MutationObserver(() => window.__said.push(live.textContent)).observe(live, { childList: true, characterData: true, subtree: true });
+  });
+  await clickButton(page, LAB, 'Play');
+  await page.waitForFunction((t) => document.querySelector(t).getAttribute('data-playing') === 'false', LAB, { timeout: 60000 });
+  await settled(page, LAB);
+  const lap = await num(page, LAB, 'data-steps-per-lap');
+  assert.equal(await num(page, LAB, 'data-step'), lap, 'play stops at the end of lap 1');
+  assert.equal(await num(page, LAB, 'data-chapter-lap-steps'), chapter.lapSteps.chapter);
+  assert.ok(inside(chapter.lapSteps, lap), `a lap of ${lap} steps`);
+  for (const [ablated, printed] of [
+    [false, chapter.honest],
+    [true, chapter.ablated],
+  ]) {
+    if (ablated) {
+      await page.locator(LAB).getByLabel('Diagonal only', { exact: false }).check();
+      await page.waitForFunction((t) => document.querySelector(t).getAttribute('data-diagonal-only') === 'true', LAB);
+      await settled(page, LAB);
+    }
+    const ours = { claimed: await num(page, LAB, 'data-claimed-sigma'), rmse: await num(page, LAB, 'data-map-rmse'), ratio: await num(page, LAB, 'data-ratio') };
+    assert.deepEqual(
+      [await num(page, LAB, 'data-chapter-claimed-sigma'), await num(page, LAB, 'data-chapter-map-rmse'), await num(page, LAB, 'data-chapter-ratio')],
+      [printed.claimedSigmaM.chapter, printed.mapRmseM.chapter, printed.ratio.chapter],
+    );
+    assert.ok(inside(printed.claimedSigmaM, ours.claimed), `claimed ${ours.claimed}`);
+    assert.ok(inside(printed.mapRmseM, ours.rmse), `RMSE ${ours.rmse}`);
+    assert.ok(inside(printed.ratio, ours.ratio), `ratio ${ours.ratio}`);
+    const text = await shadowText(page, LAB, '.readouts');
+    assert.ok(text.includes(`claimed map σ ${metres(ours.claimed)} · chapter after lap 1: ${metres(printed.claimedSigmaM.chapter)}`), text);
+    assert.ok(text.includes(`actual map RMSE ${metres(ours.rmse)} · chapter after lap 1: ${metres(printed.mapRmseM.chapter)}`), text);
+    assert.ok(text.includes(`chapter lap: ${chapter.lapSteps.chapter} steps`), text);
+    const said = await page.evaluate(() => window.__said.join('|'));
+    assert.ok(said.includes(`claimed map σ ${metres(ours.claimed)} (the chapter: ${metres(printed.claimedSigmaM.chapter)})`), said);
+  }
+  await page.locator(LAB).getByLabel('Diagonal only', { exact: false }).uncheck();
+  await settled(page, LAB);
+});
