@@ -97,7 +97,10 @@ pub mod math;
 pub mod sim;
 pub mod stats;
 pub mod utias;
-#[cfg(target_arch = "wasm32")]
-pub mod wasm;
 
 pub use filter::{Candidate, Config, EkfSlam, Event, Feature, SlamError};
+
+/// The README's Rust quick start, compiled and run as a doctest (`cargo test --doc`).
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeQuickStart;

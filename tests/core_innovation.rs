@@ -3,8 +3,6 @@
 //! under each linearization — it honours the configured linearization, and it refuses
 //! bad input with the error `observe` would give, leaving the filter as it was.
 
-#![cfg(not(target_arch = "wasm32"))] // native only: `wasm-pack test` builds every test target for wasm32
-
 use core::f64::consts::PI;
 
 use ekf_slam::filter::linearization::invariant_measurement_jacobian;
@@ -108,6 +106,7 @@ fn rebuilt(f: &EkfSlam, j: usize, z: &Vector2<f64>) -> (Vector2<f64>, Matrix2<f6
             let get = |a: usize, b: usize| if a >= b { packed[row_offset(a) + b] } else { packed[row_offset(b) + a] };
             (invariant_measurement_jacobian(&pose, &m).unwrap(), Matrix5::from_fn(|r, c| get(idx[r], idx[c])))
         }
+        other => panic!("no reference for linearization {other:?}"),
     };
     let s = h * block * h.transpose() + f.config().noise.measurement_covariance();
     let nu = innovation(z, &em.z_hat);

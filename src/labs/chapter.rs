@@ -23,12 +23,13 @@ use serde::Serialize;
 /// A number the chapter prints and the range ours must land in, `lo ≤ x ≤ hi` (`hi`
 /// infinite for "at least `lo`").
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS), ts(rename = "PrintedNumber"))]
 pub struct Printed {
     /// The chapter's value (the middle of a range it prints as one).
     pub chapter: f64,
     /// The smallest value accepted.
     pub lo: f64,
-    /// The largest value accepted (`f64::INFINITY`: no upper bound).
+    /// The largest value accepted (`f64::INFINITY`, `Infinity` in JS: no upper bound).
     pub hi: f64,
     /// Decimals the figure table prints the bounds with.
     pub digits: usize,
@@ -59,6 +60,7 @@ impl Printed {
 /// A filter's claim about its map and its error, as the chapter prints them. Serialized
 /// camelCase.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct PrintedClaim {
     /// Claimed map σ (m).
@@ -112,6 +114,7 @@ pub const COLLAPSE_FACTOR: Printed = Printed { chapter: 5.0, lo: 4.0, hi: 6.0, d
 /// What the chapter prints about one lap of the loop lab, in one value: what the page's
 /// readouts set beside ours (the package's `chapterNumbers()`). Serialized camelCase.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS), ts(rename = "ChapterNumbers"))]
 #[serde(rename_all = "camelCase")]
 pub struct LapNumbers {
     /// [`LAP_STEPS`].

@@ -10,7 +10,8 @@ use crate::{EkfSlam, Event};
 
 /// The loop lab's setup. `Default` is the chapter's: the apartment, the full covariance,
 /// and the seed [`default_loop_seed`](crate::labs::default_loop_seed) (the smallest whose
-/// one lap shows the numbers the chapter prints).
+/// one lap shows the numbers the chapter prints; the `Default` impl lives beside that rule
+/// in `seed_pool.rs`, which runs loop labs to find it).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoopConfig {
     /// The world the robot drives in; its `straight_length_m` is the loop length.
@@ -22,14 +23,9 @@ pub struct LoopConfig {
     pub diagonal_only: bool,
 }
 
-impl Default for LoopConfig {
-    fn default() -> Self {
-        LoopConfig { world: WorldConfig::default(), seed: crate::labs::default_loop_seed(), diagonal_only: false }
-    }
-}
-
 /// The lab after a call to [`LoopLab::step`]. Serialized camelCase.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct LoopSnapshot {
     /// Frames done.
@@ -41,6 +37,7 @@ pub struct LoopSnapshot {
     /// μx, the estimated pose.
     pub pose: [f64; 3],
     /// Σxx, 3 × 3 row-major.
+    #[cfg_attr(feature = "typescript", ts(as = "Vec<f64>"))]
     pub pose_covariance: [f64; 9],
     /// √((σx² + σy²)/2) (m).
     pub pose_sigma_m: f64,

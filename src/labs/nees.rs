@@ -165,6 +165,7 @@ fn outside(v: f64, band: (f64, f64)) -> bool {
 /// last third is not empty and every one of its steps lies outside the band; then the
 /// last step inside (if any) comes before the last third. Steps are numbered from 1.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct NeesStats {
     /// Fraction of the steps whose mean lies inside the M-run band (0 for no steps).
@@ -177,6 +178,7 @@ pub struct NeesStats {
     pub stays_out: bool,
     /// The last step (from 1) whose mean lies inside the M-run band; `None` if none did.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "typescript", ts(optional))]
     pub last_inside_step: Option<usize>,
     /// Fraction of run 1's steps whose NEES lies inside the single-run band.
     pub single_inside_fraction: f64,
@@ -185,11 +187,17 @@ pub struct NeesStats {
     pub single_inside_mean_band: f64,
 }
 
+/// Where the *last third* of `n` steps begins: the index (from 0) of the first of the
+/// last ⌊n/3⌋ steps, `n − ⌊n/3⌋` (`n` itself under three steps: the last third is empty).
+pub fn last_third_start(n: usize) -> usize {
+    n - n / 3
+}
+
 impl NeesStats {
     /// The statistics of `mean` (the M-run mean per step) against `band`, and of `single`
     /// (run 1 per step) against `single_band` and `band`.
     pub fn of(mean: &[f64], single: &[f64], band: (f64, f64), single_band: (f64, f64)) -> NeesStats {
-        let third = &mean[mean.len() - mean.len() / 3..];
+        let third = &mean[last_third_start(mean.len())..];
         NeesStats {
             inside_fraction: inside_fraction(mean, band),
             overall_mean: crate::stats::mean(mean),
@@ -206,6 +214,7 @@ impl NeesStats {
 /// absent when no step was inside. The statistics are those of [`NeesStats`], over the
 /// steps completed so far (final once the lab is done).
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct NeesSnapshot {
     /// Time steps completed by every run.

@@ -76,6 +76,7 @@ impl SeedPoolConfig {
 
 /// A filter's claim about its map and its actual error. Serialized camelCase.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct ClaimAndError {
     /// Claimed map σ (m): RMS over landmarks and coordinates of the marginal σ.
@@ -99,6 +100,7 @@ impl ClaimAndError {
 
 /// One seed at the end of one lap. Serialized camelCase.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct SeedLap {
     /// The lap (1 for the first).
@@ -113,6 +115,7 @@ pub struct SeedLap {
 
 /// One seed, every lap. Serialized camelCase.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct SeedRecord {
     /// The seed.
@@ -123,6 +126,7 @@ pub struct SeedRecord {
 
 /// Every seed done, pooled, at the end of one lap. Serialized camelCase.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct PooledLap {
     /// The lap (1 for the first).
@@ -137,6 +141,7 @@ pub struct PooledLap {
 
 /// What a pool has done: every finished seed and the pool over them. Serialized camelCase.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "typescript", derive(ts_rs::TS))]
 #[serde(rename_all = "camelCase")]
 pub struct SeedPoolResult {
     /// Frames of one lap (the loop lab stops at multiples of it).
@@ -287,8 +292,10 @@ pub fn lap_shows_the_chapter(lap: &SeedLap) -> bool {
 }
 
 /// The smallest seed in 1..=`limit` whose first lap on `world` shows the chapter's
-/// numbers ([`lap_shows_the_chapter`]); `None` if no seed up to `limit` does. Returns the
-/// loop lab's [`SlamError`] for an invalid world.
+/// numbers ([`lap_shows_the_chapter`]); `None` if no seed up to `limit` does.
+///
+/// # Errors
+/// Returns the loop lab's [`SlamError`] for an invalid world.
 pub fn first_seed_showing_the_chapter(world: &WorldConfig, limit: u64) -> Result<Option<u64>, SlamError> {
     for seed in 1..=limit {
         let config = SeedPoolConfig { world: world.clone(), first_seed: seed, seeds: 1, laps: 1 };
@@ -298,6 +305,15 @@ pub fn first_seed_showing_the_chapter(world: &WorldConfig, limit: u64) -> Result
         }
     }
     Ok(None)
+}
+
+/// The chapter's loop lab: the apartment, the full covariance and [`default_loop_seed`].
+/// Here, beside the rule that picks the seed by running loop labs, so that `loop_lab.rs`
+/// depends on nothing that depends on it.
+impl Default for LoopConfig {
+    fn default() -> Self {
+        LoopConfig { world: WorldConfig::default(), seed: default_loop_seed(), diagonal_only: false }
+    }
 }
 
 /// The loop lab's default seed ([`LoopConfig::default`]): the smallest seed whose one lap

@@ -4,6 +4,8 @@ import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { writeFileSync } from 'node:fs';
 import { slam } from '../node/load.mjs';
+import { defs } from '../../scripts/attribute-defs.mjs';
+import { rgbOf } from './theme-checks.mjs';
 import {
   clickButton,
   launch,
@@ -15,6 +17,7 @@ import {
   startGapProbe,
   startServer,
   stopGapProbe,
+  waitRun,
   waitState,
   watchedPage,
 } from './harness.mjs';
@@ -46,9 +49,9 @@ async function shot(page, selector, name) {
 describe('the chapter page', () => {
   test('every widget renders, with no console error and no failed request', async () => {
     for (const tag of WIDGETS) {
-      const state = await waitState(w.page, tag, ['ready', 'idle', 'deferred']);
+      const state = await waitState(w.page, tag, ['ready', 'deferred']);
       // The real-data widget is far below the fold: it waits to be scrolled near.
-      assert.equal(state, tag === 'ekf-real-data' ? 'deferred' : tag.match(/nees|scaling/) ? 'idle' : 'ready', tag);
+      assert.equal(state, tag === 'ekf-real-data' ? 'deferred' : 'ready', tag);
     }
     assert.deepEqual(w.problems, []);
   });
@@ -126,8 +129,8 @@ describe('the chapter page', () => {
     // Main-thread responsiveness while the worker runs: the longest gap between frames.
     await startGapProbe(w.page);
     await clickButton(w.page, el, 'Run Monte Carlo');
-    await waitState(w.page, el, ['running'], 5000).catch(() => {});
-    await waitState(w.page, el, ['done'], 180000);
+    await waitRun(w.page, el, 'monte-carlo', ['running'], 5000).catch(() => {});
+    await waitRun(w.page, el, 'monte-carlo', ['done'], 180000);
     const maxGap = await stopGapProbe(w.page);
     const steps = await num(w.page, el, 'data-steps');
     const [lo, hi] = (await w.page.getAttribute(el, 'data-band')).split(',').map(Number);
@@ -165,7 +168,7 @@ describe('the chapter page', () => {
     await startGapProbe(w.page);
     await w.page.locator(el).getByLabel('Compare linearizations').check();
     assert.equal(await w.page.getAttribute(el, 'data-state'), 'running');
-    await waitState(w.page, el, ['done'], 120000);
+    await waitRun(w.page, el, 'monte-carlo', ['done'], 120000);
     const maxGap = await stopGapProbe(w.page);
     const attr = (a) => w.page.getAttribute(el, a);
     const variants = await attr('data-variants');
@@ -181,7 +184,7 @@ describe('the chapter page', () => {
     };
     console.log(
       `NEES compare at ${await attr('data-loop-length')} m, ${await attr('data-steps')} steps, band ${await attr('data-band')}, ` +
-        `${await attr('data-seconds')} s, longest frame gap ${maxGap.toFixed(0)} ms; inside ${JSON.stringify(inside)}; last third ${JSON.stringify(lastThird)}`,
+        `${await attr('data-monte-carlo-seconds')} s, longest frame gap ${maxGap.toFixed(0)} ms; inside ${JSON.stringify(inside)}; last third ${JSON.stringify(lastThird)}`,
     );
     assert.equal(await num(w.page, el, 'data-loop-length'), 20);
     assert.equal(variants, 'standard,firstEstimates,rightInvariant');
@@ -191,11 +194,12 @@ describe('the chapter page', () => {
     assert.ok(maxGap < 1000, `the page froze for ${maxGap} ms`);
     await shot(w.page, el, 'nees-chart-compare');
     // Each curve is really on the chart (the plot alone, not the legend's swatches):
-    // pixels of its own colour (standard #7b3fb3, first estimates #2a9d8f, right-invariant
-    // #2166ac). The two exits' curves run close together and the invariant one is drawn
+    // pixels of its own colour (--ekf-est, --ekf-cand and --ekf-anti, the light set's). The
+    // two exits' curves run close together and the invariant one is drawn
     // over the first-estimates one, so the latter shows less.
     const png = await w.page.locator(el).locator('.chart').screenshot();
-    const s = pngStats(png, { standard: [123, 63, 179], firstEstimates: [42, 157, 143], rightInvariant: [33, 102, 172] }, 10);
+    const ink = (name) => rgbOf(defs.COLOURS.find((c) => c.name === name).light);
+    const s = pngStats(png, { standard: ink('est'), firstEstimates: ink('cand'), rightInvariant: ink('anti') }, 10);
     console.log(`curve pixels: ${JSON.stringify(s.counts)}`);
     for (const [k, c] of Object.entries(s.counts)) assert.ok(c > 100, `${k} curve pixels: ${c}`);
   });
@@ -206,7 +210,7 @@ describe('the chapter page', () => {
     // widget's own max-ms parameter.
     await w.page.evaluate((s) => document.querySelector(s).setAttribute('max-ms', '8'), el);
     await clickButton(w.page, el, 'Measure');
-    await waitState(w.page, el, ['done'], 240000);
+    await waitRun(w.page, el, 'measurement', ['done'], 240000);
     const points = await num(w.page, el, 'data-points');
     const p = await num(w.page, el, 'data-exponent');
     const [c0, c1, c2] = (await w.page.getAttribute(el, 'data-fit')).split(',').map(Number);
@@ -255,7 +259,7 @@ describe('the chapter page', () => {
   test('poisoned web: raising the clutter rate raises the candidate count', async () => {
     const el = 'ekf-poisoned-web';
     const setClutter = async (v) => {
-      const input = w.page.locator(el).getByLabel('Clutter');
+      const input = w.page.locator(el).getByRole('slider', { name: 'Clutter' });
       await input.fill(String(v));
       await w.page.waitForFunction(([s, v]) => Number(document.querySelector(s).getAttribute('data-clutter')) === v, [el, v]);
       await settled(w.page, el);
@@ -455,7 +459,7 @@ describe('keyboard', () => {
   test('every control is reachable with Tab', async () => {
     const k = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
     await k.page.goto(server.url);
-    for (const tag of WIDGETS) await waitState(k.page, tag, ['ready', 'idle', 'deferred']);
+    for (const tag of WIDGETS) await waitState(k.page, tag, ['ready', 'deferred']);
     const reached = new Set();
     for (let i = 0; i < 80; i++) {
       await k.page.keyboard.press('Tab');
@@ -496,7 +500,8 @@ describe('layout', () => {
   test('at 360 px wide nothing overflows sideways, and the loop lab autoplays when motion is allowed', async () => {
     const m = await watchedPage(browser, { viewport: { width: 360, height: 780 }, deviceScaleFactor: 2 });
     await m.page.goto(server.url);
-    for (const tag of WIDGETS) await waitState(m.page, tag, ['ready', 'idle', 'deferred']);
+    // Loaded (the loop lab autoplays: it is running).
+    for (const tag of WIDGETS) await waitState(m.page, tag, ['ready', 'running', 'deferred']);
     const overflow = await m.page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
     assert.ok(overflow <= 0, `page is ${overflow}px wider than the viewport`);
     for (const tag of WIDGETS) {
@@ -508,7 +513,7 @@ describe('layout', () => {
     assert.ok((await num(m.page, 'ekf-loop-lab', 'data-step')) > s0, 'autoplay did not advance the loop lab');
     // The comparison's chart, legend and per-filter table must fit the phone too.
     await m.page.locator('ekf-nees-chart').getByLabel('Compare linearizations').check();
-    await waitState(m.page, 'ekf-nees-chart', ['done'], 120000);
+    await waitRun(m.page, 'ekf-nees-chart', 'monte-carlo', ['done'], 120000);
     assert.equal(await num(m.page, 'ekf-nees-chart', 'data-curves'), 3);
     const after = await m.page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
     assert.ok(after <= 0, `with the comparison drawn the page is ${after}px wider than the viewport`);

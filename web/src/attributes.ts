@@ -1,15 +1,18 @@
-// The widgets' attributes, defined once: their names, the package config field each one
-// sets, what values it accepts, its default and what it does. The elements read and
-// validate their attributes from these definitions, the README's attribute table and the
-// package's `widgets/*.d.ts` are generated from them (scripts/readme-attributes.mjs), and
-// the browser tests walk them. Plain data and pure functions only (no DOM): Node imports
-// this file to generate the docs.
+// The widgets' definitions, written once: each element's attributes (their names, the
+// package config field each one sets, what values it accepts, its default and what it
+// does), the properties that mirror them, its runs, its events, its other properties, its
+// CSS custom properties and its parts. The elements read and validate their attributes
+// and install their properties from these definitions; the README's attribute tables, the
+// package's `widgets/*.d.ts`, its `custom-elements.json` and the React and Vue typings
+// are generated from them (scripts/element-docs.mjs), and the browser tests walk them.
+// Plain data and pure functions only (no DOM): Node imports this file to generate the docs.
 //
 // Naming: an attribute that sets a field of the package's config is that field's name in
 // kebab-case (`clutterRate` ↔ `clutter-rate`, `straightLengthM` ↔ `straight-length-m`);
 // an attribute with no `field` is the widget's own (how it plays, what it shows). Older
 // names stay as documented aliases (`loop-length`, `clutter`); the canonical name wins
-// when both are given.
+// when both are given. Every attribute, alias included, is also a property of the same
+// name in camelCase (`straight-length-m` ↔ `straightLengthM`).
 
 /** What an attribute's text may be. */
 export type AttributeType =
@@ -45,6 +48,40 @@ export interface AttributeDef {
   description: string;
 }
 
+/** A long computation of an element (a background worker's job, or the real-data
+ * replay): announced by the `ekf-run-*` events with `detail.run` its name, its last
+ * result kept in the property `<name>Result`, its state and progress in the attributes
+ * `data-<attribute>-state` and `data-<attribute>-progress`. */
+export interface RunDef {
+  name: string;
+  /** The middle of its `data-*-state` and `data-*-progress` attributes. */
+  attribute: string;
+  /** What it computes, and how a reader starts it. */
+  description: string;
+}
+
+/** A read-only property beyond the attributes' (results, the config, the current frame). */
+export interface PropertyDef {
+  name: string;
+  /** Its TypeScript type, in the package's `widgets/api-types.d.ts` names. */
+  type: string;
+  description: string;
+}
+
+/** A CSS custom property the element reads: set it on the element (or an ancestor). */
+export interface CssPropertyDef {
+  name: string;
+  /** Its value when the page sets none (the light theme's). */
+  default: string;
+  description: string;
+}
+
+/** A shadow part a page can style with `ekf-…::part(name)`. */
+export interface PartDef {
+  name: string;
+  description: string;
+}
+
 export interface ElementDef {
   tag: string;
   /** The widget's name in the chapter. */
@@ -52,7 +89,94 @@ export interface ElementDef {
   /** The package class whose config the attributes' `field`s belong to. */
   api: string;
   attributes: readonly AttributeDef[];
+  /** Its runs, in the order of the widget. */
+  runs: readonly RunDef[];
+  /** The type of its runs' results, by run name (in `widgets/api-types.d.ts`). */
+  runsType: string;
+  /** The type of its lap readouts when it plays laps (it then dispatches `ekf-lap`). */
+  lapType?: string;
+  /** The type of its `config` property: the settings it runs with now. */
+  configType: string;
+  /** Read-only properties besides `state`, `config` and the runs' results. */
+  properties: readonly PropertyDef[];
+  cssProperties: readonly CssPropertyDef[];
+  parts: readonly PartDef[];
 }
+
+// ------------------------------------------------------------------ theme
+
+/** A colour of the widgets: set `--ekf-<name>` on the element or an ancestor (the site's
+ * own theme rules, say) to change it; unset, the widget uses its light or its dark value
+ * (the dark ones where the page's `color-scheme` is dark, or, on a page that declares
+ * none, where the reader's system prefers dark). */
+export interface ColourDef {
+  name: string;
+  light: string;
+  dark: string;
+  /** What it paints: a background, text (≥ 4.5:1 against `on`), or a graphic — a line,
+   * an ellipse, a mark, a heatmap end (≥ 3:1 against `on`). */
+  kind: 'surface' | 'text' | 'graphic';
+  /** The colour it is drawn on. */
+  on?: string;
+  description: string;
+}
+
+export const COLOURS: readonly ColourDef[] = [
+  { name: 'bg', light: '#ffffff', dark: '#1c1c24', kind: 'surface', description: 'the widget’s background' },
+  { name: 'surface', light: '#fbfbfd', dark: '#15151c', kind: 'surface', description: 'the background of maps, charts and the event log' },
+  { name: 'border', light: '#d8d8e0', dark: '#44445a', kind: 'surface', description: 'the widget’s frame' },
+  { name: 'rule', light: '#e3e3ea', dark: '#33333f', kind: 'surface', description: 'separators, table rules and chart grids' },
+  { name: 'control-bg', light: '#f4f4f8', dark: '#2c2c38', kind: 'surface', description: 'buttons' },
+  { name: 'control-hover', light: '#e9e9f2', dark: '#383848', kind: 'surface', description: 'a button under the pointer' },
+  { name: 'tint', light: '#f3eefa', dark: '#2d2440', kind: 'surface', description: 'a highlighted row or box (a rule, the map shown, a pressed preset)' },
+  { name: 'heat-mid', light: '#f7f7f7', dark: '#26262f', kind: 'surface', description: 'the correlation heatmap at 0' },
+  { name: 'fg', light: '#1d1d28', dark: '#e9e9f1', kind: 'text', description: 'text' },
+  { name: 'muted', light: '#5f5f70', dark: '#a8a8ba', kind: 'text', description: 'notes, legends and axis labels' },
+  { name: 'control-fg', light: '#1d1d28', dark: '#e9e9f1', kind: 'text', on: 'control-bg', description: 'a button’s text' },
+  { name: 'control-border', light: '#7d7d90', dark: '#7a7a92', kind: 'graphic', on: 'bg', description: 'the outline of buttons and fields' },
+  { name: 'focus', light: '#7b3fb3', dark: '#c49bf0', kind: 'graphic', on: 'bg', description: 'the keyboard focus ring' },
+  { name: 'warn', light: '#b8321f', dark: '#ff8a7a', kind: 'text', description: 'faults and refused values; duplicates and robot-born landmarks' },
+  { name: 'warn-bg', light: '#fff7e6', dark: '#3a2a12', kind: 'surface', description: 'the box of a refused attribute' },
+  { name: 'warn-fg', light: '#5c3900', dark: '#ffd8a3', kind: 'text', on: 'warn-bg', description: 'the text in that box' },
+  { name: 'alert-bg', light: '#fdf0ee', dark: '#3a1c1a', kind: 'surface', description: 'the box of a sweep that failed' },
+  { name: 'ok', light: '#1a7f37', dark: '#56d364', kind: 'text', description: 'a row of the figure table that passes' },
+  { name: 'tag-bg', light: '#fff1d6', dark: '#3d2c0a', kind: 'surface', description: 'a small label (quick)' },
+  { name: 'tag-fg', light: '#7a4a00', dark: '#ffd28a', kind: 'text', on: 'tag-bg', description: 'its text' },
+  { name: 'truth', light: '#222222', dark: '#e6e6ee', kind: 'graphic', on: 'surface', description: 'the true robot, beacons and path' },
+  { name: 'est', light: '#7b3fb3', dark: '#b48be8', kind: 'graphic', on: 'surface', description: 'the estimate: the filter’s pose, landmarks, ellipses and its curves' },
+  { name: 'corr', light: '#e66101', dark: '#ff9a52', kind: 'graphic', on: 'surface', description: 'what was measured this step, the diagonal-only filter, positive correlation, dead reckoning' },
+  { name: 'anti', light: '#2166ac', dark: '#6cb0ff', kind: 'graphic', on: 'surface', description: 'negative correlation, wrong associations, the right-invariant EKF' },
+  { name: 'cand', light: '#1a7a6e', dark: '#4fd6c4', kind: 'graphic', on: 'surface', description: 'candidates on the provisional list, the first-estimates filter' },
+  { name: 'false-mark', light: '#c2007f', dark: '#ff6ad5', kind: 'graphic', on: 'surface', description: 'false landmarks (no beacon near them)' },
+  { name: 'half', light: '#8c510a', dark: '#dba45c', kind: 'graphic', on: 'surface', description: 'the NEES band of half the width' },
+  { name: 'line', light: '#555566', dark: '#aeb0c4', kind: 'graphic', on: 'surface', description: 'reference lines (y = x, a band’s edges) and labels drawn on a chart' },
+  { name: 'line-soft', light: '#80809a', dark: '#80829a', kind: 'graphic', on: 'surface', description: 'secondary reference lines (a lap’s end, y = 10x)' },
+];
+
+/** Sizes a page can set, as CSS lengths in px, on the element or an ancestor. */
+export const SIZES = {
+  map: { name: 'map-height', description: 'the height of the map (px); unset, it follows the world’s shape (160–420 px, the real run’s 200–520 px)' },
+  chart: { name: 'chart-height', description: 'the height of each chart (px); unset, each chart’s own (170–280 px)' },
+} as const;
+
+const colours: CssPropertyDef[] = COLOURS.map((c) => ({
+  name: `--ekf-${c.name}`,
+  default: c.light,
+  description: `${c.description[0].toUpperCase()}${c.description.slice(1)} (dark: ${c.dark}).`,
+}));
+const size = (s: (typeof SIZES)[keyof typeof SIZES]): CssPropertyDef => ({ name: `--ekf-${s.name}`, default: 'unset', description: `${s.description[0].toUpperCase()}${s.description.slice(1)}.` });
+
+/** The parts every widget has: ekf-…::part(name). */
+const frameParts: PartDef[] = [
+  { name: 'frame', description: 'the widget’s box: its border, padding and background' },
+  { name: 'title', description: 'its heading' },
+  { name: 'controls', description: 'each row of controls, left out when printed' },
+];
+const part = (name: string, description: string): PartDef => ({ name, description });
+const READOUTS = part('readouts', 'a row of readouts: the numbers the widget reports');
+const LEGEND = part('legend', 'a legend under a drawing');
+const CHART = part('chart', 'a chart, in its box');
+const MAP = part('map', 'a drawing on canvas: the map, the heatmap');
 
 const SEED_MAX = 4294967295;
 
@@ -128,6 +252,19 @@ export const LOOP_LAB: ElementDef = {
     },
     autoplay,
   ],
+  runs: [
+    {
+      name: 'seedPool',
+      attribute: 'pool',
+      description: 'Exercise 4 over seeds: the lap honest and diagonal-only for the package’s seed pool (the Pool seeds button).',
+    },
+  ],
+  runsType: 'LoopLabRuns',
+  lapType: 'LoopLapReadouts',
+  configType: 'LoopLabSettings',
+  properties: [{ name: 'step', type: 'number', description: 'The step of the frame on screen (0 before the first).' }],
+  cssProperties: [...colours, size(SIZES.map), size(SIZES.chart)],
+  parts: [...frameParts, MAP, LEGEND, READOUTS, CHART],
 };
 
 export const NEES_CHART: ElementDef = {
@@ -158,6 +295,15 @@ export const NEES_CHART: ElementDef = {
     },
     autorun('Run a Monte Carlo'),
   ],
+  runs: [
+    { name: 'monteCarlo', attribute: 'monte-carlo', description: 'The Monte Carlo of M runs at the loop length (Run Monte Carlo, or a changed setting once one is drawn).' },
+    { name: 'loopSweep', attribute: 'sweep', description: 'Exercise 5’s sweep: batches of M runs at every loop length (Sweep loop lengths).' },
+  ],
+  runsType: 'NeesChartRuns',
+  configType: 'NeesChartSettings',
+  properties: [],
+  cssProperties: [...colours, size(SIZES.chart)],
+  parts: [...frameParts, CHART, LEGEND, READOUTS],
 };
 
 export const SCALING_METER: ElementDef = {
@@ -186,6 +332,12 @@ export const SCALING_METER: ElementDef = {
     seed('Seed of the filters built for timing; a measurement running restarts.'),
     autorun('Measure'),
   ],
+  runs: [{ name: 'scaling', attribute: 'measurement', description: 'Times observation updates for growing N until a limit (Measure).' }],
+  runsType: 'ScalingMeterRuns',
+  configType: 'ScalingMeterSettings',
+  properties: [],
+  cssProperties: [...colours, size(SIZES.chart)],
+  parts: [...frameParts, CHART, LEGEND, READOUTS],
 };
 
 export const POISONED_WEB: ElementDef = {
@@ -207,7 +359,9 @@ export const POISONED_WEB: ElementDef = {
       name: 'gate',
       field: 'gate',
       type: { kind: 'number', min: 1, max: 25 },
-      default: 9.21,
+      // The chapter's γ_gate, which the package states (its PoisonedWeb's default).
+      default: null,
+      defaultText: 'the chapter’s γ_gate, the package’s `runDefaults().chapterGate`',
       description: 'γ_gate as a χ²(2) value; sets the slider and replays to the current step.',
     },
     {
@@ -228,6 +382,16 @@ export const POISONED_WEB: ElementDef = {
     speed(LAP_SPEEDS, 10),
     autoplay,
   ],
+  runs: [
+    { name: 'gateSweep', attribute: 'gate-sweep', description: 'Exercise 6’s sweep: duplicates and wrong associations against the gate, both associations (Sweep gates).' },
+    { name: 'clutterSweep', attribute: 'clutter-sweep', description: 'Exercise 7’s sweep: false landmarks against the clutter rate, with and without the provisional list (Sweep clutter).' },
+  ],
+  runsType: 'PoisonedWebRuns',
+  lapType: 'PoisonedCounters',
+  configType: 'PoisonedWebSettings',
+  properties: [{ name: 'step', type: 'number', description: 'The step of the frame on screen (0 before the first).' }],
+  cssProperties: [...colours, size(SIZES.map), size(SIZES.chart)],
+  parts: [...frameParts, MAP, LEGEND, READOUTS, CHART],
 };
 
 export const REAL_DATA: ElementDef = {
@@ -252,6 +416,18 @@ export const REAL_DATA: ElementDef = {
     },
     autoplay,
   ],
+  runs: [
+    {
+      name: 'replay',
+      attribute: 'replay',
+      description: 'The recorded run replayed to its end (by playing, jumping or Run to the end); its result is the scores over the whole run.',
+    },
+  ],
+  runsType: 'RealDataRuns',
+  configType: 'RealDataSettings',
+  properties: [{ name: 'time', type: 'number', description: 'Seconds of the recorded run replayed so far.' }],
+  cssProperties: [...colours, size(SIZES.map)],
+  parts: [...frameParts, MAP, LEGEND, READOUTS],
 };
 
 export const FIGURES: ElementDef = {
@@ -268,6 +444,12 @@ export const FIGURES: ElementDef = {
     },
     autorun('Compute the table'),
   ],
+  runs: [{ name: 'figures', attribute: 'figures', description: 'Every figure’s Monte Carlo and the table’s rows (Compute the table).' }],
+  runsType: 'FiguresRuns',
+  configType: 'FiguresSettings',
+  properties: [],
+  cssProperties: colours,
+  parts: frameParts,
 };
 
 /** Every element, in the order of the page. */
@@ -358,3 +540,110 @@ export function parse(def: AttributeDef, raw: string | null, given = def.name): 
       return text === '' ? refuse() : { value: text };
   }
 }
+
+// ------------------------------------------------------------------ properties and events
+
+/** kebab-case → camelCase: `straight-length-m` → `straightLengthM`; an attribute's property. */
+export const camel = (name: string): string => name.replace(/-([a-z])/g, (_, c: string) => c.toUpperCase());
+
+/** Every attribute name with its property name, canonical names and aliases alike. */
+export const attributeProperties = (el: ElementDef): { attribute: string; property: string; def: AttributeDef }[] =>
+  el.attributes.flatMap((def) => [def.name, ...(def.aliases ?? [])].map((attribute) => ({ attribute, property: camel(attribute), def })));
+
+/** The TypeScript type of an attribute's property (what its getter returns). */
+export function propertyType(def: AttributeDef): string {
+  const t = def.type;
+  const base =
+    t.kind === 'number' || t.kind === 'stops'
+      ? 'number'
+      : t.kind === 'choice'
+        ? t.values.map((v) => `'${v}'`).join(' | ')
+        : t.kind === 'flag'
+          ? 'boolean'
+          : 'string';
+  // A default the package gives is known once the package is loaded: null before.
+  return def.default === null ? `${base} | null` : base;
+}
+
+/** The property holding the last result of run `run`. */
+export const resultProperty = (run: RunDef): string => `${run.name}Result`;
+
+/** One kind of event the elements dispatch: bubbling and composed, so a listener on the
+ * element or any ancestor (the document too) hears it. */
+export interface EventDef {
+  name: string;
+  /** Its `detail` type for element `el` (in `widgets/api-types.d.ts` names). */
+  detail(el: ElementDef): string;
+  description: string;
+  /** Whether element `el` dispatches it. */
+  appliesTo(el: ElementDef): boolean;
+}
+
+const always = () => true;
+const hasRuns = (el: ElementDef) => el.runs.length > 0;
+
+export const EVENTS: readonly EventDef[] = [
+  {
+    name: 'ekf-state-change',
+    detail: () => 'StateChangeDetail',
+    description: 'The element’s `state` changed (`detail.state`, `detail.previous`).',
+    appliesTo: always,
+  },
+  {
+    name: 'ekf-run-start',
+    detail: (el) => `RunStartDetail<keyof ${el.runsType}>`,
+    description: 'A run began (`detail.run` names it).',
+    appliesTo: hasRuns,
+  },
+  {
+    name: 'ekf-run-progress',
+    detail: (el) => `RunProgressDetail<keyof ${el.runsType}>`,
+    description: 'How far the run is (`detail.fraction`, in [0, 1)), a few times a second at most.',
+    appliesTo: hasRuns,
+  },
+  {
+    name: 'ekf-run-done',
+    detail: (el) => `RunDoneDetail<${el.runsType}>`,
+    description: 'The run finished: `detail.result` (also in the run’s `…Result` property) and `detail.seconds`, its wall time.',
+    appliesTo: hasRuns,
+  },
+  {
+    name: 'ekf-run-stop',
+    detail: (el) => `RunStopDetail<keyof ${el.runsType}>`,
+    description: 'The run ended before it finished: stopped, replaced by a new run, or the element left the page (`detail.reason`).',
+    appliesTo: hasRuns,
+  },
+  {
+    name: 'ekf-lap',
+    detail: (el) => `LapDetail<${el.lapType}>`,
+    description: 'Play crossed the end of a lap (`detail.lap`, `detail.step`, `detail.readouts`); a replay to a step says nothing.',
+    appliesTo: (el) => el.lapType !== undefined,
+  },
+  {
+    name: 'ekf-fault',
+    detail: () => 'FaultDetail',
+    description: 'The widget shows a fault, in the words shown (`detail.what`, `detail.todo`, `detail.detail`; `detail.run` when only that run’s section shows it).',
+    appliesTo: always,
+  },
+];
+
+/** The words of an element's `state` (its `data-state` attribute), the same for every element. */
+export const STATES = [
+  { name: 'deferred', description: 'waiting to come near the viewport before it loads anything (`<ekf-real-data>`)' },
+  { name: 'loading', description: 'fetching what it needs (the wasm module, the recorded run)' },
+  { name: 'ready', description: 'loaded, nothing under way' },
+  { name: 'running', description: 'a run under way, or playing' },
+  { name: 'error', description: 'a fault is shown over the widget (its `ekf-fault` event said which)' },
+] as const;
+
+/** The words of a run's `data-<run>-state`. */
+export const RUN_STATES = [
+  { name: 'idle', description: 'not run yet' },
+  { name: 'running', description: 'under way (`data-<run>-progress` says how far)' },
+  { name: 'done', description: 'finished (`data-<run>-seconds` says how long it took)' },
+  { name: 'stopped', description: 'ended before it finished' },
+  { name: 'error', description: 'failed (the fault is shown)' },
+] as const;
+
+/** The events element `el` dispatches. */
+export const eventsOf = (el: ElementDef): EventDef[] => EVENTS.filter((e) => e.appliesTo(el));

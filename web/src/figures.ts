@@ -6,10 +6,11 @@
 //
 // Attributes: FIGURES in attributes.ts.
 import type { FigureRow } from '../../pkg/runs/ekf_slam_runs.js';
-import { FIGURES } from './attributes';
+import { FIGURES, type AttributeValue } from './attributes';
 import { h, checkbox, reducedMotion, seconds } from './ui';
 import { initWasm } from './wasm';
-import { Widget } from './widget';
+import { Widget, defineElement } from './widget';
+import type { FiguresRuns, FiguresSettings } from './api-types';
 import { WorkerJob } from './worker-job';
 import type { FigureProgress } from './workers/figures';
 
@@ -26,7 +27,7 @@ const COLUMNS: [key: keyof FigureRow | 'result' | 'time', title: string][] = [
   ['time', 'time'],
 ];
 
-export class EkfFigures extends Widget {
+export class EkfFigures extends Widget<FiguresRuns> {
   static spec = FIGURES;
 
   private readonly job = new WorkerJob('figures', { name: 'The figure table', retry: 'Press Compute the table to try again.' });
@@ -59,20 +60,20 @@ export class EkfFigures extends Widget {
     return `.verdict { font-weight: 600; margin: 6px 0 2px; min-height: 1.4em; }
       .pass-rule { margin: 0 0 6px; }
       .idle[hidden], .pass-rule[hidden] { display: none; }
-      .verdict.fail { color: var(--warn); }
+      .verdict.fail { color: var(--_warn); }
       table.figures { margin-top: 4px; }
       .figures th, .figures td { vertical-align: top; }
       .figures td:nth-child(-n+2), .figures th:nth-child(-n+2) { text-align: left; }
       .figures td.time { white-space: nowrap; }
-      .figures td.pass { color: #1a7f37; font-weight: 600; }
-      .figures td.fail { color: var(--warn); font-weight: 600; }
-      .figures tr.pending td { color: var(--muted); font-style: italic; }
-      .quicktag { display: inline-block; margin-left: 4px; padding: 0 4px; border-radius: 3px; background: #fff1d6;
-        color: #7a4a00; font-size: 11px; font-style: normal; }
+      .figures td.pass { color: var(--_ok); font-weight: 600; }
+      .figures td.fail { color: var(--_warn); font-weight: 600; }
+      .figures tr.pending td { color: var(--_muted); font-style: italic; }
+      .quicktag { display: inline-block; margin-left: 4px; padding: 0 4px; border-radius: 3px; background: var(--_tag-bg);
+        color: var(--_tag-fg); font-size: 11px; font-style: normal; }
       :host(.narrow) .figures thead { display: none; }
-      :host(.narrow) .figures tr { display: block; padding: 6px 0; border-bottom: 1px solid #e3e3ea; }
+      :host(.narrow) .figures tr { display: block; padding: 6px 0; border-bottom: 1px solid var(--_rule); }
       :host(.narrow) .figures td { display: block; border: 0; padding: 1px 0; text-align: left; }
-      :host(.narrow) .figures td[data-label]::before { content: attr(data-label) ": "; color: var(--muted); }
+      :host(.narrow) .figures td[data-label]::before { content: attr(data-label) ": "; color: var(--_muted); }
       :host(.narrow) .figures td:first-child { font-weight: 600; }
       :host(.narrow) .figures td:empty { display: none; }`;
   }
@@ -80,8 +81,8 @@ export class EkfFigures extends Widget {
   protected async start(): Promise<void> {
     const u = this.ui;
     u.quick.input.checked = this.flag('quick');
-    this.root.append(
-      h('h3', {}, 'The chapter’s figures, computed in your browser'),
+    this.box.append(
+      this.heading('The chapter’s figures, computed in your browser'),
       h(
         'p',
         { class: 'note' },
@@ -103,23 +104,33 @@ export class EkfFigures extends Widget {
       if (this.job.running) this.run();
     });
     this.onResize(() => this.classList.toggle('narrow', this.clientWidth < NARROW_PX));
-    this.setAttribute('data-state', 'idle');
-    this.autorun();
+    this.startAutorun();
   }
 
   private head(): HTMLElement {
     return h('thead', {}, h('tr', {}, ...COLUMNS.map(([, t]) => h('th', {}, t))));
   }
 
-  private autorun(): void {
-    if (this.flag('autorun') && !reducedMotion()) this.run();
+  private startAutorun(): void {
+    if (!this.flag('autorun')) return;
+    // Under reduced motion the page's autorun waits for the reader, who is told so.
+    if (reducedMotion()) this.ui.status.textContent = 'Not started by itself: your system asks for reduced motion. Press Compute the table.';
+    else this.run();
   }
 
   protected settingChanged(name: string): void {
     if (name === 'quick') {
       this.ui.quick.input.checked = this.flag('quick');
       if (this.job.running) this.run();
-    } else if (name === 'autorun') this.autorun();
+    } else if (name === 'autorun') this.startAutorun();
+  }
+
+  protected inUse(name: string): AttributeValue | undefined {
+    return name === 'quick' ? this.ui.quick.input.checked : undefined;
+  }
+
+  protected settings(): FiguresSettings {
+    return { quick: this.ui.quick.input.checked };
   }
 
   protected halt(): void {
@@ -134,7 +145,7 @@ export class EkfFigures extends Widget {
     this.job.stop();
     this.ui.stop.disabled = true;
     this.ui.status.textContent = why;
-    this.setAttribute('data-state', 'idle');
+    this.runStop('figures', why);
   }
 
   private run(): void {
@@ -150,20 +161,25 @@ export class EkfFigures extends Widget {
     u.stop.disabled = false;
     u.status.textContent = 'starting…';
     for (const a of ['data-rows-passed', 'data-rows-total', 'data-seconds', 'data-figure-seconds']) this.removeAttribute(a);
-    this.setData({ state: 'running', progress: 0, quick });
+    this.runStop('figures', 'a new table started');
+    this.runStart('figures');
+    this.setData({ progress: 0, quick });
     const t0 = performance.now();
     this.job.start(
       { quick },
       {
-        progress: (p) => this.show(p, t0),
-        done: (p) => {
-          const secs = (performance.now() - t0) / 1000;
+        progress: (p) => {
           this.show(p, t0);
+          this.runProgress('figures', p.fraction);
+        },
+        done: (p) => {
+          this.show(p, t0);
+          const { rows, rowsPassed, rowsTotal, quick, figureSeconds } = p;
+          const secs = this.runDone('figures', { rows, rowsPassed, rowsTotal, quick, figureSeconds });
           u.progress.value = 1;
           u.stop.disabled = true;
           u.status.textContent = `done in ${seconds(secs)}${p.quick ? ' (quick)' : ''}`;
           this.setData({
-            state: 'done',
             progress: 1,
             seconds: secs.toFixed(1),
             'figure-seconds': JSON.stringify(Object.fromEntries(Object.entries(p.figureSeconds).map(([f, s]) => [f, Number(s.toFixed(2))]))),
@@ -173,7 +189,7 @@ export class EkfFigures extends Widget {
         error: (e) => {
           u.progress.value = 0;
           u.stop.disabled = true;
-          this.fail(e, { keep: [u.run, u.quick.input] });
+          this.fail(e, { keep: [u.run, u.quick.input], run: 'figures' });
         },
       },
     );
@@ -242,4 +258,4 @@ export class EkfFigures extends Widget {
   }
 }
 
-customElements.get(FIGURES.tag) ?? customElements.define(FIGURES.tag, EkfFigures);
+defineElement(EkfFigures);

@@ -12,23 +12,27 @@
 import uPlot from 'uplot';
 import type { Bounds, ChapterNumbers, PrintedClaim } from '../../pkg/ekf_slam.js';
 import type { ClaimAndError, SeedPoolResult } from '../../pkg/runs/ekf_slam_runs.js';
+import type { LoopLabRuns, LoopLabSettings, LoopLapReadouts } from './api-types';
 import { initWasm, type Ekf } from './wasm';
-import { LOOP_LAB } from './attributes';
+import { LOOP_LAB, type AttributeValue } from './attributes';
 import { LoopLabView, type LoopFrame } from './labs';
 import { h, legend, metres, chartWidth, fitChart, swatch, choice, named, beaconNumber } from './ui';
 import { SteppedLabWidget } from './stepped';
-import { ellipsePath, strokeTrail, poseMarks, heatmap, colourBar, HEATMAP_GUTTER, type Viewport } from './draw';
-import { axis, chartCss, chartTitle, linearTicks, logTicks, snap125 } from './chart';
+import { ellipsePath, strokeTrail, poseMarks, heatmap, colourBar, HEATMAP_GUTTER, ELLIPSE_PROBABILITY, type Viewport } from './draw';
+import { axis, chartCss, linearTicks, logTicks, snap125 } from './chart';
 import { WorkerJob } from './worker-job';
+import { css, sizeCss, type ColourName } from './theme';
+import { defineElement } from './widget';
 
-const HONEST = '#7b3fb3';
-const ABLATED = '#e66101';
-/** The laps play can stop at the end of. */
-const STOP_LAPS = [1, 2] as const;
+/** The honest filter's colour and the diagonal-only one's (theme.ts). */
+const HONEST: ColourName = 'est';
+const ABLATED: ColourName = 'corr';
+/** The most laps whose ends play offers to stop at (the run's `laps` may be more). */
+const MAX_STOP_LAPS = 6;
 
 type Trail = { x: number[]; y: number[] };
 
-export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
+export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLabRuns> {
   static spec = LOOP_LAB;
   private trueTrail: Trail = { x: [], y: [] };
   /** The estimate's trail, cut where one step moved it further than driving can: a
@@ -54,7 +58,9 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
 
   private ui = {
     ablate: this.flagBox('Diagonal only (cut the correlations)'),
-    stops: STOP_LAPS.map((k) => this.flagBox(`lap ${k}`, `Stop at the end of lap ${k}`, true)),
+    /** A checkbox per lap end play can stop at, one per lap of the run (`laps`). */
+    stops: [] as { wrap: HTMLLabelElement; input: HTMLInputElement; lap: number }[],
+    stopGroup: h('div', { class: 'controls stops', role: 'group', 'aria-label': 'Stop at the end of a lap' }),
     map: h('canvas', { class: 'view', role: 'img', 'aria-label': 'map: true and estimated robot and beacons' }),
     heat: h('canvas', { class: 'view', role: 'img', 'aria-label': 'heatmap of the correlation matrix of Σ, blocks labelled pose and landmark numbers' }),
     bar: h('canvas', { class: 'view bar', 'aria-hidden': 'true' }),
@@ -78,23 +84,24 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
 
   protected css(): string {
     return `${chartCss}
+      ${sizeCss('map', 'chart')}
       .heatwrap { flex: 0 1 260px; min-width: 180px; }
       .heatwrap .bar, .heatwrap .scale { margin-left: ${HEATMAP_GUTTER}px; width: calc(100% - ${HEATMAP_GUTTER}px); }
-      .scale { display: flex; justify-content: space-between; font-size: 11px; color: var(--muted); }
+      .scale { display: flex; justify-content: space-between; font-size: 11px; color: var(--_muted); }
       .chart { margin-top: 2px; }
       .stops { display: inline-flex; flex-wrap: wrap; gap: 4px 10px; align-items: center; }
-      .pool { margin-top: 14px; border-top: 1px solid #e3e3ea; padding-top: 4px; }
+      .pool { margin-top: 14px; border-top: 1px solid var(--_rule); padding-top: 4px; }
       .pool-readouts div { white-space: normal; }
-      .sw.ring { border: 1.5px solid #111; border-radius: 50%; background: transparent; }
-      .chapter { color: var(--muted); }`;
+      .sw.ring { border: 1.5px solid var(--_truth); border-radius: 50%; background: transparent; }
+      .chapter { color: var(--_muted); }`;
   }
 
   protected layout(transport: HTMLElement[]): Node[] {
     const u = this.ui;
     return [
-      h('h3', {}, 'Loop lab — one Gaussian over robot and map'),
+      this.heading('Loop lab — one Gaussian over robot and map'),
       h('div', { class: 'controls' }, ...transport, u.ablate.wrap),
-      h('div', { class: 'controls stops', role: 'group', 'aria-label': 'Stop at the end of a lap' }, 'Stop at the end of', ...u.stops.map((s) => s.wrap)),
+      u.stopGroup,
       h(
         'div',
         { class: 'panes' },
@@ -109,13 +116,13 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
         ),
       ),
       u.readouts,
-      chartTitle('Pose σ over time'),
+      this.heading('Pose σ over time', 'chart-title'),
       u.chart,
-      h('div', { class: 'legend' }, swatch(HONEST, 'line', 'pose σ = √((σx² + σy²)/2)'), swatch('#99a', 'line', 'dashed: a lap’s end')),
+      h('div', { class: 'legend' }, swatch(css(HONEST), 'line', 'pose σ = √((σx² + σy²)/2)'), swatch(css('line-soft'), 'line', 'dashed: a lap’s end')),
       h(
         'div',
         { class: 'pool' },
-        chartTitle('Many seeds: claimed σ against actual error'),
+        this.heading('Many seeds: claimed σ against actual error', 'chart-title'),
         h('div', { class: 'controls' }, u.poolRun, h('label', {}, 'at the end of', u.poolLap), u.poolProgress, u.poolStatus),
         u.poolChart,
         u.poolLegend,
@@ -150,8 +157,28 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
     return ekf.defaultLoopSeed();
   }
 
+  /** One stop per lap of the run (up to MAX_STOP_LAPS), each on by default: exercise 4
+   * reads its numbers at the end of lap 1 and of lap 2. A box kept keeps its state. */
+  private layoutStops(): void {
+    const u = this.ui;
+    const laps = Math.min(MAX_STOP_LAPS, Math.max(1, Math.floor(this.num('laps'))));
+    const was = new Map(u.stops.map((s) => [s.lap, s.input.checked]));
+    u.stops = Array.from({ length: laps }, (_, i) => {
+      const lap = i + 1;
+      const box = this.flagBox(`lap ${lap}`, `Stop at the end of lap ${lap}`, was.get(lap) ?? true);
+      box.input.addEventListener('change', () => this.setData({ 'pause-steps': this.pauseSteps().join(',') }));
+      return { ...box, lap };
+    });
+    u.stopGroup.replaceChildren('Stop at the end of', ...u.stops.map((s) => s.wrap));
+    this.setData({ 'pause-steps': this.pauseSteps().join(',') });
+  }
+
+  protected lapsChanged(): void {
+    this.layoutStops();
+  }
+
   protected pauseSteps(): number[] {
-    return STOP_LAPS.filter((_, i) => this.ui.stops[i].input.checked).map((k) => k * this.stepsPerLap);
+    return this.ui.stops.filter((s) => s.input.checked).map((s) => s.lap * this.stepsPerLap);
   }
 
   protected async start(): Promise<void> {
@@ -159,7 +186,7 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
     u.poolRun.disabled = true;
     u.poolRun.addEventListener('click', () => this.runPool());
     u.poolLap.addEventListener('change', () => this.plotPool());
-    for (const s of u.stops) s.input.addEventListener('change', () => this.setData({ 'pause-steps': this.pauseSteps().join(',') }));
+    this.layoutStops();
     await super.start();
     const ekf = await initWasm();
     this.chapter = ekf.chapterNumbers();
@@ -170,17 +197,29 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
     this.poolWords.retry = `Press ${u.poolRun.textContent} to try again.`;
     u.poolLap.replaceChildren(...Array.from({ length: this.poolPlan.laps }, (_, i) => h('option', { value: i + 1 }, `lap ${i + 1}`)));
     u.poolRun.disabled = false;
-    this.setData({ 'pool-state': 'idle', 'default-seed': ekf.defaultLoopSeed() });
+    this.setData({ 'default-seed': ekf.defaultLoopSeed() });
   }
 
   protected createLab(ekf: Ekf): LoopLabView {
-    return new LoopLabView(ekf, { seed: this.seed, loopLength: this.loopLength, diagonalOnly: this.ui.ablate.input.checked });
+    return new LoopLabView(ekf, { seed: this.worldSeed, loopLength: this.straightLength, diagonalOnly: this.ui.ablate.input.checked });
+  }
+
+  protected inUse(name: string): AttributeValue | undefined {
+    return name === 'diagonal-only' ? this.ui.ablate.input.checked : super.inUse(name);
+  }
+
+  protected settings(): LoopLabSettings {
+    return { seed: this.worldSeed, straightLengthM: this.straightLength, diagonalOnly: this.ui.ablate.input.checked };
+  }
+
+  protected lapReadouts(f: LoopFrame): LoopLapReadouts {
+    return { claimedSigmaM: f.claimedSigma, mapRmseM: f.mapRmse, ratio: f.mapRmse / f.claimedSigma, poseSigmaM: f.poseSigma, landmarkCount: f.landmarkCount };
   }
 
   protected settled(): void {
-    this.setData({ 'diagonal-only': this.ui.ablate.input.checked, 'steps-per-lap': this.stepsPerLap, 'pause-steps': this.pauseSteps().join(',') });
+    this.setData({ 'diagonal-only': this.ui.ablate.input.checked, 'pause-steps': this.pauseSteps().join(',') });
     // The pool drawn belongs to the world of the lab's loop length, and rings its seed.
-    if (this.pool && this.pool.perSeed.length && this.poolWorld !== this.loopLength && !this.poolJob.running) this.runPool();
+    if (this.pool && this.pool.perSeed.length && this.poolWorld !== this.straightLength && !this.poolJob.running) this.runPool();
     else this.plotPool();
   }
 
@@ -263,25 +302,26 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
     const now = performance.now();
     if (full || now - this.lastCorrDraw > 100) {
       const c = this.lab.correlation();
-      heatmap(this.ui.heat, c.data, c.dim, Array.from(c.ids, beaconNumber));
-      colourBar(this.ui.bar);
+      heatmap(this.ui.heat, c.data, c.dim, this.theme, Array.from(c.ids, beaconNumber));
+      colourBar(this.ui.bar, this.theme);
       this.lastCorrDraw = now;
     }
     this.readouts(f);
     this.drawChart();
     // The base redraws in full when the element's size changes.
-    if (full) fitChart(this.poolChart, this.ui.poolChart, 280);
+    if (full) fitChart(this.poolChart, this.ui.poolChart, this.chartHeight(280));
   }
 
   private drawMap(f: LoopFrame): void {
     for (const m of f.landmarks) this.grow(m.x, m.y);
     const { ctx, v, world } = this.lapMap(this.ui.map, 0.8, this.extent ?? undefined);
-    strokeTrail(ctx, v, this.trueTrail, 'rgba(34,34,34,0.35)');
-    for (const t of this.estTrails) strokeTrail(ctx, v, t, 'rgba(123,63,179,0.45)');
-    for (const [x0, y0, x1, y1] of this.jumps) strokeTrail(ctx, v, { x: [x0, x1], y: [y0, y1] }, 'rgba(123,63,179,0.7)', 1, [3, 3]);
+    const th = this.theme;
+    strokeTrail(ctx, v, this.trueTrail, th.c('truth', 0.35));
+    for (const t of this.estTrails) strokeTrail(ctx, v, t, th.c(HONEST, 0.45));
+    for (const [x0, y0, x1, y1] of this.jumps) strokeTrail(ctx, v, { x: [x0, x1], y: [y0, y1] }, th.c(HONEST, 0.7), 1, [3, 3]);
 
     // True beacons: black squares, numbered as the heatmap's landmark blocks.
-    ctx.fillStyle = '#222';
+    ctx.fillStyle = th.c('truth');
     ctx.font = '10px system-ui, sans-serif';
     ctx.textAlign = 'left';
     ctx.textBaseline = 'bottom';
@@ -290,13 +330,14 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
       beaconLabel(ctx, v, bx, by, beaconNumber(j));
     });
     // Estimated landmarks with their 95% ellipses; measured this step in orange.
+    const k = this.ekf.chi2Quantile(2, ELLIPSE_PROBABILITY);
     const seen = new Set(f.seen);
     for (const m of f.landmarks) {
       const hot = seen.has(m.id);
-      ellipsePath(ctx, v, m.x, m.y, m.cxx, m.cxy, m.cyy);
-      ctx.fillStyle = hot ? 'rgba(230,97,1,0.12)' : 'rgba(123,63,179,0.10)';
+      ellipsePath(ctx, v, m.x, m.y, m.cxx, m.cxy, m.cyy, k);
+      ctx.fillStyle = hot ? th.c(ABLATED, 0.12) : th.c(HONEST, 0.1);
       ctx.fill();
-      ctx.strokeStyle = hot ? '#e66101' : '#7b3fb3';
+      ctx.strokeStyle = hot ? th.c('corr') : th.c('est');
       ctx.lineWidth = 1.2;
       ctx.stroke();
       ctx.beginPath();
@@ -307,12 +348,12 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
         ctx.beginPath();
         ctx.moveTo(v.x(f.pose.x), v.y(f.pose.y));
         ctx.lineTo(v.x(m.x), v.y(m.y));
-        ctx.strokeStyle = 'rgba(230,97,1,0.5)';
+        ctx.strokeStyle = th.c('corr', 0.5);
         ctx.lineWidth = 1;
         ctx.stroke();
       }
     }
-    poseMarks(ctx, v, f, 'rgba(123,63,179,0.18)');
+    poseMarks(ctx, v, f, k, th, th.c(HONEST, 0.18));
   }
 
   private readouts(f: LoopFrame): void {
@@ -338,7 +379,7 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
         : {}),
     });
     this.ui.readouts.replaceChildren(
-      h('div', {}, 'step ', h('b', {}, `${f.step}`), lapEnd ? ` (end of lap ${lapEnd})` : ` (lap ${f.laps.toFixed(2)})`, ...(lap !== undefined ? [chapter(`lap: ${lap} steps`)] : [])),
+      h('div', {}, 'step ', h('b', {}, `${f.step}`), lapEnd ? ` (end of lap ${lapEnd})` : ` (lap ${Math.max(0, f.laps).toFixed(2)})`, ...(lap !== undefined ? [chapter(`lap: ${lap} steps`)] : [])),
       h('div', {}, 'landmarks ', h('b', {}, `${f.landmarkCount}`), ` · dim Σ ${f.dim}`),
       h('div', {}, 'claimed map σ ', h('b', {}, map(f.claimedSigma)), ...(c ? [chapter(`after lap 1: ${metres(c.claimedSigmaM.chapter)}`)] : [])),
       h('div', {}, 'actual map RMSE ', h('b', {}, map(f.mapRmse)), ...(c ? [chapter(`after lap 1: ${metres(c.mapRmseM.chapter)}`)] : [])),
@@ -353,7 +394,7 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
         const ctx = u.ctx;
         const { top, height } = u.bbox;
         ctx.save();
-        ctx.strokeStyle = '#99a';
+        ctx.strokeStyle = this.theme.c('line-soft');
         ctx.setLineDash([4, 3]);
         ctx.lineWidth = devicePixelRatio;
         const max = u.scales.x.max ?? 0;
@@ -369,13 +410,13 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
       this.chart = new uPlot(
         {
           width: chartWidth(this.ui.chart, 200, 300),
-          height: 160,
+          height: this.chartHeight(160),
           scales: { x: { time: false }, y: { range: (_u, _min, max) => [0, max > 0 ? max * 1.08 : 1] } },
           axes: [
-            axis(`step (${this.lab?.world.dt ?? 0.1} s each)`, { splits: (min, max) => linearTicks(min, max, 5) }),
-            axis('pose σ (cm)', { size: 44, splits: (min, max) => linearTicks(min, max, 4) }),
+            axis(this.theme, `step (${this.lab?.world.dt ?? 0.1} s each)`, { splits: (min, max) => linearTicks(min, max, 5) }),
+            axis(this.theme, 'pose σ (cm)', { size: 44, splits: (min, max) => linearTicks(min, max, 4) }),
           ],
-          series: [{ label: 'step' }, { label: 'pose σ', stroke: HONEST, width: 1.5 }],
+          series: [{ label: 'step' }, { label: 'pose σ', stroke: this.theme.c(HONEST), width: 1.5 }],
           legend: { show: false },
           cursor: { show: false },
           hooks: { draw: [lapEnds] },
@@ -384,7 +425,7 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
         this.ui.chart,
       );
     } else {
-      fitChart(this.chart, this.ui.chart, 160, 200, 300);
+      fitChart(this.chart, this.ui.chart, this.chartHeight(160), 200, 300);
       this.chart.setData(this.sigmaSeries);
     }
   }
@@ -396,30 +437,30 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
 
   private runPool(): void {
     const u = this.ui;
-    const straightLengthM = this.loopLength;
+    const straightLengthM = this.straightLength;
     this.clearFault();
+    this.runStop('seedPool', 'a new pool started');
     u.poolRun.disabled = true;
     u.poolProgress.value = 0;
     u.poolStatus.textContent = `running ${this.poolPlan.seeds} seeds, honest and diagonal-only…`;
-    this.setData({ 'pool-state': 'running', 'pool-progress': 0 });
-    const t0 = performance.now();
+    this.runStart('seedPool');
     this.poolJob.start(
       { straightLengthM },
       {
         progress: ({ fraction, seedsDone }) => {
           u.poolProgress.value = fraction;
           u.poolStatus.textContent = `running: ${seedsDone} of ${this.poolPlan.seeds} seeds done…`;
-          this.setData({ 'pool-progress': fraction });
+          this.runProgress('seedPool', fraction);
         },
         done: (result) => {
           this.pool = result;
           this.poolWorld = straightLengthM;
           u.poolRun.disabled = false;
           u.poolProgress.value = 1;
-          const secs = (performance.now() - t0) / 1000;
+          const secs = this.runDone('seedPool', result);
           u.poolStatus.textContent = `${result.perSeed.length} seeds of a ${straightLengthM} m loop in ${secs.toFixed(1)} s`;
           this.plotPool();
-          this.setData({ 'pool-state': 'done', 'pool-progress': 1, 'pool-straight-length-m': straightLengthM });
+          this.setData({ 'pool-straight-length-m': straightLengthM });
           const p = result.pooled[Number(u.poolLap.value) - 1];
           if (p)
             this.announce(
@@ -429,8 +470,7 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
         error: (e) => {
           u.poolRun.disabled = false;
           u.poolProgress.value = 0;
-          this.setData({ 'pool-state': 'error' });
-          this.fail(e, { keep: [u.poolRun], todo: this.poolWords.retry });
+          this.fail(e, { keep: [u.poolRun], todo: this.poolWords.retry, run: 'seedPool' });
         },
       },
     );
@@ -441,13 +481,20 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
     this.poolJob.stop();
   }
 
+  protected themeChanged(): void {
+    this.chart?.destroy();
+    this.chart = null;
+    this.draw(true);
+    this.plotPool();
+  }
+
   protected suspend(): void {
     super.suspend();
     if (this.poolJob.running) {
       this.poolJob.stop();
       this.ui.poolRun.disabled = false;
       this.ui.poolStatus.textContent = 'stopped: the lab left the page';
-      this.setData({ 'pool-state': this.pool ? 'done' : 'idle' });
+      this.runStop('seedPool', 'the element left the page');
     }
   }
 
@@ -472,7 +519,7 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
     const ablated = column();
     const mine = column();
     const who: (string | null)[] = xs.map(() => null);
-    const seed = this.seed;
+    const seed = this.worldSeed;
     for (const { seed: s, e } of rows) {
       for (const [filter, c, col] of [
         ['honest', e.honest, honest],
@@ -487,19 +534,20 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
     const line = (k: number) => xs.map((x) => (x === lo || x === hi ? k * x : null));
     const data: uPlot.AlignedData = [xs, honest, ablated, mine, line(1), line(10)];
     const ticks = (min: number, max: number) => logTicks(min, max);
+    const th = this.theme;
     const dot = (colour: string): uPlot.Series => ({ stroke: colour, paths: () => null, points: { show: true, size: 7, fill: colour, stroke: colour } });
     const opts: uPlot.Options = {
       width: chartWidth(u.poolChart),
-      height: 280,
+      height: this.chartHeight(280),
       scales: { x: { time: false, distr: 3, range: [lo, hi] }, y: { distr: 3, range: [lo, hi] } },
-      axes: [axis('claimed map σ (cm)', { splits: ticks }), axis('actual map RMSE (cm)', { size: 44, splits: ticks })],
+      axes: [axis(th, 'claimed map σ (cm)', { splits: ticks }), axis(th, 'actual map RMSE (cm)', { size: 44, splits: ticks })],
       series: [
         { label: 'claimed σ' },
-        { label: 'honest', ...dot(HONEST) },
-        { label: 'diagonal only', ...dot(ABLATED) },
-        { label: `seed ${seed}`, stroke: '#111', paths: () => null, points: { show: true, size: 13, width: 1.5, stroke: '#111', fill: 'transparent' } },
-        { label: 'y = x', stroke: '#556', width: 1, spanGaps: true, points: { show: false } },
-        { label: 'y = 10x', stroke: '#99a', width: 1, dash: [4, 4], spanGaps: true, points: { show: false } },
+        { label: 'honest', ...dot(th.c(HONEST)) },
+        { label: 'diagonal only', ...dot(th.c(ABLATED)) },
+        { label: `seed ${seed}`, stroke: th.c('truth'), paths: () => null, points: { show: true, size: 13, width: 1.5, stroke: th.c('truth'), fill: 'transparent' } },
+        { label: 'y = x', stroke: th.c('line'), width: 1, spanGaps: true, points: { show: false } },
+        { label: 'y = 10x', stroke: th.c('line-soft'), width: 1, dash: [4, 4], spanGaps: true, points: { show: false } },
       ],
       legend: { show: false },
       cursor: { drag: { x: false, y: false }, points: { show: false } },
@@ -516,11 +564,11 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
     this.poolChart = new uPlot(opts, data, u.poolChart);
     const seeds = rows.map((s) => s.seed);
     u.poolLegend.replaceChildren(
-      swatch(HONEST, 'box', 'honest filter, one seed'),
-      swatch(ABLATED, 'box', 'diagonal only, the same seed'),
+      swatch(css(HONEST), 'box', 'honest filter, one seed'),
+      swatch(css(ABLATED), 'box', 'diagonal only, the same seed'),
       ...(seeds.includes(seed) ? [h('span', {}, h('span', { class: 'sw ring' }), `ringed: seed ${seed}, the lab’s`)] : []),
-      swatch('#556', 'line', 'y = x: the error is what it claims'),
-      swatch('#99a', 'line', 'dashed: y = 10x'),
+      swatch(css('line'), 'line', 'y = x: the error is what it claims'),
+      swatch(css('line-soft'), 'line', 'dashed: y = 10x'),
     );
     if (!pooled) return;
     const ratios = (pick: (e: (typeof rows)[number]['e']) => ClaimAndError) => rows.map(({ e }) => pick(e).ratio).sort((a, b) => a - b);
@@ -540,8 +588,8 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame> {
         : [];
     u.poolReadouts.replaceChildren(
       h('div', {}, `Pooled over ${pooled.seeds} seeds at the end of lap ${lap} (step ${lap * r.stepsPerLap}):`),
-      h('div', {}, h('span', { class: 'sw', style: `background:${HONEST}` }), 'honest ', ...claim(pooled.honest, 2), ` (${spread(ratios((e) => e.honest))})`, ...printed(this.chapter?.honest, 1)),
-      h('div', {}, h('span', { class: 'sw', style: `background:${ABLATED}` }), 'diagonal only ', ...claim(pooled.ablated, 1), ` (${spread(ratios((e) => e.ablated))})`, ...printed(this.chapter?.ablated, 0)),
+      h('div', {}, h('span', { class: 'sw', style: `background:${css(HONEST)}` }), 'honest ', ...claim(pooled.honest, 2), ` (${spread(ratios((e) => e.honest))})`, ...printed(this.chapter?.honest, 1)),
+      h('div', {}, h('span', { class: 'sw', style: `background:${css(ABLATED)}` }), 'diagonal only ', ...claim(pooled.ablated, 1), ` (${spread(ratios((e) => e.ablated))})`, ...printed(this.chapter?.ablated, 0)),
     );
     this.setData({
       'pool-lap': lap,
@@ -565,10 +613,10 @@ function beaconLabel(ctx: CanvasRenderingContext2D, v: Viewport, x: number, y: n
 
 function mapLegend(): HTMLElement {
   return legend(
-    ['#222', 'truth (robot ▲, beacons ■ numbered)'],
-    ['#7b3fb3', 'estimate with 95% ellipses; dashed: a correction’s jump'],
-    ['#e66101', 'measured this step'],
+    [css('truth'), 'truth (robot ▲, beacons ■ numbered)'],
+    [css('est'), 'estimate with 95% ellipses; dashed: a correction’s jump'],
+    [css('corr'), 'measured this step'],
   );
 }
 
-customElements.get(LOOP_LAB.tag) ?? customElements.define(LOOP_LAB.tag, EkfLoopLab);
+defineElement(EkfLoopLab);

@@ -13,24 +13,26 @@
 // Attributes: NEES_CHART in attributes.ts.
 import uPlot from 'uplot';
 import type { LoopLengthSweepResult } from '../../pkg/runs/ekf_slam_runs.js';
-import { NEES_CHART, definitionOf, rangeOf } from './attributes';
+import { NEES_CHART, definitionOf, rangeOf, type AttributeValue } from './attributes';
 import { LINEARIZATIONS, type Linearization, type NeesResult } from './labs';
 import { h, slider, checkbox, choice, swatch, chartWidth, fitChart, reducedMotion, named } from './ui';
-import { axis, chartCss, chartTitle, edgeLabels, linearTicks, logTicks, withLogMarks } from './chart';
+import { axis, chartCss, edgeLabels, linearTicks, logTicks, withLogMarks } from './chart';
 import { initWasm, type Ekf } from './wasm';
-import { Widget } from './widget';
+import { Widget, defineElement } from './widget';
+import type { NeesChartRuns, NeesChartSettings } from './api-types';
 import { WorkerJob } from './worker-job';
+import { css, sizeCss, type ColourName } from './theme';
 
-const MEAN = '#7b3fb3';
-const SINGLE = '#e66101';
+const MEAN: ColourName = 'est';
+const SINGLE: ColourName = 'corr';
 // The band of half the width: a colour of its own, apart from every filter's curve.
-const HALF = '#8c510a';
+const HALF: ColourName = 'half';
 
 /** How each filter is named and drawn; the standard filter keeps the single chart's colour. */
-const VARIANT: Record<Linearization, { name: string; short: string; colour: string; attr: string }> = {
+const VARIANT: Record<Linearization, { name: string; short: string; colour: ColourName; attr: string }> = {
   standard: { name: 'standard EKF', short: 'standard', colour: MEAN, attr: 'standard' },
-  firstEstimates: { name: 'first estimates (FEJ)', short: 'FEJ', colour: '#2a9d8f', attr: 'first-estimates' },
-  rightInvariant: { name: 'right-invariant EKF', short: 'invariant', colour: '#2166ac', attr: 'right-invariant' },
+  firstEstimates: { name: 'first estimates (FEJ)', short: 'FEJ', colour: 'cand', attr: 'first-estimates' },
+  rightInvariant: { name: 'right-invariant EKF', short: 'invariant', colour: 'anti', attr: 'right-invariant' },
 };
 
 /** The chart's y-range per view, the same at every loop length so two lengths compare at
@@ -45,9 +47,9 @@ const pct = (f: number) => `${(100 * f).toFixed(0)}%`;
 
 /** The widget's default M: with other runs chosen, its band is drawn beside theirs. */
 const DEFAULT_RUNS = definitionOf(NEES_CHART, 'runs')!.default as number;
-const REFERENCE = '#8a8a99';
+const REFERENCE: ColourName = 'line-soft';
 
-export class EkfNeesChart extends Widget {
+export class EkfNeesChart extends Widget<NeesChartRuns> {
   static spec = NEES_CHART;
 
   private ekf: Ekf | null = null;
@@ -93,10 +95,12 @@ export class EkfNeesChart extends Widget {
 
   protected css(): string {
     return `${chartCss}
+      ${sizeCss('chart')}
       .variants table { max-width: 560px; margin: 4px 0 8px; }
       .variants th:first-child, .variants td:first-child { text-align: left; white-space: nowrap; }
-      .rule { font-size: 13px; margin: 6px 0; padding: 4px 8px; border-left: 3px solid ${MEAN}; background: #f7f3fb; }
-      .sweep { margin-top: 14px; border-top: 1px solid #e3e3ea; padding-top: 4px; }
+      .rule { font-size: 13px; margin: 6px 0; padding: 4px 8px; border-left: 3px solid ${css(MEAN)}; background: var(--_tint); }
+      .rule:empty { display: none; }
+      .sweep { margin-top: 14px; border-top: 1px solid var(--_rule); padding-top: 4px; }
       .sweep-readouts div { white-space: normal; }
       .readouts button { min-height: 26px; padding: 1px 8px; margin-left: 6px; }`;
   }
@@ -104,8 +108,8 @@ export class EkfNeesChart extends Widget {
   protected async start(): Promise<void> {
     const u = this.ui;
     this.readSettings();
-    this.root.append(
-      h('h3', {}, `NEES — is the filter as sure as it claims?`),
+    this.box.append(
+      this.heading('NEES — is the filter as sure as it claims?'),
       h(
         'div',
         { class: 'controls' },
@@ -128,7 +132,7 @@ export class EkfNeesChart extends Widget {
       h(
         'div',
         { class: 'sweep' },
-        chartTitle('Sweep loop lengths: where does the mean leave the band and stay out?'),
+        this.heading('Sweep loop lengths: where does the mean leave the band and stay out?', 'chart-title'),
         h('div', { class: 'controls' }, u.sweepRun, h('label', {}, 'Batches', u.sweepBatches), u.sweepProgress, u.sweepStatus),
         u.sweepChart,
         u.sweepLegend,
@@ -153,7 +157,10 @@ export class EkfNeesChart extends Widget {
     if (!QUICK_BATCHES.includes(b)) u.sweepBatches.append(h('option', { value: b }, `${b} (the figure table’s)`));
     u.sweepBatches.value = String(b);
     u.run.addEventListener('click', () => this.run());
-    u.length.input.addEventListener('change', () => this.run());
+    u.length.input.addEventListener('change', () => {
+      this.setData({ 'straight-length-m': this.lengthValue });
+      this.run();
+    });
     for (const field of [u.runs, u.seed]) field.addEventListener('change', () => this.fieldChanged(field));
     u.compare.input.addEventListener('change', () => this.run());
     u.mode.addEventListener('change', () => this.plot());
@@ -163,19 +170,21 @@ export class EkfNeesChart extends Widget {
     });
     u.sweepRun.addEventListener('click', () => this.runSweep());
     this.onResize(() => {
-      fitChart(this.chart, u.chart, 280);
-      fitChart(this.sweepCharts[0], u.sweepChart, 240);
-      fitChart(this.sweepCharts[1], u.outChart, 170);
+      fitChart(this.chart, u.chart, this.chartHeight(280));
+      fitChart(this.sweepCharts[0], u.sweepChart, this.chartHeight(240));
+      fitChart(this.sweepCharts[1], u.outChart, this.chartHeight(170));
     });
-    this.setAttribute('data-state', 'idle');
-    this.setData({ 'straight-length-m': this.loopLength, 'sweep-state': 'idle' });
+    this.setData({ 'straight-length-m': this.lengthValue });
     // A Monte Carlo is not an animation, but it is work the reader did not ask for:
     // it starts by itself only when the page asks (autorun) and motion is welcome.
-    this.autorun();
+    this.startAutorun();
   }
 
-  private autorun(): void {
-    if (this.flag('autorun') && !reducedMotion()) this.run();
+  private startAutorun(): void {
+    if (!this.flag('autorun')) return;
+    // Under reduced motion the page's autorun waits for the reader, who is told so.
+    if (reducedMotion()) this.ui.status.textContent = 'Not started by itself: your system asks for reduced motion. Press Run Monte Carlo.';
+    else this.run();
   }
 
   /** The settings into their controls. */
@@ -205,44 +214,65 @@ export class EkfNeesChart extends Widget {
 
   private describe(): void {
     this.ui.note.textContent = `Each run draws its own true start pose from the filter's prior and its own motion and sensor noise; the filter
-         assumes exactly that noise. A consistent filter's NEES is χ²(3): its mean over ${this.runs} runs should stay
+         assumes exactly that noise. A consistent filter's NEES is χ²(3): its mean over ${this.runCount} runs should stay
          inside the narrow band. “Compare linearizations” drives the same runs (same seeds, so the same
          trajectories and noise) with first-estimates Jacobians and with the right-invariant EKF as well.`;
   }
 
   protected settingChanged(name: string): void {
     this.readSettings();
-    if (name === 'straight-length-m') this.setData({ 'straight-length-m': this.loopLength });
+    if (name === 'straight-length-m') this.setData({ 'straight-length-m': this.lengthValue });
     if (name === 'runs') this.describe();
     if (name === 'mode') this.plot();
-    else if (name === 'autorun') this.autorun();
+    else if (name === 'autorun') this.startAutorun();
     // A Monte Carlo already drawn (or running) is redone with the new setting.
     else if (this.results.length || this.job.running) this.run();
   }
 
-  private get runs(): number {
+  private get runCount(): number {
     return Number(this.ui.runs.value);
   }
 
-  private get seed(): number {
+  private get seedValue(): number {
     return Number(this.ui.seed.value);
   }
 
-  private get loopLength(): number {
+  private get lengthValue(): number {
     return Number(this.ui.length.input.value);
+  }
+
+  protected inUse(name: string): AttributeValue | undefined {
+    const u = this.ui;
+    const values: Record<string, AttributeValue> = {
+      'straight-length-m': this.lengthValue,
+      runs: this.runCount,
+      seed: this.seedValue,
+      mode: u.mode.value,
+      compare: u.compare.input.checked,
+    };
+    return values[name];
+  }
+
+  protected settings(): NeesChartSettings {
+    return { seed: this.seedValue, straightLengthM: this.lengthValue, runs: this.runCount, linearizations: this.linearizations() };
+  }
+
+  /** The filters a Monte Carlo drives: the standard one, or all three to compare. */
+  private linearizations(): Linearization[] {
+    return this.ui.compare.input.checked ? [...LINEARIZATIONS] : ['standard'];
   }
 
   protected suspend(): void {
     if (this.job.running) {
       this.job.stop();
       this.ui.status.textContent = 'stopped: the chart left the page';
-      this.setAttribute('data-state', this.results.length ? 'done' : 'idle');
+      this.runStop('monteCarlo', 'the element left the page');
     }
     if (this.sweepJob.running) {
       this.sweepJob.stop();
       this.ui.sweepRun.disabled = false;
       this.ui.sweepStatus.textContent = 'stopped: the chart left the page';
-      this.setData({ 'sweep-state': this.sweep ? 'stopped' : 'idle' });
+      this.runStop('loopSweep', 'the element left the page');
     }
   }
 
@@ -251,25 +281,29 @@ export class EkfNeesChart extends Widget {
     this.sweepJob.stop();
   }
 
+  protected themeChanged(): void {
+    this.plot();
+    this.plotSweep();
+  }
+
   private run(): void {
-    const loopLength = this.loopLength;
-    const runs = this.runs;
-    const seed = this.seed;
+    const loopLength = this.lengthValue;
+    const runs = this.runCount;
+    const seed = this.seedValue;
     this.clearFault();
-    const linearizations: Linearization[] = this.ui.compare.input.checked ? [...LINEARIZATIONS] : ['standard'];
+    const linearizations = this.linearizations();
     const k = linearizations.length;
     const what = k > 1 ? `${runs} runs × ${k} filters` : `${runs} runs`;
-    this.setAttribute('data-state', 'running');
-    this.setAttribute('data-progress', '0');
+    this.runStop('monteCarlo', 'a new Monte Carlo started');
+    this.runStart('monteCarlo');
     this.ui.progress.value = 0;
     this.ui.status.textContent = `running ${what}…`;
-    const t0 = performance.now();
     this.job.start(
       { seed, loopLength, runs, linearizations },
       {
         progress: ({ fraction }) => {
           this.ui.progress.value = fraction;
-          this.setAttribute('data-progress', String(fraction));
+          this.runProgress('monteCarlo', fraction);
           if (k > 1) {
             const i = Math.min(k - 1, Math.floor(fraction * k));
             this.ui.status.textContent = `running ${what}: ${VARIANT[linearizations[i]].name}…`;
@@ -279,11 +313,10 @@ export class EkfNeesChart extends Widget {
           this.results = results;
           this.shown = { runs, loopLength, seed };
           this.ui.progress.value = 1;
-          const secs = (performance.now() - t0) / 1000;
-          this.setData({ 'loop-length': loopLength, runs, seed, seconds: secs.toFixed(2) });
+          this.setData({ 'loop-length': loopLength, runs, seed });
+          const secs = this.runDone('monteCarlo', results);
           this.ui.status.textContent = `${what} of a ${loopLength} m loop in ${secs.toFixed(1)} s`;
           this.plot();
-          this.setAttribute('data-state', 'done');
           const r = results[0];
           const whose = k > 1 ? `The ${VARIANT[r.linearization].name}’s mean NEES` : 'The mean NEES';
           this.announce(
@@ -294,17 +327,11 @@ export class EkfNeesChart extends Widget {
         // The controls stay: another run is the way out.
         error: (e) => {
           this.ui.progress.value = 0;
-          this.removeAttribute('data-progress');
           const u = this.ui;
-          this.fail(e, { keep: [u.run, u.length.input, u.runs, u.seed, u.compare.input, u.mode, u.sweepRun, u.sweepBatches] });
+          this.fail(e, { keep: [u.run, u.length.input, u.runs, u.seed, u.compare.input, u.mode, u.sweepRun, u.sweepBatches], run: 'monteCarlo' });
         },
       },
     );
-  }
-
-  /** The first step of the last third of n steps: the rule reads the last ⌊n/3⌋. */
-  private static lastThirdStart(n: number): number {
-    return n - Math.floor(n / 3) + 1;
   }
 
   private plot(): void {
@@ -317,6 +344,7 @@ export class EkfNeesChart extends Widget {
     const single = u.mode.value === 'single';
     const compared = rs.length > 1;
     const n = r.steps.length;
+    const th = this.theme;
     const flat = (v: number) => new Float64Array(n).fill(v);
     const [lo, hi] = r.band;
     const [slo, shi] = r.singleBand;
@@ -329,23 +357,23 @@ export class EkfNeesChart extends Widget {
     const bands: uPlot.Band[] = [];
     if (single) {
       series.push(
-        { label: `single-run band`, stroke: 'rgba(230,97,1,0.5)', width: 1, dash: [4, 3] },
-        { label: 'single hi', stroke: 'rgba(230,97,1,0.5)', width: 1, dash: [4, 3] },
+        { label: `single-run band`, stroke: th.c(SINGLE, 0.5), width: 1, dash: [4, 3] },
+        { label: 'single hi', stroke: th.c(SINGLE, 0.5), width: 1, dash: [4, 3] },
       );
       data.push(flat(slo), flat(shi));
-      bands.push({ series: [2, 1], fill: 'rgba(230,97,1,0.10)' });
+      bands.push({ series: [2, 1], fill: th.c(SINGLE, 0.1) });
     }
     series.push(
-      { label: `${runs}-run band`, stroke: 'rgba(123,63,179,0.6)', width: 1 },
-      { label: 'band hi', stroke: 'rgba(123,63,179,0.6)', width: 1 },
+      { label: `${runs}-run band`, stroke: th.c(MEAN, 0.6), width: 1 },
+      { label: 'band hi', stroke: th.c(MEAN, 0.6), width: 1 },
     );
     data.push(flat(lo), flat(hi));
     const b0 = data.length - 2;
-    bands.push({ series: [b0 + 1, b0], fill: 'rgba(123,63,179,0.16)' });
+    bands.push({ series: [b0 + 1, b0], fill: th.c(MEAN, 0.16) });
     if (!single) {
       series.push(
-        { label: `${halfRuns}-run band`, stroke: HALF, width: 2, dash: [6, 4] },
-        { label: 'half hi', stroke: HALF, width: 2, dash: [6, 4] },
+        { label: `${halfRuns}-run band`, stroke: th.c(HALF), width: 2, dash: [6, 4] },
+        { label: 'half hi', stroke: th.c(HALF), width: 2, dash: [6, 4] },
       );
       data.push(flat(hlo), flat(hhi));
     }
@@ -353,8 +381,8 @@ export class EkfNeesChart extends Widget {
     const reference = runs !== DEFAULT_RUNS ? (Array.from(ekf.NeesLab.meanBand(DEFAULT_RUNS)) as [number, number]) : null;
     if (reference) {
       series.push(
-        { label: `${DEFAULT_RUNS}-run band`, stroke: REFERENCE, width: 1, dash: [1, 3] },
-        { label: 'reference hi', stroke: REFERENCE, width: 1, dash: [1, 3] },
+        { label: `${DEFAULT_RUNS}-run band`, stroke: th.c(REFERENCE), width: 1, dash: [1, 3] },
+        { label: 'reference hi', stroke: th.c(REFERENCE), width: 1, dash: [1, 3] },
       );
       data.push(flat(reference[0]), flat(reference[1]));
     }
@@ -362,19 +390,20 @@ export class EkfNeesChart extends Widget {
     // the curves coincide (early on, before the linearization error has built up).
     const curves = single ? [] : [...rs.slice(1), r];
     if (single) {
-      series.push({ label: 'NEES, run 1', stroke: SINGLE, width: 1.5 });
+      series.push({ label: 'NEES, run 1', stroke: th.c(SINGLE), width: 1.5 });
       data.push(r.single);
     } else {
       for (const v of curves) {
-        series.push({ label: `mean NEES, ${VARIANT[v.linearization].name}`, stroke: VARIANT[v.linearization].colour, width: 2 });
+        series.push({ label: `mean NEES, ${VARIANT[v.linearization].name}`, stroke: th.c(VARIANT[v.linearization].colour), width: 2 });
         data.push(v.mean);
       }
     }
-    const third = EkfNeesChart.lastThirdStart(n);
+    // The first step of the rule's last third (the package's: the last ⌊n/3⌋ steps).
+    const third = ekf.lastThirdStart(n);
     const range = single ? Y_RANGE.single : Y_RANGE.mean;
     const marks = single ? [slo, shi] : [lo, hi];
     const mantissas = single ? [1] : [1, 3];
-    const edges = edgeLabels(marks);
+    const edges = edgeLabels(th, marks);
     // The rule's last third, shaded behind the curves, and the mean's last step inside.
     const behind = (p: uPlot) => {
       if (single) return;
@@ -382,9 +411,9 @@ export class EkfNeesChart extends Widget {
       const { top, height, left, width } = p.bbox;
       const x0 = p.valToPos(third, 'x', true);
       ctx.save();
-      ctx.fillStyle = 'rgba(20,20,40,0.05)';
+      ctx.fillStyle = th.c('fg', 0.05);
       ctx.fillRect(x0, top, left + width - x0, height);
-      ctx.fillStyle = '#556';
+      ctx.fillStyle = th.c('line');
       ctx.font = `${11 * devicePixelRatio}px system-ui, sans-serif`;
       ctx.textAlign = 'right';
       ctx.textBaseline = 'top';
@@ -397,7 +426,7 @@ export class EkfNeesChart extends Widget {
       const { top, height } = p.bbox;
       const x = Math.round(p.valToPos(r.lastInsideStep, 'x', true));
       ctx.save();
-      ctx.strokeStyle = '#333';
+      ctx.strokeStyle = th.c('fg');
       ctx.setLineDash([2 * devicePixelRatio, 2 * devicePixelRatio]);
       ctx.lineWidth = devicePixelRatio;
       ctx.beginPath();
@@ -432,11 +461,11 @@ export class EkfNeesChart extends Widget {
     this.chart = new uPlot(
       {
         width: chartWidth(u.chart),
-        height: 280,
+        height: this.chartHeight(280),
         scales: { x: { time: false }, y: { distr: 3, range: [range[0], range[1]] } },
         axes: [
-          axis(`step (${this.shown.loopLength} m loop)`, { splits: (a, b) => linearTicks(a, b, 6) }),
-          axis('pose NEES', { size: 46, splits: (a, b) => withLogMarks(logTicks(a, b, mantissas), marks, 1.3), values: edges.label }),
+          axis(th, `step (${this.shown.loopLength} m loop)`, { splits: (a, b) => linearTicks(a, b, 6) }),
+          axis(th, 'pose NEES', { size: 46, splits: (a, b) => withLogMarks(logTicks(a, b, mantissas), marks, 1.3), values: edges.label }),
         ],
         series,
         bands,
@@ -451,18 +480,18 @@ export class EkfNeesChart extends Widget {
     u.legend.replaceChildren(
       ...(single
         ? [
-            swatch(SINGLE, 'line', 'NEES of run 1'),
-            swatch('rgba(230,97,1,0.25)', 'box', `single-run 95% band [${slo.toFixed(2)}, ${shi.toFixed(2)}]`),
+            swatch(css(SINGLE), 'line', 'NEES of run 1'),
+            swatch(css(SINGLE, 0.25), 'box', `single-run 95% band [${slo.toFixed(2)}, ${shi.toFixed(2)}]`),
           ]
-        : rs.map((v) => swatch(VARIANT[v.linearization].colour, 'line', meanName(v.linearization)))),
-      swatch('rgba(123,63,179,0.3)', 'box', `${runs}-run 95% band [${lo.toFixed(2)}, ${hi.toFixed(2)}]`),
-      ...(reference ? [swatch(REFERENCE, 'line', `dotted: the ${DEFAULT_RUNS}-run band [${reference[0].toFixed(2)}, ${reference[1].toFixed(2)}]`)] : []),
+        : rs.map((v) => swatch(css(VARIANT[v.linearization].colour), 'line', meanName(v.linearization)))),
+      swatch(css(MEAN, 0.3), 'box', `${runs}-run 95% band [${lo.toFixed(2)}, ${hi.toFixed(2)}]`),
+      ...(reference ? [swatch(css(REFERENCE), 'line', `dotted: the ${DEFAULT_RUNS}-run band [${reference[0].toFixed(2)}, ${reference[1].toFixed(2)}]`)] : []),
       ...(single
         ? []
         : [
-            swatch(HALF, 'line', `dashed: the ${halfRuns}-run band [${hlo.toFixed(2)}, ${hhi.toFixed(2)}], half as wide`),
-            swatch('rgba(20,20,40,0.15)', 'box', `shaded: the last third, steps ${third}–${n}`),
-            ...(r.lastInsideStep !== undefined ? [swatch('#333', 'line', `dotted: the ${compared ? `${VARIANT[r.linearization].name}’s ` : ''}mean’s last step inside, ${r.lastInsideStep}`)] : []),
+            swatch(css(HALF), 'line', `dashed: the ${halfRuns}-run band [${hlo.toFixed(2)}, ${hhi.toFixed(2)}], half as wide`),
+            swatch(css('fg', 0.15), 'box', `shaded: the last third, steps ${third}–${n}`),
+            ...(r.lastInsideStep !== undefined ? [swatch(css('fg'), 'line', `dotted: the ${compared ? `${VARIANT[r.linearization].name}’s ` : ''}mean’s last step inside, ${r.lastInsideStep}`)] : []),
           ]),
     );
     for (const a of this.readoutAttrs) this.removeAttribute(a);
@@ -547,7 +576,7 @@ export class EkfNeesChart extends Widget {
             h(
               'tr',
               {},
-              h('td', {}, swatch(VARIANT[v.linearization].colour, 'line', VARIANT[v.linearization].name)),
+              h('td', {}, swatch(css(VARIANT[v.linearization].colour), 'line', VARIANT[v.linearization].name)),
               h('td', {}, pct(v.insideFraction)),
               h('td', {}, v.lastThirdMean.toFixed(2)),
               h('td', {}, v.staysOut ? 'yes' : 'no'),
@@ -562,14 +591,14 @@ export class EkfNeesChart extends Widget {
 
   private runSweep(): void {
     const u = this.ui;
-    const runs = this.runs;
-    const seed = this.seed;
+    const runs = this.runCount;
+    const seed = this.seedValue;
     const batches = Number(u.sweepBatches.value);
     this.clearFault();
     u.sweepRun.disabled = true;
     u.sweepProgress.value = 0;
     this.sweep = null;
-    this.setData({ 'sweep-state': 'running', 'sweep-progress': 0 });
+    this.runStart('loopSweep');
     const t0 = performance.now();
     const elapsed = () => `${((performance.now() - t0) / 1000).toFixed(1)} s`;
     u.sweepStatus.textContent = `running ${batches} batches of ${runs} runs at every loop length…`;
@@ -578,7 +607,7 @@ export class EkfNeesChart extends Widget {
       {
         progress: ({ fraction, partial }) => {
           u.sweepProgress.value = fraction;
-          this.setData({ 'sweep-progress': fraction });
+          this.runProgress('loopSweep', fraction);
           if (partial) {
             this.sweep = partial;
             this.plotSweep();
@@ -592,7 +621,7 @@ export class EkfNeesChart extends Widget {
           u.sweepProgress.value = 1;
           u.sweepStatus.textContent = `${result.points.length} loop lengths × ${result.batches} batches of ${result.runs} runs in ${elapsed()}`;
           this.plotSweep();
-          this.setData({ 'sweep-state': 'done', 'sweep-progress': 1 });
+          this.runDone('loopSweep', result);
           this.announce(
             `Sweep done. ${result.shortestLeavingLoopM === undefined ? 'The median batch never leaves the band and stays out.' : `The median batch leaves the band and stays out from ${result.shortestLeavingLoopM} m.`}`,
           );
@@ -600,8 +629,7 @@ export class EkfNeesChart extends Widget {
         error: (e) => {
           u.sweepRun.disabled = false;
           u.sweepProgress.value = 0;
-          this.setData({ 'sweep-state': 'error' });
-          this.fail(e, { keep: [u.run, u.length.input, u.runs, u.seed, u.compare.input, u.mode, u.sweepRun, u.sweepBatches] });
+          this.fail(e, { keep: [u.run, u.length.input, u.runs, u.seed, u.compare.input, u.mode, u.sweepRun, u.sweepBatches], run: 'loopSweep' });
         },
       },
     );
@@ -620,7 +648,8 @@ export class EkfNeesChart extends Widget {
     const values = s.points.flatMap((p) => [p.lastThirdMean.min, p.lastThirdMean.max]);
     const yr: [number, number] = [Math.min(1.5, Math.min(...values) / 1.1), Math.max(20, Math.max(...values) * 1.1)];
     const xr = (_u: uPlot, min: number, max: number): uPlot.Range.MinMax => [Math.min(min, ls[0]), Math.max(max, ls[ls.length - 1])];
-    const xAxis = () => axis('loop length (m)', { splits: (a, b) => linearTicks(a, b, 7) });
+    const th = this.theme;
+    const xAxis = () => axis(th, 'loop length (m)', { splits: (a, b) => linearTicks(a, b, 7) });
     const vline = (x: number | undefined, colour: string) => (p: uPlot) => {
       if (x === undefined) return;
       const ctx = p.ctx;
@@ -638,30 +667,30 @@ export class EkfNeesChart extends Widget {
     };
     const median = s.medianLeavingLoopM;
     const shortest = s.shortestLeavingLoopM;
-    const edges = edgeLabels([lo, hi]);
+    const edges = edgeLabels(th, [lo, hi]);
     const meanOpts: uPlot.Options = {
       width: chartWidth(u.sweepChart),
-      height: 240,
+      height: this.chartHeight(240),
       scales: { x: { time: false, range: xr }, y: { distr: 3, range: yr } },
-      axes: [xAxis(), axis('last-third mean NEES', { size: 46, splits: (a, b) => withLogMarks(logTicks(a, b, [1, 2, 5]), [lo, hi], 1.3), values: edges.label })],
+      axes: [xAxis(), axis(th, 'last-third mean NEES', { size: 46, splits: (a, b) => withLogMarks(logTicks(a, b, [1, 2, 5]), [lo, hi], 1.3), values: edges.label })],
       series: [
         { label: 'loop length' },
-        { label: 'min', stroke: 'rgba(123,63,179,0.25)', width: 1, points: { show: false } },
-        { label: 'max', stroke: 'rgba(123,63,179,0.25)', width: 1, points: { show: false } },
-        { label: 'q1', stroke: 'rgba(123,63,179,0.45)', width: 1, points: { show: false } },
-        { label: 'q3', stroke: 'rgba(123,63,179,0.45)', width: 1, points: { show: false } },
-        { label: 'band lo', stroke: 'rgba(60,60,80,0.6)', width: 1, points: { show: false } },
-        { label: 'band hi', stroke: 'rgba(60,60,80,0.6)', width: 1, points: { show: false } },
-        { label: 'median', stroke: MEAN, width: 2, points: { show: true, size: 6, fill: MEAN } },
+        { label: 'min', stroke: th.c(MEAN, 0.25), width: 1, points: { show: false } },
+        { label: 'max', stroke: th.c(MEAN, 0.25), width: 1, points: { show: false } },
+        { label: 'q1', stroke: th.c(MEAN, 0.45), width: 1, points: { show: false } },
+        { label: 'q3', stroke: th.c(MEAN, 0.45), width: 1, points: { show: false } },
+        { label: 'band lo', stroke: th.c('line', 0.6), width: 1, points: { show: false } },
+        { label: 'band hi', stroke: th.c('line', 0.6), width: 1, points: { show: false } },
+        { label: 'median', stroke: th.c(MEAN), width: 2, points: { show: true, size: 6, fill: th.c(MEAN) } },
       ],
       bands: [
-        { series: [2, 1], fill: 'rgba(123,63,179,0.08)' },
-        { series: [4, 3], fill: 'rgba(123,63,179,0.18)' },
-        { series: [6, 5], fill: 'rgba(60,60,80,0.10)' },
+        { series: [2, 1], fill: th.c(MEAN, 0.08) },
+        { series: [4, 3], fill: th.c(MEAN, 0.18) },
+        { series: [6, 5], fill: th.c('line', 0.1) },
       ],
       legend: { show: false },
       cursor: { show: false },
-      hooks: { draw: [vline(median, MEAN), edges.draw] },
+      hooks: { draw: [vline(median, th.c(MEAN)), edges.draw] },
     };
     const meanData: uPlot.AlignedData = [ls, q('min'), q('max'), q('q1'), q('q3'), flat(lo), flat(hi), q('median')];
     // Per loop length: the share of batches whose mean stays out there, and the share that
@@ -672,34 +701,34 @@ export class EkfNeesChart extends Widget {
     const here = s.points.map((p) => 100 * p.staysOutFraction);
     const outOpts: uPlot.Options = {
       width: chartWidth(u.outChart),
-      height: 170,
+      height: this.chartHeight(170),
       scales: { x: { time: false, range: xr }, y: { range: [0, 100] } },
-      axes: [xAxis(), axis('batches (%)', { size: 46, splits: () => [0, 25, 50, 75, 100] })],
+      axes: [xAxis(), axis(th, 'batches (%)', { size: 46, splits: () => [0, 25, 50, 75, 100] })],
       series: [
         { label: 'loop length' },
-        { label: 'stays out here', stroke: '#99a', width: 1, points: { show: true, size: 5, fill: '#99a' } },
-        { label: 'has stayed out by here', stroke: SINGLE, width: 2, paths: uPlot.paths.stepped?.({ align: 1 }) },
-        { label: 'half', stroke: '#556', width: 1, dash: [3, 3], points: { show: false } },
+        { label: 'stays out here', stroke: th.c('line-soft'), width: 1, points: { show: true, size: 5, fill: th.c('line-soft') } },
+        { label: 'has stayed out by here', stroke: th.c(SINGLE), width: 2, paths: uPlot.paths.stepped?.({ align: 1 }) },
+        { label: 'half', stroke: th.c('line'), width: 1, dash: [3, 3], points: { show: false } },
       ],
       legend: { show: false },
       cursor: { show: false },
-      hooks: { draw: [vline(shortest, SINGLE)] },
+      hooks: { draw: [vline(shortest, th.c(SINGLE))] },
     };
     const outData: uPlot.AlignedData = [ls, here, stayed, flat(50)];
     this.sweepCharts[0]?.destroy();
     this.sweepCharts[1]?.destroy();
     this.sweepCharts = [new uPlot(meanOpts, meanData, u.sweepChart), new uPlot(outOpts, outData, u.outChart)];
     u.sweepLegend.replaceChildren(
-      swatch(MEAN, 'line', `median over ${batches} batches`),
-      swatch('rgba(123,63,179,0.35)', 'box', 'quartiles'),
-      swatch('rgba(123,63,179,0.12)', 'box', 'min–max'),
-      swatch('rgba(60,60,80,0.25)', 'box', `${s.runs}-run band [${lo.toFixed(2)}, ${hi.toFixed(2)}]`),
-      ...(median !== undefined ? [swatch(MEAN, 'line', `dashed: the median first above the band, ${median} m`)] : []),
+      swatch(css(MEAN), 'line', `median over ${batches} batches`),
+      swatch(css(MEAN, 0.35), 'box', 'quartiles'),
+      swatch(css(MEAN, 0.12), 'box', 'min–max'),
+      swatch(css('line', 0.25), 'box', `${s.runs}-run band [${lo.toFixed(2)}, ${hi.toFixed(2)}]`),
+      ...(median !== undefined ? [swatch(css(MEAN), 'line', `dashed: the median first above the band, ${median} m`)] : []),
     );
     u.outLegend.replaceChildren(
-      swatch(SINGLE, 'line', 'batches that have left and stayed out at this length or a shorter one'),
-      swatch('#99a', 'line', 'batches that stay out at this length'),
-      ...(shortest !== undefined ? [swatch(SINGLE, 'line', `dashed: half of them, ${shortest} m`)] : []),
+      swatch(css(SINGLE), 'line', 'batches that have left and stayed out at this length or a shorter one'),
+      swatch(css('line-soft'), 'line', 'batches that stay out at this length'),
+      ...(shortest !== undefined ? [swatch(css(SINGLE), 'line', `dashed: half of them, ${shortest} m`)] : []),
     );
     u.sweepReadouts.replaceChildren(
       h(
@@ -736,4 +765,4 @@ export class EkfNeesChart extends Widget {
   }
 }
 
-customElements.get(NEES_CHART.tag) ?? customElements.define(NEES_CHART.tag, EkfNeesChart);
+defineElement(EkfNeesChart);

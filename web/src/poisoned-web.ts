@@ -3,38 +3,29 @@
 // provisional list poison the map with duplicates and false landmarks.
 //
 // Attributes: POISONED_WEB in attributes.ts.
-import type { Bounds, Spread, World } from '../../pkg/ekf_slam.js';
+import type { Bounds, RunDefaults, Spread, World } from '../../pkg/ekf_slam.js';
 import type { ClutterSweepResult, GateSweepResult } from '../../pkg/runs/ekf_slam_runs.js';
 import type { Ekf } from './wasm';
-import { POISONED_WEB, definitionOf, rangeOf } from './attributes';
+import { POISONED_WEB, rangeOf, type AttributeValue } from './attributes';
 import { PoisonedView, type PoisonedCounters, type PoisonedFrame, type PoisonedSettings, type WebEventLine } from './labs';
 import { h, slider, checkbox, choice, legend, beaconNumber } from './ui';
 import { SteppedLabWidget } from './stepped';
-import { ellipsePath, strokeTrail, poseMarks } from './draw';
+import { ellipsePath, strokeTrail, poseMarks, ELLIPSE_PROBABILITY } from './draw';
 import { SweepChart, type Curve } from './sweep-chart';
 import { WorkerJob } from './worker-job';
 import type { FaultError } from './faults';
+import type { PoisonedCounters as LapCounters, PoisonedWebRuns, PoisonedWebSettings } from './api-types';
+import { defineElement } from './widget';
+import { css, sizeCss, type ColourName } from './theme';
 
-/** P(χ²(2) ≤ γ) = 1 − e^(−γ/2), exact for two degrees of freedom. */
-const chi2Cdf2 = (g: number) => 1 - Math.exp(-g / 2);
+/** A gate's P(χ²(2) ≤ γ) (the package's `gateProbability`) as a percentage with the
+ * digits that tell gates apart (99.995% is not 100.0%). */
+const percent = (ekf: Ekf, g: number) => `${(100 * ekf.gateProbability(g)).toFixed(g > 16 ? 3 : 1)}%`;
 
-/** P as a percentage with the digits that tell gates apart (99.995% is not 100.0%). */
-const percent = (g: number) => `${(100 * chi2Cdf2(g)).toFixed(g > 16 ? 3 : 1)}%`;
-
-/** The gates a reader tries first: exercise 6's three and the chapter's default. */
-const GATE_PRESETS: readonly number[] = [3, 5.99, 9.21, 20];
-
-/** The chapter's gate, the widget's default: exercise 7's scenario, whatever the field says. */
-const CHAPTER_GATE = definitionOf(POISONED_WEB, 'gate')!.default as number;
-
-/** Seeds per gate of the gate sweep: the README's F5 pool, so the sweep's numbers at
- * 3, 5.99, 9.21 and 20 are the table's. */
-const GATE_SWEEP_SEEDS = 40;
-
-const DUPLICATE_COLOUR = '#c0392b';
-const WRONG_COLOUR = '#2166ac';
-const WITH_COLOUR = '#7b3fb3';
-const WITHOUT_COLOUR = '#e66101';
+const DUPLICATE_COLOUR: ColourName = 'warn';
+const WRONG_COLOUR: ColourName = 'anti';
+const WITH_COLOUR: ColourName = 'est';
+const WITHOUT_COLOUR: ColourName = 'corr';
 
 /** What the counters mean, as the package defines them (`PoisonedSnapshot`). */
 const DEFINITIONS =
@@ -91,7 +82,7 @@ class PairedView {
   }
 }
 
-export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
+export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, PoisonedWebRuns> {
   static spec = POISONED_WEB;
   private trail: { x: number[]; y: number[] } = { x: [], y: [] };
   /** The box, in half metres, of the estimated trail so far: the map keeps it in view (a
@@ -102,21 +93,25 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
 
   private ui = {
     clutter: slider('Clutter', { ...rangeOf(POISONED_WEB, 'clutter-rate'), step: 0.01, value: 0.5, format: (v) => `${v.toFixed(2)} / step` }),
-    gate: h('input', { type: 'number', ...rangeOf(POISONED_WEB, 'gate'), step: 'any', value: 9.21 }),
+    gate: h('input', { type: 'number', ...rangeOf(POISONED_WEB, 'gate'), step: 'any' }),
     gateP: h('output'),
-    presets: GATE_PRESETS.map((g) => h('button', { type: 'button', class: 'preset', title: `γ = ${g}: P = ${percent(g)}` }, String(g))),
+    // The package's gates (exercise 6's and the chapter's), filled in once it is loaded.
+    presets: [] as HTMLButtonElement[],
+    presetGroup: h('span', { role: 'group', 'aria-label': 'gate presets', class: 'gate' }),
+    gateSweepSeeds: h('span'),
+    chapterGate: h('span'),
     provisional: checkbox('Provisional list', true),
     association: choice(['individual', 'individual ML (the chapter’s)'], ['jcbb', 'JCBB (joint compatibility)']),
     counts: h('div', { class: 'counts' }),
     map: h('canvas', { class: 'view', role: 'img', 'aria-label': 'map: beacons, landmarks, candidates' }),
     counters: h('div', { class: 'readouts' }),
-    log: h('pre', { class: 'log', tabindex: 0, 'aria-label': 'event log: what each feature became' }),
+    log: h('pre', { class: 'log', tabindex: 0, role: 'log', 'aria-label': 'event log: what each feature became' }),
     gateSweep: {
       error: h('p', { class: 'sweep-error', role: 'alert', hidden: true }),
       run: h('button', { type: 'button' }, 'Sweep gates'),
       progress: h('progress', { max: 1, value: 0, 'aria-label': 'exercise 6 sweep progress' }),
       status: this.status(h('span', { class: 'note' })),
-      chart: new SweepChart(),
+      chart: new SweepChart('duplicates and wrong associations against the gate: press Sweep gates to draw it'),
       summary: h('p', { class: 'summary' }),
       numbers: h('div', { class: 'scroll' }),
     },
@@ -125,7 +120,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
       run: h('button', { type: 'button' }, 'Sweep clutter'),
       progress: h('progress', { max: 1, value: 0, 'aria-label': 'exercise 7 sweep progress' }),
       status: this.status(h('span', { class: 'note' })),
-      chart: new SweepChart(),
+      chart: new SweepChart('false landmarks against the clutter rate: press Sweep clutter to draw it'),
       summary: h('p', { class: 'summary' }),
       numbers: h('div', { class: 'scroll' }),
     },
@@ -134,19 +129,25 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
   private readonly gateJob = new WorkerJob('gateSweep', { name: 'The gate sweep', retry: 'Press Sweep gates to try again.' });
   private readonly clutterJob = new WorkerJob('clutterSweep', { name: 'The clutter sweep', retry: 'Press Sweep clutter to try again.' });
   /** The gate the lab was built with (the field may hold a value being typed). */
-  private gate = 9.21;
+  private labGate = NaN;
+  /** The `gate` setting: its value, or null for the package's chapter gate. */
+  private gateSetting: number | null = null;
+  /** The package's chapter gate, gate presets and sweep seeds (`runDefaults()`), read when
+   * the first lab is built; the controls that name them are filled then. */
+  private defaults: RunDefaults | null = null;
 
   protected css(): string {
-    return `.wrong { color: var(--warn); font-weight: 600; } .ev-born { color: #7b3fb3; } .ev-candidate { color: #2a9d8f; }
-      .ev-rejected { color: #888; } .ev-retired { color: #b36b00; }
+    return `${sizeCss('map', 'chart')}
+      .wrong { color: var(--_warn); font-weight: 600; } .ev-born { color: var(--_est); } .ev-candidate { color: var(--_cand); }
+      .ev-rejected { color: var(--_muted); } .ev-retired { color: var(--_half); }
       .gate { display: inline-flex; flex-wrap: wrap; gap: 4px 6px; align-items: center; }
       .gate input { width: 5em; }
-      .gate input[aria-invalid=true] { outline: 2px solid var(--warn); }
-      .gate output { color: var(--muted); font-size: 12px; min-width: 5.5em; }
+      .gate input[aria-invalid=true] { outline: 2px solid var(--_warn); }
+      .gate output { color: var(--_muted); font-size: 12px; min-width: 5.5em; }
       button.preset { min-height: 28px; padding: 2px 7px; font-variant-numeric: tabular-nums; }
-      button.preset[aria-pressed=true] { background: #e4dcf0; border-color: #7b3fb3; }
-      h4 { margin: 14px 0 4px; font-size: 14px; }
-      .sweep { margin-top: 10px; padding-top: 6px; border-top: 1px solid #e3e3ea; }
+      button.preset[aria-pressed=true] { background: var(--_tint); border-color: var(--_est); }
+      .sweep > .sub { margin: 14px 0 4px; font-size: 14px; }
+      .sweep { margin-top: 10px; padding-top: 6px; border-top: 1px solid var(--_rule); }
       .sweep .controls { margin: 4px 0 6px; }
       .summary { margin: 6px 0; max-width: 44em; }
       .sweep details { font-size: 13px; margin: 4px 0; }
@@ -154,20 +155,20 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
       .sweep th:first-child, .sweep td:first-child { text-align: left; }
       .readout { min-height: 2.8em; margin: 2px 0; }
       .defs { max-width: 46em; }
-      .sweep-error { margin: 4px 0; padding: 6px 10px; border-left: 4px solid var(--warn); background: #fdf0ee; }
+      .sweep-error { margin: 4px 0; padding: 6px 10px; border-left: 4px solid var(--_warn); background: var(--_alert-bg); }
       .sweep-error[hidden] { display: none; }
-      .sweep-error strong { color: var(--warn); }
-      .sweep-error .detail { display: block; color: var(--muted); font: 12px ui-monospace, Menlo, Consolas, monospace; }
+      .sweep-error strong { color: var(--_warn); }
+      .sweep-error .detail { display: block; color: var(--_muted); font: 12px ui-monospace, Menlo, Consolas, monospace; }
       .counts table { width: auto; margin: 0 0 8px; }
       .counts th, .counts td { padding: 2px 8px; }
       .counts tbody th { text-align: left; font-weight: normal; }
-      .counts .shown { background: #f3eefa; }`;
+      .counts .shown { background: var(--_tint); }`;
   }
 
   protected layout(transport: HTMLElement[]): Node[] {
     const u = this.ui;
     return [
-      h('h3', {}, 'Poisoned web — earning the correspondences'),
+      this.heading('Poisoned web — earning the correspondences'),
       h('div', { class: 'controls' }, ...transport),
       h(
         'div',
@@ -178,7 +179,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
           { class: 'gate' },
           h('label', {}, 'Gate γ', u.gate),
           u.gateP,
-          h('span', { role: 'group', 'aria-label': 'gate presets', class: 'gate' }, ...u.presets),
+          u.presetGroup,
         ),
         u.provisional.wrap,
         h('label', {}, 'Association', u.association),
@@ -198,26 +199,28 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
       this.sweepBlock(
         'Exercise 6: duplicates and wrong associations against the gate',
         u.gateSweep,
-        `One seed is one draw of these counts, and a few seeds go badly wrong where most do not. This sweep runs ${GATE_SWEEP_SEEDS} seeds ` +
-          `at each of a range of gates, without clutter (as the exercise asks), under both associations: individual ML (solid) and JCBB (dashed).`,
+        'One seed is one draw of these counts, and a few seeds go badly wrong where most do not. This sweep runs ',
+        u.gateSweepSeeds,
+        ' seeds at each of a range of gates, without clutter (as the exercise asks), under both associations: individual ML (solid) and JCBB (dashed).',
       ),
       this.sweepBlock(
         'Exercise 7: false landmarks against clutter, with and without the provisional list',
         u.clutterSweep,
-        `Runs seeds at rising clutter rates, each with and without the provisional list, at the chapter’s gate γ = ${CHAPTER_GATE} ` +
-          '(whatever the field above says) and the association selected above, until the list stops helping — past the slider’s range if need be.',
+        'Runs seeds at rising clutter rates, each with and without the provisional list, at the chapter’s gate γ = ',
+        u.chapterGate,
+        ' (whatever the field above says) and the association selected above, until the list stops helping — past the slider’s range if need be.',
       ),
     ];
   }
 
-  private sweepBlock(title: string, s: (typeof this.ui)['gateSweep'], what: string): HTMLElement {
+  private sweepBlock(title: string, s: (typeof this.ui)['gateSweep'], ...what: (Node | string)[]): HTMLElement {
     return h(
       'section',
       { class: 'sweep' },
-      h('h4', {}, title),
+      this.heading(title, 'sub'),
       h('div', { class: 'controls' }, s.run, s.progress, s.status),
       s.error,
-      h('p', { class: 'note' }, what),
+      h('p', { class: 'note' }, ...what),
       s.chart.el,
       s.summary,
       s.numbers,
@@ -228,7 +231,8 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
     const u = this.ui;
     u.clutter.input.value = String(this.num('clutter-rate'));
     u.clutter.input.dispatchEvent(new Event('input'));
-    this.showGate(this.num('gate'));
+    this.gateSetting = this.setting('gate') as number | null;
+    if (this.defaults) this.showGate(this.gateSetting ?? this.defaults.chapterGate);
     u.provisional.input.checked = this.flag('provisional');
     u.association.value = this.text('association');
   }
@@ -236,11 +240,23 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
   /** Puts γ in the field, its probability beside it, and marks the preset it equals. */
   private showGate(g: number): void {
     const u = this.ui;
-    this.gate = g;
+    this.labGate = g;
     u.gate.value = String(g);
     u.gate.removeAttribute('aria-invalid');
-    u.gateP.textContent = `P = ${percent(g)}`;
-    u.presets.forEach((b, i) => b.setAttribute('aria-pressed', String(GATE_PRESETS[i] === g)));
+    u.gateP.textContent = `P = ${percent(this.ekf, g)}`;
+    u.presets.forEach((b, i) => b.setAttribute('aria-pressed', String(this.defaults?.gatePresets[i] === g)));
+  }
+
+  /** Reads the package's defaults once, fills the controls that name them, and shows the
+   * gate setting (the chapter's when it leaves it to the package). */
+  private useDefaults(ekf: Ekf): void {
+    const d = (this.defaults = ekf.runDefaults());
+    const u = this.ui;
+    u.presets = d.gatePresets.map((g) => h('button', { type: 'button', class: 'preset', title: `γ = ${g}: P = ${percent(ekf, g)}` }, String(g)));
+    u.presetGroup.append(...u.presets);
+    u.gateSweepSeeds.textContent = String(d.gateSweep.seeds);
+    u.chapterGate.textContent = String(d.chapterGate);
+    this.showGate(this.gateSetting ?? d.chapterGate);
   }
 
   /** The gate field's value when it is one the lab takes, else null (and the field says so). */
@@ -250,7 +266,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
     const g = u.gate.value.trim() === '' ? NaN : Number(u.gate.value);
     const ok = Number.isFinite(g) && g >= min && g <= max;
     u.gate.setAttribute('aria-invalid', String(!ok));
-    u.gateP.textContent = ok ? `P = ${percent(g)}` : `γ takes ${min} … ${max}`;
+    u.gateP.textContent = ok ? `P = ${percent(this.ekf, g)}` : `γ takes ${min} … ${max}`;
     return ok ? g : null;
   }
 
@@ -267,9 +283,9 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
     u.gate.addEventListener('input', () => this.typedGate());
     u.gate.addEventListener('change', () => {
       const g = this.typedGate();
-      if (g !== null && g !== this.gate) this.pickGate(g);
+      if (g !== null && g !== this.labGate) this.pickGate(g);
     });
-    u.presets.forEach((b, i) => b.addEventListener('click', () => this.pickGate(GATE_PRESETS[i])));
+    u.presets.forEach((b, i) => b.addEventListener('click', () => this.pickGate(this.defaults!.gatePresets[i])));
     u.association.addEventListener('change', () => this.reset(this.at));
     u.gateSweep.run.addEventListener('click', () => this.sweepGates());
     u.clutterSweep.run.addEventListener('click', () => this.sweepClutter());
@@ -286,17 +302,23 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
     this.clutterJob.stop();
   }
 
+  protected themeChanged(): void {
+    this.draw(true);
+    this.ui.gateSweep.chart.retheme(this.theme);
+    this.ui.clutterSweep.chart.retheme(this.theme);
+  }
+
   /** Off the page the sweeps stop where they are (the button starts them again). */
   protected suspend(): void {
     super.suspend();
-    for (const [job, s, name] of [
-      [this.gateJob, this.ui.gateSweep, 'gate'],
-      [this.clutterJob, this.ui.clutterSweep, 'clutter'],
+    for (const [job, s, run] of [
+      [this.gateJob, this.ui.gateSweep, 'gateSweep'],
+      [this.clutterJob, this.ui.clutterSweep, 'clutterSweep'],
     ] as const) {
       if (!job.running) continue;
       job.stop();
       s.status.textContent = 'stopped: the widget left the page';
-      this.removeAttribute(`data-${name}-sweep-state`);
+      this.runStop(run, 'the element left the page');
     }
   }
 
@@ -304,20 +326,19 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
 
   private sweepGates(): void {
     const s = this.ui.gateSweep;
-    const base = { straightLengthM: this.loopLength, clutterRate: 0, provisional: true };
-    const t0 = performance.now();
-    this.sweepStarted('gate', s);
+    const base = { straightLengthM: this.straightLength, clutterRate: 0, provisional: true };
+    this.sweepStarted('gateSweep', s);
     // Both associations on the same seeds and gates: individual ML first (the chapter's).
     this.gateJob.start(
-      { configs: ASSOCIATIONS.map((association) => ({ base: { ...base, association }, seeds: GATE_SWEEP_SEEDS })) },
+      { configs: ASSOCIATIONS.map((association) => ({ base: { ...base, association }, seeds: this.defaults!.gateSweep.seeds })) },
       {
         progress: ({ fraction, results }) => {
-          this.sweepProgress('gate', s, fraction, t0);
+          this.sweepProgress('gateSweep', s, fraction);
           if (results[0].points.length) this.drawGateSweep(results, false);
         },
         done: (results) => {
           this.drawGateSweep(results, true);
-          this.sweepDone('gate', s, t0);
+          this.sweepDone('gateSweep', s, results);
           const json = (r: GateSweepResult) =>
             JSON.stringify(Object.fromEntries(r.points.map((p) => [p.gate, { duplicates: p.duplicates.mean, wrong: p.wrong.mean }])));
           this.setData({
@@ -328,7 +349,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
           });
           this.announce(`Gate sweep done. ${s.summary.textContent}`);
         },
-        error: (e) => this.sweepFailed('gate', s, e),
+        error: (e) => this.sweepFailed('gateSweep', s, e),
       },
     );
   }
@@ -365,22 +386,23 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
       leftTitle: `duplicates after ${laps}`,
       rightTitle: `wrong associations in ${laps}`,
       curves,
-      markers: [5.99, 9.21].filter((g) => g >= x[0] && g <= x[x.length - 1]).map((g) => ({ x: g, label: percent(g).replace(".0%", "%") })),
+      // The presets inside the swept range (exercise 6's 95 % gate and the chapter's).
+      markers: this.defaults!.gatePresets.filter((g) => g > x[0] && g < x[x.length - 1]).map((g) => ({ x: g, label: percent(this.ekf, g).replace('.0%', '%') })),
       bandNote: `shaded: quartiles over the ${r.seeds} seeds`,
       idle: `Points are means over ${r.seeds} seeds. Point at one for its numbers.`,
       readout: (i) => {
         const p = pts[i];
         const j = jcbb[i];
         const one = (name: string, q: P) => `${name}: duplicates ${spreadText(q.duplicates)}; wrong associations ${spreadText(q.wrong)}`;
-        return `γ = ${p.gate} (P = ${percent(p.gate)}). ${one('Individual ML', p)}.${j ? ` ${one('JCBB', j)}.` : ''}`;
+        return `γ = ${p.gate} (P = ${percent(this.ekf, p.gate)}). ${one('Individual ML', p)}.${j ? ` ${one('JCBB', j)}.` : ''}`;
       },
-    });
+    }, this.theme, this.chartHeight(250));
     const cells = (q: P | undefined) =>
       q ? [q.duplicates.mean.toFixed(2), fmt(q.duplicates.median), q.wrong.mean.toFixed(1), fmt(q.wrong.median)] : ['', '', '', ''];
     s.numbers.replaceChildren(
       numbersTable(
         ['γ', 'P', 'duplicates: mean', 'median', 'wrong: mean', 'median', 'JCBB duplicates: mean', 'median', 'JCBB wrong: mean', 'median'],
-        pts.map((p, i) => [String(p.gate), percent(p.gate), ...cells(p), ...cells(jcbb[i])]),
+        pts.map((p, i) => [String(p.gate), percent(this.ekf, p.gate), ...cells(p), ...cells(jcbb[i])]),
       ),
     );
     s.summary.textContent = done ? gateSummary(r, results[1]) : '';
@@ -390,21 +412,21 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
 
   private sweepClutter(): void {
     const s = this.ui.clutterSweep;
-    const association = this.association;
-    const base = { straightLengthM: this.loopLength, gate: CHAPTER_GATE, association };
+    const association = this.shownAssociation;
+    const gate = this.defaults!.chapterGate;
+    const base = { straightLengthM: this.straightLength, gate, association };
     const promotion = this.promotion(base);
-    const t0 = performance.now();
-    this.sweepStarted('clutter', s);
+    this.sweepStarted('clutterSweep', s);
     this.clutterJob.start(
       { config: { base } },
       {
         progress: ({ fraction, result }) => {
-          this.sweepProgress('clutter', s, fraction, t0);
+          this.sweepProgress('clutterSweep', s, fraction);
           if (result.points.length) this.drawClutterSweep(result, association, promotion, false);
         },
         done: (r) => {
           this.drawClutterSweep(r, association, promotion, true);
-          this.sweepDone('clutter', s, t0);
+          this.sweepDone('clutterSweep', s, r);
           this.setData({
             'clutter-sweep': JSON.stringify(
               Object.fromEntries(r.points.map((p) => [p.clutterRate, { with: p.with.mean, without: p.without.mean }])),
@@ -412,13 +434,13 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
             'clutter-sweep-seeds': r.seeds,
             'clutter-sweep-steps': r.steps,
             'clutter-sweep-association': association,
-            'clutter-sweep-gate': CHAPTER_GATE,
+            'clutter-sweep-gate': gate,
             'list-stops-helping-at': r.listStopsHelpingAt ?? 'none',
             'with-below-without': r.withBelowWithout,
           });
           this.announce(`Clutter sweep done. ${s.summary.textContent}`);
         },
-        error: (e) => this.sweepFailed('clutter', s, e),
+        error: (e) => this.sweepFailed('clutterSweep', s, e),
       },
     );
   }
@@ -461,7 +483,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
         const p = pts[i];
         return `clutter ${p.clutterRate} per frame: with the list ${spreadText(p.with)}; without ${spreadText(p.without)}; ${ratioText(p.reduction)}.`;
       },
-    });
+    }, this.theme, this.chartHeight(250));
     s.numbers.replaceChildren(
       numbersTable(
         ['clutter / frame', 'with: mean', 'median', 'without: mean', 'median', 'without ÷ with'],
@@ -475,49 +497,54 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
         ]),
       ),
     );
-    s.summary.textContent = done ? clutterSummary(r, `γ = ${CHAPTER_GATE}, ${ASSOCIATION_NAME[association]}`, promotion) : '';
+    s.summary.textContent = done ? clutterSummary(r, `γ = ${this.defaults!.chapterGate}, ${ASSOCIATION_NAME[association]}`, promotion) : '';
   }
 
   // ---------------------------------------------------------------- a sweep's life
 
-  private sweepStarted(name: string, s: (typeof this.ui)['gateSweep']): void {
+  private sweepStarted(run: keyof PoisonedWebRuns, s: (typeof this.ui)['gateSweep']): void {
+    const attr = run === 'gateSweep' ? 'gate-sweep' : 'clutter-sweep';
     s.error.hidden = true;
     s.error.replaceChildren();
-    this.removeAttribute(`data-${name}-sweep-error`);
+    this.removeAttribute(`data-${attr}-error`);
     s.progress.value = 0;
     s.status.textContent = 'starting…';
     s.summary.textContent = '';
     s.chart.clear();
     s.numbers.replaceChildren();
-    for (const a of [`data-${name}-sweep`]) this.removeAttribute(a);
-    this.setData({ [`${name}-sweep-state`]: 'running', [`${name}-sweep-progress`]: 0 });
+    this.removeAttribute(`data-${attr}`);
+    this.runStop(run, 'a new sweep started');
+    this.runStart(run);
+    this.sweepT0[run] = performance.now();
   }
 
-  private sweepProgress(name: string, s: (typeof this.ui)['gateSweep'], fraction: number, t0: number): void {
+  /** When each sweep started (performance.now()), for its status line. */
+  private readonly sweepT0: Record<keyof PoisonedWebRuns, number> = { gateSweep: 0, clutterSweep: 0 };
+
+  private sweepProgress(run: keyof PoisonedWebRuns, s: (typeof this.ui)['gateSweep'], fraction: number): void {
     s.progress.value = fraction;
-    const secs = (performance.now() - t0) / 1000;
+    const secs = (performance.now() - this.sweepT0[run]) / 1000;
     const left = fraction > 0.05 ? `, about ${Math.max(1, Math.round((secs * (1 - fraction)) / fraction))} s left` : '';
     s.status.textContent = `${(100 * fraction).toFixed(0)}% in ${secs.toFixed(0)} s${left}`;
-    this.setData({ [`${name}-sweep-progress`]: fraction });
+    this.runProgress(run, fraction);
   }
 
-  private sweepDone(name: string, s: (typeof this.ui)['gateSweep'], t0: number): void {
-    const secs = (performance.now() - t0) / 1000;
+  private sweepDone<R extends keyof PoisonedWebRuns>(run: R, s: (typeof this.ui)['gateSweep'], result: PoisonedWebRuns[R]): void {
+    const secs = this.runDone(run, result);
     s.progress.value = 1;
     s.status.textContent = `done in ${secs.toFixed(1)} s`;
-    this.setData({ [`${name}-sweep-state`]: 'done', [`${name}-sweep-progress`]: 1, [`${name}-sweep-seconds`]: secs.toFixed(2) });
   }
 
   /** A sweep that failed says so in its own section: the lab above it still works, so
    * nothing covers the map and no control is disabled; the sweep's button retries. */
-  private sweepFailed(name: string, s: (typeof this.ui)['gateSweep'], e: FaultError): void {
+  private sweepFailed(run: keyof PoisonedWebRuns, s: (typeof this.ui)['gateSweep'], e: FaultError): void {
     const f = e.fault;
     s.progress.value = 0;
     s.status.textContent = '';
     s.error.replaceChildren(h('strong', {}, f.what), ' ', f.todo, h('span', { class: 'detail' }, f.detail));
     s.error.hidden = false;
-    this.setData({ [`${name}-sweep-state`]: 'error', [`${name}-sweep-error`]: f.detail });
-    console.error(`<${this.localName}> ${f.what} ${f.detail}`);
+    this.setData({ [`${run === 'gateSweep' ? 'gate-sweep' : 'clutter-sweep'}-error`]: f.detail });
+    this.runFault(run, f);
   }
 
   /** Every setting, the seed too, replays to the current step. */
@@ -526,24 +553,57 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
   }
 
   protected createLab(ekf: Ekf): PairedView {
+    if (!this.defaults) this.useDefaults(ekf);
     const u = this.ui;
     const settings = {
-      seed: this.seed,
-      loopLength: this.loopLength,
+      seed: this.worldSeed,
+      loopLength: this.straightLength,
       clutterRate: Number(u.clutter.input.value),
-      gate: this.gate,
+      gate: this.labGate,
       provisional: u.provisional.input.checked,
     };
-    return new PairedView(ekf, settings, this.association);
+    return new PairedView(ekf, settings, this.shownAssociation);
   }
 
-  private get association(): Association {
+  private get shownAssociation(): Association {
     return this.ui.association.value as Association;
+  }
+
+  protected inUse(name: string): AttributeValue | undefined {
+    const u = this.ui;
+    const values: Record<string, AttributeValue> = {
+      'clutter-rate': Number(u.clutter.input.value),
+      provisional: u.provisional.input.checked,
+      association: this.shownAssociation,
+    };
+    // The gate is known once the package has given the chapter's (NaN before).
+    if (Number.isFinite(this.labGate)) values.gate = this.labGate;
+    return values[name] ?? super.inUse(name);
+  }
+
+  protected settings(): PoisonedWebSettings {
+    const u = this.ui;
+    return {
+      seed: this.worldSeed,
+      straightLengthM: this.straightLength,
+      clutterRate: Number(u.clutter.input.value),
+      gate: this.labGate,
+      provisional: u.provisional.input.checked,
+      association: this.shownAssociation,
+    };
+  }
+
+  protected packageDefault(name: string): number | null {
+    return name === 'gate' ? (this.defaults?.chapterGate ?? null) : super.packageDefault(name);
+  }
+
+  protected lapReadouts(f: PairedFrame): LapCounters {
+    return f.counters;
   }
 
   protected settled(): void {
     const u = this.ui;
-    this.setData({ clutter: u.clutter.input.value, gate: this.gate, provisional: u.provisional.input.checked, association: this.association });
+    this.setData({ clutter: u.clutter.input.value, gate: this.labGate, provisional: u.provisional.input.checked, association: this.shownAssociation });
   }
 
   protected lapSummary(f: PairedFrame, lap: number): string {
@@ -553,7 +613,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
   protected replaySummary(f: PairedFrame): string {
     const u = this.ui;
     const list = u.provisional.input.checked ? 'provisional list on' : 'provisional list off';
-    return `γ = ${this.gate}, clutter ${u.clutter.input.value} per step, ${list}. ${countsSummary(f)}`;
+    return `γ = ${this.labGate}, clutter ${u.clutter.input.value} per step, ${list}. ${countsSummary(f)}`;
   }
 
   protected clear(): void {
@@ -594,7 +654,8 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
     let include = this.extent;
     for (const m of f.landmarks) include = grow(include, m.x, m.y);
     const { ctx, v, world } = this.lapMap(this.ui.map, 1.2, include ?? undefined);
-    strokeTrail(ctx, v, this.trail, 'rgba(123,63,179,0.35)');
+    const th = this.theme;
+    strokeTrail(ctx, v, this.trail, th.c('est', 0.35));
 
     // This step's detections, drawn from the estimated pose: beacons solid, clutter dashed.
     for (const d of f.detections) {
@@ -603,12 +664,12 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
       ctx.moveTo(v.x(f.pose.x), v.y(f.pose.y));
       ctx.lineTo(v.x(f.pose.x + d.r * Math.cos(a)), v.y(f.pose.y + d.r * Math.sin(a)));
       ctx.setLineDash(d.beacon === null ? [3, 3] : []);
-      ctx.strokeStyle = d.beacon === null ? 'rgba(120,120,120,0.7)' : 'rgba(230,97,1,0.55)';
+      ctx.strokeStyle = d.beacon === null ? th.c('line-soft', 0.8) : th.c('corr', 0.55);
       ctx.stroke();
     }
     ctx.setLineDash([]);
 
-    ctx.fillStyle = '#222';
+    ctx.fillStyle = th.c('truth');
     ctx.font = '10px system-ui, sans-serif';
     world.beacons.forEach(([bx, by], i) => {
       ctx.fillRect(v.x(bx) - 3.5, v.y(by) - 3.5, 7, 7);
@@ -616,7 +677,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
     });
 
     // Candidates: hollow teal diamonds, the shadow map no update touches.
-    ctx.strokeStyle = '#2a9d8f';
+    ctx.strokeStyle = th.c('cand');
     ctx.lineWidth = 1.3;
     for (const cd of f.candidates) {
       const x = v.x(cd.x);
@@ -631,12 +692,13 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
     }
 
     // Live landmarks shaded by existence probability 1/(1 + e^−o).
+    const k = this.ekf.chi2Quantile(2, ELLIPSE_PROBABILITY);
     for (const m of f.landmarks) {
       const p = 1 / (1 + Math.exp(-m.existence));
-      ellipsePath(ctx, v, m.x, m.y, m.cxx, m.cxy, m.cyy);
-      ctx.fillStyle = `rgba(123,63,179,${(0.08 + 0.5 * p).toFixed(3)})`;
+      ellipsePath(ctx, v, m.x, m.y, m.cxx, m.cxy, m.cyy, k);
+      ctx.fillStyle = th.c('est', 0.08 + 0.5 * p);
       ctx.fill();
-      ctx.strokeStyle = m.falseLandmark ? '#d1008f' : m.duplicate ? '#c0392b' : '#7b3fb3';
+      ctx.strokeStyle = th.c(m.falseLandmark ? 'false-mark' : m.duplicate ? 'warn' : 'est');
       ctx.lineWidth = m.falseLandmark || m.duplicate ? 2.2 : 1;
       ctx.stroke();
       const x = v.x(m.x);
@@ -654,7 +716,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
         ctx.stroke();
       }
     }
-    poseMarks(ctx, v, f);
+    poseMarks(ctx, v, f, k, th);
   }
 
   private drawCounters(f: PairedFrame): void {
@@ -680,7 +742,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
     this.setData(data);
     const item = (label: string, v: number | string) => h('div', {}, `${label} `, h('b', {}, String(v)));
     this.ui.counters.replaceChildren(
-      item('step', `${f.step} (lap ${f.laps.toFixed(2)})`),
+      item('step', `${f.step} (lap ${Math.max(0, f.laps).toFixed(2)})`),
       item('γ_gate / χ²_new', `${f.gate.toFixed(2)} / ${f.newThreshold.toFixed(2)}`),
       item('candidate sightings', this.candidateEvents),
     );
@@ -704,7 +766,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame> {
         h(
           'thead',
           {},
-          h('tr', {}, h('th', {}, ''), ...ASSOCIATIONS.map((a) => h('th', { class: shown(a), scope: 'col' }, ASSOCIATION_NAME[a], a === f.association ? ' (map)' : ''))),
+          h('tr', {}, h('th', { scope: 'col' }, 'counter'), ...ASSOCIATIONS.map((a) => h('th', { class: shown(a), scope: 'col' }, ASSOCIATION_NAME[a], a === f.association ? ' (map)' : ''))),
         ),
         h(
           'tbody',
@@ -869,13 +931,13 @@ function clutterSummary(r: ClutterSweepResult, association: string, { promoteAft
 
 function mapLegend(): HTMLElement {
   return legend(
-    ['#222', 'true beacons, robot'],
-    ['#7b3fb3', 'landmarks (shade = existence)'],
-    ['#2a9d8f', 'candidates ◇'],
-    ['#c0392b', 'duplicate ○'],
-    ['#d1008f', 'false ✕'],
-    ['#999', 'clutter ray'],
+    [css('truth'), 'true beacons, robot'],
+    [css('est'), 'landmarks (shade = existence)'],
+    [css('cand'), 'candidates ◇'],
+    [css('warn'), 'duplicate ○'],
+    [css('false-mark'), 'false ✕'],
+    [css('line-soft'), 'clutter ray'],
   );
 }
 
-customElements.get(POISONED_WEB.tag) ?? customElements.define(POISONED_WEB.tag, EkfPoisonedWeb);
+defineElement(EkfPoisonedWeb);

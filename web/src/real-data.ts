@@ -7,13 +7,15 @@
 // widget comes near the viewport; a missing or damaged one is explained over the map.
 import { initRuns, type Runs } from './wasm';
 import type { UtiasReplay, UtiasSnapshot, UtiasSummary } from '../../pkg/runs/ekf_slam_runs.js';
-import { REAL_DATA, stopsOf } from './attributes';
+import { REAL_DATA, stopsOf, type AttributeValue } from './attributes';
 import { FaultError, errorMessage, fetchFile } from './faults';
 import { h, choice, legend, metres, reducedMotion } from './ui';
-import { Widget } from './widget';
+import { Widget, defineElement } from './widget';
+import type { RealDataRuns, RealDataSettings } from './api-types';
+import { css, sizeCss, sizeOf } from './theme';
 import { Chunked } from './chunked';
 import { Transport } from './transport';
-import { mapView, ellipsePath, robot, strokeTrail } from './draw';
+import { mapView, ellipsePath, robot, strokeTrail, ELLIPSE_PROBABILITY } from './draw';
 
 /** How near the viewport the widget must come before it fetches the export: about a
  * screen's scroll ahead, so the run is there when the reader arrives. */
@@ -40,11 +42,12 @@ const missing = (src: string, detail: string, cause?: unknown) =>
     cause,
   );
 
-export class EkfRealData extends Widget {
+export class EkfRealData extends Widget<RealDataRuns> {
   static spec = REAL_DATA;
+  protected managesLoading = true;
 
   /** The package's runs module (the replay is there), loaded with the export. */
-  private runs!: Runs;
+  private runsModule!: Runs;
   private replay: UtiasReplay | null = null;
   private snap: UtiasSnapshot | null = null;
   private truth: { x: number[]; y: number[] } = { x: [], y: [] };
@@ -77,7 +80,8 @@ export class EkfRealData extends Widget {
   };
 
   protected css(): string {
-    return `.pending { position: absolute; inset: 0; display: flex; align-items: center; justify-content: center; margin: 0; }
+    return `${sizeCss('map')}
+      .pending { position: absolute; inset: 0; display: flex; align-items: center; justify-content: center; margin: 0; }
       .pending:empty { display: none; }`;
   }
 
@@ -91,8 +95,8 @@ export class EkfRealData extends Widget {
     const u = this.ui;
     this.transport.setRate(this.num('speed'));
     u.mode.value = this.text('mode');
-    this.root.append(
-      h('h3', {}, 'Real data — UTIAS MRCLAM, robot 1'),
+    this.box.append(
+      this.heading('Real data — UTIAS MRCLAM, robot 1'),
       h('div', { class: 'controls' }, ...this.transport.controls([u.end], [h('label', {}, 'Correspondences', u.mode)])),
       this.stage(u.map, u.status),
       mapLegend(),
@@ -106,11 +110,12 @@ export class EkfRealData extends Widget {
     // Nothing works before the run is loaded.
     for (const c of this.controls) c.disabled = true;
     u.status.textContent = 'The recorded run loads when this widget comes into view.';
-    this.setAttribute('data-state', 'deferred');
+    this.loaded('deferred');
     this.transport.wire({
       frame: (seconds) => this.tick(seconds),
       jump: () => this.advanceTo(this.clock + 60),
       reset: () => this.reset(),
+      playing: (p) => this.playing(p),
     });
     u.end.addEventListener('click', () => this.advanceTo(Infinity));
     u.mode.addEventListener('change', () => this.reset());
@@ -151,6 +156,7 @@ export class EkfRealData extends Widget {
   protected suspend(): void {
     this.near?.disconnect();
     this.work.cancel();
+    this.runStop('replay', 'the element left the page');
   }
 
   protected halt(): void {
@@ -158,12 +164,35 @@ export class EkfRealData extends Widget {
     this.work.cancel();
   }
 
+  protected themeChanged(): void {
+    this.draw(true);
+  }
+
+  protected inUse(name: string): AttributeValue | undefined {
+    if (name === 'mode') return this.ui.mode.value;
+    if (name === 'speed') return this.transport.rate;
+    return undefined;
+  }
+
+  protected settings(): RealDataSettings {
+    return { mode: this.ui.mode.value as RealDataSettings['mode'], src: this.text('src') || defaultSrc() };
+  }
+
+  /** Seconds of the recorded run replayed so far. */
+  get time(): number {
+    return this.clock;
+  }
+
   /** Fetches the export named by `src` (or the default) and starts the replay. */
   private async load(): Promise<void> {
     const src = this.text('src') || defaultSrc();
     this.loading = src;
     const stale = () => this.loading !== src;
-    this.setAttribute('data-state', 'loading');
+    // Another run is being loaded: a fault shown for the last one is no longer what is
+    // happening, and nothing works until this one is in.
+    this.clearFault();
+    for (const c of this.controls) c.disabled = true;
+    this.loaded('loading');
     this.setData({ src });
     this.ui.status.textContent = 'loading the recorded run…';
     // The replay's module (the package's runs module) is fetched beside the export, so
@@ -174,7 +203,7 @@ export class EkfRealData extends Widget {
     exported.catch(() => {});
     let bytes: Uint8Array;
     try {
-      this.runs = await runs;
+      this.runsModule = await runs;
       bytes = await exported;
       if (stale()) return;
       const replay = this.parse(bytes, src);
@@ -188,7 +217,7 @@ export class EkfRealData extends Widget {
     this.ui.status.textContent = '';
     for (const c of this.controls) c.disabled = false;
     this.reset();
-    this.setAttribute('data-state', 'ready');
+    this.loaded('ready');
     if (this.flag('autoplay') && !reducedMotion()) this.transport.setPlaying(true);
   }
 
@@ -202,7 +231,7 @@ export class EkfRealData extends Widget {
   /** The replay of an export's bytes; a file that is not the export is a `data` fault. */
   private parse(bytes: Uint8Array, src: string): UtiasReplay {
     try {
-      return new this.runs.UtiasReplay(bytes, this.ui.mode.value);
+      return new this.runsModule.UtiasReplay(bytes, this.ui.mode.value);
     } catch (e) {
       throw new FaultError(
         {
@@ -243,6 +272,7 @@ export class EkfRealData extends Widget {
     if (!this.replay) return;
     this.transport.stop();
     this.work.cancel();
+    this.runStop('replay', 'the replay was reset');
     const mode = this.ui.mode.value;
     this.replay.reset(mode);
     this.setData({ mode });
@@ -282,6 +312,8 @@ export class EkfRealData extends Widget {
     const replay = this.replay;
     if (!replay) return;
     const end = Math.min(t, replay.duration);
+    // The first advance after a reset starts the run: a replay to the end of the recording.
+    if (!this.snap?.done && !this.isRunning('replay')) this.runStart('replay');
     const slice = (deadline: number) => {
       let s = this.snap!;
       while (!s.done && this.clock < end && performance.now() < deadline) {
@@ -301,15 +333,17 @@ export class EkfRealData extends Widget {
     const wasDone = this.snap?.done ?? false;
     const finish = () => {
       this.draw(full);
+      this.runProgress('replay', Math.min(0.99, this.clock / replay.duration));
       if (this.snap?.done && !wasDone) {
         this.transport.stop();
         const m = replay.summary();
+        this.runDone('replay', m);
         this.announce(
           `Replay complete: ${this.clock.toFixed(0)} s of the run; pose RMSE ${metres(m.poseRmseM)}, dead reckoning ${metres(m.deadReckoningRmseM)}.`,
         );
       }
     };
-    const failed = (e: unknown) => this.fail(e);
+    const failed = (e: unknown) => this.fail(e, { run: 'replay' });
     try {
       this.work.run(slice, finish, failed);
     } catch (e) {
@@ -321,35 +355,38 @@ export class EkfRealData extends Widget {
     const s = this.snap;
     if (!s || !this.replay) return;
     const c = this.ui.map;
-    const { ctx, v } = mapView(c, bounds(this.truth, this.marks), 200, 520);
+    const fixed = sizeOf(this, 'map');
+    const { ctx, v } = mapView(c, bounds(this.truth, this.marks), fixed ?? 200, fixed ?? 520);
+    const th = this.theme;
 
-    strokeTrail(ctx, v, this.truth, 'rgba(0,0,0,0.28)');
-    strokeTrail(ctx, v, this.dr, 'rgba(230,97,1,0.6)', 1, [4, 3]);
-    strokeTrail(ctx, v, this.est, 'rgba(123,63,179,0.75)', 1.3);
+    strokeTrail(ctx, v, this.truth, th.c('truth', 0.28));
+    strokeTrail(ctx, v, this.dr, th.c('corr', 0.6), 1, [4, 3]);
+    strokeTrail(ctx, v, this.est, th.c('est', 0.75), 1.3);
 
-    ctx.fillStyle = '#222';
+    ctx.fillStyle = th.c('truth');
     ctx.font = '10px system-ui, sans-serif';
     for (const m of this.marks) {
       ctx.fillRect(v.x(m.x) - 3.5, v.y(m.y) - 3.5, 7, 7);
       ctx.fillText(String(m.subject), v.x(m.x) + 5, v.y(m.y) - 5);
     }
+    const k = this.runsModule.chi2Quantile(2, ELLIPSE_PROBABILITY);
     for (const m of s.landmarks) {
       const [a, b, cc] = m.covariance;
       const robotBorn = m.identity?.robot === true;
-      ellipsePath(ctx, v, m.x, m.y, a, b, cc);
-      ctx.fillStyle = robotBorn ? 'rgba(192,57,43,0.15)' : 'rgba(123,63,179,0.12)';
+      ellipsePath(ctx, v, m.x, m.y, a, b, cc, k);
+      ctx.fillStyle = robotBorn ? th.c('warn', 0.15) : th.c('est', 0.12);
       ctx.fill();
-      ctx.strokeStyle = robotBorn ? '#c0392b' : '#7b3fb3';
+      ctx.strokeStyle = th.c(robotBorn ? 'warn' : 'est');
       ctx.lineWidth = 1.2;
       ctx.stroke();
     }
     const P = s.poseCovariance;
-    ellipsePath(ctx, v, s.estimatedPose[0], s.estimatedPose[1], P[0], P[1], P[3]);
-    ctx.strokeStyle = '#7b3fb3';
+    ellipsePath(ctx, v, s.estimatedPose[0], s.estimatedPose[1], P[0], P[1], P[3], k);
+    ctx.strokeStyle = th.c('est');
     ctx.stroke();
-    if (s.truePose) robot(ctx, v, s.truePose[0], s.truePose[1], s.truePose[2], '#222', true);
-    robot(ctx, v, s.deadReckoning[0], s.deadReckoning[1], s.deadReckoning[2], '#e66101', false);
-    robot(ctx, v, s.estimatedPose[0], s.estimatedPose[1], s.estimatedPose[2], '#7b3fb3', false);
+    if (s.truePose) robot(ctx, v, s.truePose[0], s.truePose[1], s.truePose[2], th.c('truth'), true);
+    robot(ctx, v, s.deadReckoning[0], s.deadReckoning[1], s.deadReckoning[2], th.c('corr'), false);
+    robot(ctx, v, s.estimatedPose[0], s.estimatedPose[1], s.estimatedPose[2], th.c('est'), false);
 
     // The scores walk the whole history: refresh them at 4 Hz while playing.
     const now = performance.now();
@@ -402,11 +439,11 @@ function bounds(path: { x: number[]; y: number[] }, marks: { x: number; y: numbe
 
 function mapLegend(): HTMLElement {
   return legend(
-    ['#222', 'motion capture (robot ▲, landmarks ■)'],
-    ['#7b3fb3', 'EKF-SLAM estimate'],
-    ['#e66101', 'dead reckoning'],
-    ['#c0392b', 'landmark born from a robot'],
+    [css('truth'), 'motion capture (robot ▲, landmarks ■)'],
+    [css('est'), 'EKF-SLAM estimate'],
+    [css('corr'), 'dead reckoning'],
+    [css('warn'), 'landmark born from a robot'],
   );
 }
 
-customElements.get(REAL_DATA.tag) ?? customElements.define(REAL_DATA.tag, EkfRealData);
+defineElement(EkfRealData);

@@ -9,9 +9,11 @@ import type { Bounds, World } from '../../pkg/ekf_slam.js';
 import { initWasm, type Ekf } from './wasm';
 import { h, reducedMotion } from './ui';
 import { Widget } from './widget';
+import type { AttributeValue } from './attributes';
 import { Chunked } from './chunked';
 import { Transport } from './transport';
 import { mapView, strokeLap, type Viewport } from './draw';
+import { sizeOf } from './theme';
 
 /** What a stepped lab view offers: `step(k, withMap)` advances k frames and returns the last. */
 export interface SteppedLab<F> {
@@ -20,7 +22,7 @@ export interface SteppedLab<F> {
   readonly world: World;
 }
 
-export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step: number; laps: number }> extends Widget {
+export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step: number; laps: number }, Runs extends object> extends Widget<Runs> {
   protected lab: L | null = null;
   protected frame: F | null = null;
   protected ekf!: Ekf;
@@ -32,7 +34,7 @@ export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step
   protected readonly transport: Transport;
   private readonly work = this.bind(new Chunked((busy) => this.toggleAttribute('data-busy', busy)));
   /** Empty until the package is loaded: a seed the attribute leaves to the package is the package's. */
-  private readonly seedField = h('input', { type: 'number', min: 0, max: 4294967295, step: 1, 'aria-label': 'seed' });
+  private readonly seedField = h('input', { type: 'number', min: 0, max: 4294967295, step: 1, 'aria-label': 'Seed' });
 
   /** The step play last started from (−1 after a reset to step 0): a pause there is passed. */
   private resumedFrom = -1;
@@ -75,9 +77,21 @@ export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step
   protected abstract draw(full: boolean): void;
   /** What to say when lap `lap` ends at frame `f`. */
   protected abstract lapSummary(f: F, lap: number): string;
+  /** The readouts an `ekf-lap` event carries for frame `f`. */
+  protected abstract lapReadouts(f: F): unknown;
   /** The settings the lab runs with and what it shows at frame `f`, said after a replay:
    * a replay changes every readout at once, and the live region must not keep the old ones. */
   protected abstract replaySummary(f: F): string;
+  /** The run's laps changed (the `laps` attribute). */
+  protected lapsChanged(): void {}
+
+  /** At the run's end the controls that step forward are off (Reset starts again). */
+  private showEnd(): void {
+    if (this.fault) return;
+    const end = this.at >= this.maxSteps;
+    for (const b of [this.transport.play, this.transport.step, this.transport.jump]) if (b) b.disabled = end;
+  }
+
   /** Steps before the run's end at which playing pauses (a lap's last step, say). */
   protected pauseSteps(): number[] {
     return [];
@@ -90,7 +104,7 @@ export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step
 
   protected async start(): Promise<void> {
     this.readSettings();
-    this.root.append(...this.layout(this.transport.controls([], [h('label', {}, 'Seed', this.seedField)])));
+    this.box.append(...this.layout(this.transport.controls([], [h('label', {}, 'Seed', this.seedField)])));
     this.transport.setRate(this.num('speed'));
     this.ekf = await initWasm();
     this.readSeed();
@@ -101,6 +115,7 @@ export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step
       reset: () => this.reset(0),
       playing: (p) => {
         if (p) this.resumedFrom = this.at;
+        this.playing(p);
       },
     });
     this.seedField.addEventListener('change', () => this.reset(0));
@@ -109,10 +124,10 @@ export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step
     for (const input of this.settingControls()) input.addEventListener('change', () => this.reset(this.at));
     this.onResize(() => this.draw(true));
     this.reset(0, false);
-    this.autoplay();
+    this.startAutoplay();
   }
 
-  private autoplay(): void {
+  private startAutoplay(): void {
     if (this.flag('autoplay') && !reducedMotion() && this.at < this.playEnd) this.transport.setPlaying(true);
   }
 
@@ -120,11 +135,13 @@ export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step
     if (!this.lab) return;
     if (name === 'speed') this.transport.setRate(this.num('speed'));
     else if (name === 'autoplay') {
-      if (this.flag('autoplay')) this.autoplay();
+      if (this.flag('autoplay')) this.startAutoplay();
       else this.transport.setPlaying(false);
     } else if (name === 'laps') {
       this.setData({ 'max-steps': this.maxSteps });
+      this.lapsChanged();
       if (this.at >= this.maxSteps) this.transport.setPlaying(false);
+      this.showEnd();
     } else {
       if (name === 'seed') this.readSeed();
       else this.readSettings();
@@ -133,18 +150,33 @@ export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step
   }
 
   /** The lab's seed as the seed field holds it. */
-  protected get seed(): number {
+  protected get worldSeed(): number {
     return Math.trunc(Number(this.seedField.value)) >>> 0;
   }
 
   /** Metres of straight of the lap (the `straight-length-m` setting). */
-  protected get loopLength(): number {
+  protected get straightLength(): number {
     return this.num('straight-length-m');
   }
 
   /** The step of the frame on screen (0 before the first). */
   protected get at(): number {
     return this.frame?.step ?? 0;
+  }
+
+  /** The step of the frame on screen (0 before the first). */
+  get step(): number {
+    return this.at;
+  }
+
+  protected inUse(name: string): AttributeValue | undefined {
+    if (name === 'seed') return this.worldSeed;
+    if (name === 'speed') return this.transport.rate;
+    return undefined;
+  }
+
+  protected packageDefault(name: string): number | null {
+    return name === 'seed' && this.ekf ? this.packageSeed(this.ekf) : null;
   }
 
   /** A cleared map canvas fitted to the lab's world (the simulator's box around every
@@ -167,8 +199,10 @@ export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step
         }
       : w;
     const box = { xmin: b.xmin - margin, xmax: b.xmax + margin, ymin: b.ymin - margin, ymax: b.ymax + margin };
-    const { ctx, v } = mapView(canvas, box, 160, 420);
-    strokeLap(ctx, v, world.lapPath);
+    // The page may set the map's height; otherwise it follows the world's shape.
+    const fixed = sizeOf(this, 'map');
+    const { ctx, v } = mapView(canvas, box, fixed ?? 160, fixed ?? 420);
+    strokeLap(ctx, v, world.lapPath, this.theme);
     return { ctx, v, world };
   }
 
@@ -231,7 +265,7 @@ export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step
     this.clear();
     this.take(this.lab.step(0, toStep === 0));
     const world = this.lab.world;
-    this.setData({ 'straight-length-m': world.straightLengthM, seed: this.seed, 'max-steps': this.maxSteps, dt: world.dt });
+    this.setData({ 'straight-length-m': world.straightLengthM, seed: this.worldSeed, 'max-steps': this.maxSteps, 'steps-per-lap': this.stepsPerLap, dt: world.dt });
     this.replaying = true;
     this.seek(toStep, true, () => {
       this.replaying = false;
@@ -249,6 +283,7 @@ export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step
     if (!this.replaying && before && lap > Math.floor(before.step / this.stepsPerLap)) {
       const end = f.step >= this.maxSteps ? ' The run is complete.' : '';
       this.announce(this.lapSummary(f, lap) + end);
+      this.emit('ekf-lap', { lap, step: f.step, readouts: this.lapReadouts(f) });
     }
   }
 
@@ -282,6 +317,7 @@ export abstract class SteppedLabWidget<L extends SteppedLab<F>, F extends { step
       const callbacks = this.arrived;
       this.arrived = [];
       this.draw(this.fullDraw);
+      this.showEnd();
       for (const f of callbacks) f();
     };
     const slice = (deadline: number) => {
