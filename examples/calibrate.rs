@@ -535,7 +535,8 @@ fn lessons(w: &WorldConfig) -> Result<(), String> {
     }
     let run = |lin, b| figures::nees_run_with(w, at, f4.runs, f4.laps, b, lin).expect("a valid world");
     let of = |lin| (1..=LESSON_BATCHES).map(|b| run(lin, b)).collect::<Vec<_>>();
-    let (std, fej, inv) = (of(Linearization::Standard), of(Linearization::FirstEstimates), of(Linearization::RightInvariant));
+    let (std, fej, inv) =
+        (of(Linearization::Standard), of(Linearization::FirstEstimates), of(Linearization::RightInvariant));
     let last = |v: &[figures::NeesRun]| median(&v.iter().map(|r| r.last_third_mean).collect::<Vec<_>>());
     if last(&std) <= hi {
         return Err(format!("F7: the standard filter inside the band at {at} m"));
@@ -593,7 +594,8 @@ fn main() {
     }
     if let Some(i) = args.iter().position(|a| a == "--point") {
         // One grid point, the knobs' values in order, comma-separated: its world and numbers.
-        let values: Vec<f64> = args.get(i + 1).map_or(Vec::new(), |v| v.split(',').filter_map(|x| x.parse().ok()).collect());
+        let values: Vec<f64> =
+            args.get(i + 1).map_or(Vec::new(), |v| v.split(',').filter_map(|x| x.parse().ok()).collect());
         if values.len() != KNOBS.len() {
             eprintln!("calibrate: --point takes {} comma-separated values: {}", KNOBS.len(), knob_names());
             std::process::exit(2);
@@ -612,8 +614,7 @@ fn main() {
         println!("  rank: {:?}; lessons: {:?}", score_of(&w), lessons(&w));
         return;
     }
-    let (samples, starts, budget, kicks, finalists) =
-        if quick { (150, 2, 150, 10, 2) } else { (3000, 8, 900, 30, 6) };
+    let (samples, starts, budget, kicks, finalists) = if quick { (150, 2, 150, 10, 2) } else { (3000, 8, 900, 30, 6) };
     let t0 = Instant::now();
     let mut search = Search {
         rng: Rng::new(SEARCH_SEED),
@@ -781,7 +782,12 @@ fn print_numbers(n: &Numbers) {
     ];
     for (name, x, p) in n.rows().into_iter().map(|(n, x, p, _)| (n, x, p)).chain(as_printed) {
         let verdict = if p.contains(x) { "in".to_string() } else { format!("MISSES by {:.0} %", 100.0 * p.miss(x)) };
-        lines.push(format!("    {name:<42} {:>8}  chapter {:>7}  target {:<16} {verdict}", short(x), short(p.chapter), range(&p)));
+        lines.push(format!(
+            "    {name:<42} {:>8}  chapter {:>7}  target {:<16} {verdict}",
+            short(x),
+            short(p.chapter),
+            range(&p)
+        ));
     }
     println!("{}", lines.join("\n"));
     println!(

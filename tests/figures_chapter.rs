@@ -86,7 +86,11 @@ fn the_seed_beside_the_pooled_numbers_is_the_loop_labs_default() {
     let ours = |figure: &str| f.rows().into_iter().filter(|r| r.figure == figure).map(|r| r.ours).collect::<Vec<_>>();
     assert!(ours("F1")[1..].iter().all(|o| o.contains(&format!("(seed {seed}: "))), "{:?}", ours("F1"));
     let i = seed as usize - 1;
-    assert!(ours("F2")[0].contains(&format!("seed {seed}: {:.3}", f.f2.west_sigma_mean_by_seed[i])), "{:?}", ours("F2"));
+    assert!(
+        ours("F2")[0].contains(&format!("seed {seed}: {:.3}", f.f2.west_sigma_mean_by_seed[i])),
+        "{:?}",
+        ours("F2")
+    );
     assert!(ours("F2")[1].contains(&format!("seed {seed}: {:.3}", f.f2.east_cross_sigma_by_seed[i])));
     assert!(ours("F3")[0].contains(&format!("seed {seed}: {:.2}", f.f3.factors[i])), "{:?}", ours("F3"));
     // F2's per-seed means average to its pooled one (up to rounding).
@@ -255,4 +259,29 @@ fn the_figure_table_in_chunks_fills_its_rows_figure_by_figure_and_ends_as_one_ru
     assert!(stepped.rows().iter().zip(&full).all(|(q, f)| q.figure == f.figure));
     assert_ne!(stepped.f4.long_last_third_by_batch.len(), figs().f4.long_last_third_by_batch.len());
     assert!(!FigureTable::new(&world, FigureSetup::default()).unwrap().is_quick());
+}
+
+#[test]
+fn a_printed_number_passes_in_its_range_or_on_its_lessons_floor_and_fails_below_both() {
+    use ekf_slam::labs::chapter;
+    use ekf_slam::labs::figures::table::{Measured, Row};
+    // The honest claim: range [0.12, 0.18], floor [0.10, 0.20].
+    let p = chapter::HONEST.claimed_sigma_m;
+    assert!(p.has_floor() && p.floor_lo < p.lo && p.hi < p.floor_hi, "{p:?}");
+    let target = f1_target(&p);
+    let row = |x: f64| Row::new("F1", "q", "c", String::new(), Measured::Value(x), target.clone());
+    for (x, pass) in [(0.15, true), (0.19, true), (0.105, true), (0.21, false), (0.09, false), (f64::NAN, false)] {
+        assert_eq!(row(x).pass(), pass, "{x}: {}", row(x).target_text());
+        assert_eq!(p.meets_floor(x), pass, "{x}");
+    }
+    assert_eq!(p.contains(0.19), false);
+    // A number without a floor is its range alone.
+    let rmse = chapter::HONEST.map_rmse_m;
+    assert!(!rmse.has_floor());
+    assert_eq!(f1_target(&rmse).to_string(), "[0.29, 0.43]");
+}
+
+/// F1's target of a printed number, as its rows build it.
+fn f1_target(p: &ekf_slam::labs::chapter::Printed) -> ekf_slam::labs::figures::table::Target {
+    ekf_slam::labs::figures::printed_target(p)
 }

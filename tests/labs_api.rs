@@ -4,8 +4,8 @@
 use ekf_slam::filter::consistency::mean_chi2_band;
 use ekf_slam::filter::landmark_index;
 use ekf_slam::labs::{
-    self, build_dense_filter, chapter, chi2_2_probability, fit_points, LoopConfig, LoopLab, NeesConfig, NeesLab, PoisonedConfig,
-    PoisonedWeb, ScalingConfig, ScalingMeter, ScalingPoint, MAX_SCALING_LANDMARKS,
+    self, build_dense_filter, chapter, chi2_2_probability, fit_points, LoopConfig, LoopLab, NeesConfig, NeesLab,
+    PoisonedConfig, PoisonedWeb, ScalingConfig, ScalingMeter, ScalingPoint, MAX_SCALING_LANDMARKS,
 };
 use ekf_slam::sim::WorldConfig;
 use ekf_slam::{Event, SlamError};

@@ -2,7 +2,7 @@
 //! `cargo run --release --example calibrate -- --write`; do not edit by hand.
 //!
 //! The search, its objective and the candidates it weighed are that example's (its docs
-//! and its output); this world reached J = 4960.962 there, with search seed 25.
+//! and its output); this world reached J = 37.207 there, with search seed 25.
 //! What the world gives is the figure table's (README, "The chapter's figures, reproduced").
 
 use crate::filter::NoiseConfig;

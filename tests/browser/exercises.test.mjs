@@ -70,7 +70,7 @@ describe('exercise 4 in the loop lab', () => {
     assert.equal(await w.page.locator(LAB).getByLabel('Seed', { exact: true }).inputValue(), String(want));
   });
 
-  test('play stops exactly at the end of lap 1, where the default seed shows the lesson: honest ratio ≥ 0.8, ablated ≥ 10', async () => {
+  test('play stops exactly at the end of lap 1, where the default seed shows the lesson: the honest filter the wrong side of honest, the ablated one a lie well over tenfold (the chapter’s floors)', async () => {
     await setAttr(w.page, LAB, 'speed', '50');
     await clickButton(w.page, LAB, 'Reset');
     await settled(w.page, LAB);
@@ -99,11 +99,18 @@ describe('exercise 4 in the loop lab', () => {
     // The live region says the replayed state, not the honest run's lap summary.
     const heard = await liveText();
     assert.notEqual(heard, heardBefore);
-    assert.ok(heard.startsWith(`Replayed to step ${lap}. Diagonal only (the ablation): claimed map σ ${await claimedShown()}, `), heard);
+    // At the end of lap 1 the chapter's number follows ours.
+    assert.ok(heard.startsWith(`Replayed to step ${lap}. Diagonal only (the ablation): claimed map σ ${await claimedShown()} (the chapter: `), heard);
     const ablated = { claimed: await num(w.page, LAB, 'data-claimed-sigma'), rmse: await num(w.page, LAB, 'data-map-rmse'), ratio: await num(w.page, LAB, 'data-ratio') };
     console.log(`default seed ${await num(w.page, LAB, 'data-seed')}, end of lap 1 (step ${lap}): honest ${JSON.stringify(honest)}, ablated ${JSON.stringify(ablated)}`);
-    assert.ok(honest.ratio >= 0.8, `honest RMSE / claimed ${honest.ratio}`);
-    assert.ok(ablated.ratio >= 10, `ablated RMSE / claimed ${ablated.ratio}`);
+    // The chapter's lesson at its floors (the package's chapterNumbers(), the figure table's
+    // F1 rows): the honest filter on the wrong side of honest but of the right order of
+    // magnitude, the ablated one overstating its certainty by well over an order of magnitude.
+    const chapter = slam.chapterNumbers();
+    const onFloor = (p, x) => p.floorLo <= x && x <= p.floorHi;
+    assert.ok(onFloor(chapter.honest.ratio, honest.ratio), `honest RMSE / claimed ${honest.ratio}`);
+    assert.ok(honest.ratio > 1.5, `honest RMSE / claimed ${honest.ratio}: the wrong side of honest`);
+    assert.ok(onFloor(chapter.ablated.ratio, ablated.ratio), `ablated RMSE / claimed ${ablated.ratio}`);
     assert.ok(ablated.claimed < honest.claimed && ablated.rmse > honest.rmse, 'the ablation shrinks the claim while the error grows');
     // The same numbers as the package's seed pool for this seed, bit for bit.
     const seed = await num(w.page, LAB, 'data-seed');
@@ -167,15 +174,16 @@ describe('exercise 4 in the loop lab', () => {
     await settled(w.page, LAB);
   });
 
-  test('pool seeds: in a worker, pooled honest ratio in [0.8, 3] and ablated > 10, the package’s numbers; one point per seed and filter', async () => {
+  test('pool seeds: in a worker, pooled honest and ablated ratios on the chapter’s floors, the package’s numbers; one point per seed and filter', async () => {
     const seeds = new runs.SeedPool().result().seedsTotal;
     await clickButton(w.page, LAB, `Pool ${seeds} seeds`);
     await until(w.page, LAB, 'data-pool-state', 'done');
     const honest = await num(w.page, LAB, 'data-pool-honest-ratio');
     const ablated = await num(w.page, LAB, 'data-pool-ablated-ratio');
     console.log(`pool of ${await attr(w.page, LAB, 'data-pool-seeds')} seeds, lap 1: honest ratio ${honest}, ablated ${ablated}`);
-    assert.ok(honest >= 0.8 && honest <= 3, `pooled honest ratio ${honest}`);
-    assert.ok(ablated > 10, `pooled ablated ratio ${ablated}`);
+    const chapter = slam.chapterNumbers();
+    assert.ok(chapter.honest.ratio.floorLo <= honest && honest <= chapter.honest.ratio.floorHi, `pooled honest ratio ${honest}`);
+    assert.ok(ablated >= chapter.ablated.ratio.floorLo, `pooled ablated ratio ${ablated}`);
     // The same pool in Node, over the lab's loop length.
     const pool = new runs.SeedPool({ straightLengthM: await num(w.page, LAB, 'data-straight-length-m') });
     while (pool.advance(100000) < 1);

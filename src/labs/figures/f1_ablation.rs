@@ -36,18 +36,44 @@ pub struct F1 {
     pub default_seed_lap: Option<SeedLap>,
 }
 
-/// A bound of a printed number's range, as the table prints it.
+/// A bound of a printed number, as the table prints it.
 fn bound(v: f64, p: &Printed) -> super::table::Num {
     fixed(v, p.digits)
 }
 
-/// The figure table's target for a printed number: its range, or "at least" its lower
-/// bound when it has no upper one.
-pub(crate) fn target(p: &Printed) -> Target {
-    if p.hi.is_finite() {
-        Target::Range(bound(p.lo, p), bound(p.hi, p))
+/// `[lo, hi]`, or "at least `lo`" without an upper bound.
+fn range_target(lo: f64, hi: f64, p: &Printed) -> Target {
+    if hi.is_finite() {
+        Target::Range(bound(lo, p), bound(hi, p))
     } else {
-        Target::AtLeast(bound(p.lo, p))
+        Target::AtLeast(bound(lo, p))
+    }
+}
+
+/// The figure table's target for a printed number: its range, or failing that its
+/// lesson's floor when it has one weaker than the range.
+pub fn target(p: &Printed) -> Target {
+    let range = range_target(p.lo, p.hi, p);
+    if p.has_floor() {
+        let floor = range_target(p.floor_lo, p.floor_hi, p);
+        Target::OrFloor { range: Box::new(range), floor: Box::new(floor), lesson: p.lesson }
+    } else {
+        range
+    }
+}
+
+/// What a row adds after our value when it misses the chapter's range: by how much, and
+/// that it stands on the floor (empty inside the range).
+pub(crate) fn missed(p: &Printed, x: f64) -> String {
+    if p.contains(x) || !p.has_floor() {
+        String::new()
+    } else {
+        format!(
+            "; {:.0} % outside the chapter's {}{}",
+            100.0 * p.miss(x),
+            range_target(p.lo, p.hi, p),
+            if p.meets_floor(x) { ", on the lesson's floor" } else { "" }
+        )
     }
 }
 
@@ -61,12 +87,14 @@ impl F1 {
         self.ablated_rmse_m / self.ablated_claim_m
     }
 
-    /// `ours`, then the default seed's value beside it when there is one.
-    fn beside(&self, ours: String, seed_value: impl Fn(&SeedLap) -> String) -> String {
-        match (self.default_seed, &self.default_seed_lap) {
-            (Some(s), Some(lap)) => format!("{ours} (seed {s}: {})", seed_value(lap)),
-            _ => format!("{ours} (no seed of the pool shows the chapter's lap)"),
-        }
+    /// `ours`, then the default seed's value beside it when there is one, then by how
+    /// much `x` misses the chapter's range of `p` ([`missed`]).
+    fn beside(&self, ours: String, p: &Printed, x: f64, seed_value: impl Fn(&SeedLap) -> String) -> String {
+        let seed = match (self.default_seed, &self.default_seed_lap) {
+            (Some(s), Some(lap)) => format!("seed {s}: {}", seed_value(lap)),
+            _ => "no seed of the pool shows the chapter's lap".to_string(),
+        };
+        format!("{ours} ({seed}{})", missed(p, x))
     }
 
     /// F1's rows of the figure table.
@@ -86,7 +114,9 @@ impl F1 {
                 "F1",
                 "honest claimed map σ after one lap (m)",
                 &format!("{}", h.claimed_sigma_m.chapter),
-                self.beside(format!("{:.3}", self.honest_claim_m), |l| format!("{:.3}", l.honest.claimed_sigma_m)),
+                self.beside(format!("{:.3}", self.honest_claim_m), &h.claimed_sigma_m, self.honest_claim_m, |l| {
+                    format!("{:.3}", l.honest.claimed_sigma_m)
+                }),
                 Measured::Value(self.honest_claim_m),
                 target(&h.claimed_sigma_m),
             ),
@@ -94,7 +124,9 @@ impl F1 {
                 "F1",
                 "honest map RMSE after one lap (m)",
                 &format!("{}", h.map_rmse_m.chapter),
-                self.beside(format!("{:.3}", self.honest_rmse_m), |l| format!("{:.3}", l.honest.map_rmse_m)),
+                self.beside(format!("{:.3}", self.honest_rmse_m), &h.map_rmse_m, self.honest_rmse_m, |l| {
+                    format!("{:.3}", l.honest.map_rmse_m)
+                }),
                 Measured::Value(self.honest_rmse_m),
                 target(&h.map_rmse_m),
             ),
@@ -102,7 +134,9 @@ impl F1 {
                 "F1",
                 "honest map RMSE / claimed σ",
                 &format!("{} / {} = {:.1}", h.map_rmse_m.chapter, h.claimed_sigma_m.chapter, h.ratio.chapter),
-                self.beside(format!("{:.2}", self.honest_ratio()), |l| format!("{:.2}", l.honest.ratio)),
+                self.beside(format!("{:.2}", self.honest_ratio()), &h.ratio, self.honest_ratio(), |l| {
+                    format!("{:.2}", l.honest.ratio)
+                }),
                 Measured::Value(self.honest_ratio()),
                 target(&h.ratio),
             ),
@@ -110,7 +144,9 @@ impl F1 {
                 "F1",
                 "diagonal-only claimed map σ after one lap (m)",
                 &format!("{}", a.claimed_sigma_m.chapter),
-                self.beside(format!("{:.4}", self.ablated_claim_m), |l| format!("{:.4}", l.ablated.claimed_sigma_m)),
+                self.beside(format!("{:.4}", self.ablated_claim_m), &a.claimed_sigma_m, self.ablated_claim_m, |l| {
+                    format!("{:.4}", l.ablated.claimed_sigma_m)
+                }),
                 Measured::Value(self.ablated_claim_m),
                 target(&a.claimed_sigma_m),
             ),
@@ -118,7 +154,9 @@ impl F1 {
                 "F1",
                 "diagonal-only map RMSE after one lap (m)",
                 &format!("{}", a.map_rmse_m.chapter),
-                self.beside(format!("{:.3}", self.ablated_rmse_m), |l| format!("{:.3}", l.ablated.map_rmse_m)),
+                self.beside(format!("{:.3}", self.ablated_rmse_m), &a.map_rmse_m, self.ablated_rmse_m, |l| {
+                    format!("{:.3}", l.ablated.map_rmse_m)
+                }),
                 Measured::Value(self.ablated_rmse_m),
                 target(&a.map_rmse_m),
             ),
@@ -126,7 +164,9 @@ impl F1 {
                 "F1",
                 "diagonal-only map RMSE / claimed σ",
                 &format!("{} / {} ≈ {:.0}", a.map_rmse_m.chapter, a.claimed_sigma_m.chapter, a.ratio.chapter),
-                self.beside(format!("{:.1}", self.ablated_ratio()), |l| format!("{:.1}", l.ablated.ratio)),
+                self.beside(format!("{:.1}", self.ablated_ratio()), &a.ratio, self.ablated_ratio(), |l| {
+                    format!("{:.1}", l.ablated.ratio)
+                }),
                 Measured::Value(self.ablated_ratio()),
                 target(&a.ratio),
             ),

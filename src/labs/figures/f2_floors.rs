@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 
-use super::f1_ablation::target;
+use super::f1_ablation::{missed, target};
 use super::table::{Measured, Row};
 use crate::filter::landmark_index;
 use crate::labs::chapter;
@@ -86,11 +86,12 @@ impl F2 {
                 "west landmarks' σ per coordinate after two laps, mean over them (m)",
                 &format!("{}", west.chapter),
                 format!(
-                    "{:.3} (each {:.3}–{:.3}{})",
+                    "{:.3} (each {:.3}–{:.3}{}{})",
                     self.west_sigma_mean_m,
                     self.west_sigma_min_m,
                     self.west_sigma_max_m,
-                    at(&self.west_sigma_mean_by_seed).map(|n| format!("; {n}")).unwrap_or_default()
+                    at(&self.west_sigma_mean_by_seed).map(|n| format!("; {n}")).unwrap_or_default(),
+                    missed(&west, self.west_sigma_mean_m)
                 ),
                 Measured::Value(self.west_sigma_mean_m),
                 target(&west),
@@ -99,9 +100,10 @@ impl F2 {
                 "F2",
                 "east landmarks' cross-corridor σ after two laps (m)",
                 &format!("{}–{}", east.lo, east.hi),
-                match at(&self.east_cross_sigma_by_seed) {
-                    Some(n) => format!("{:.3} ({n})", self.east_cross_sigma_m),
-                    None => format!("{:.3}", self.east_cross_sigma_m),
+                match (at(&self.east_cross_sigma_by_seed), missed(&east, self.east_cross_sigma_m)) {
+                    (Some(n), m) => format!("{:.3} ({n}{m})", self.east_cross_sigma_m),
+                    (None, m) if m.is_empty() => format!("{:.3}", self.east_cross_sigma_m),
+                    (None, m) => format!("{:.3} ({})", self.east_cross_sigma_m, m.trim_start_matches("; ")),
                 },
                 Measured::Value(self.east_cross_sigma_m),
                 target(&east),

@@ -6,7 +6,7 @@
 
 use serde::Serialize;
 
-use super::f1_ablation::target;
+use super::f1_ablation::{missed, target};
 use super::f2_floors::CLUSTER_SPLIT_X;
 use super::table::{Measured, Row};
 use crate::labs::chapter;
@@ -53,8 +53,9 @@ impl F3 {
             &format!("pose-σ collapse at loop closure (median of {} seeds)", self.seeds),
             &format!("≈ {}", chapter::COLLAPSE_FACTOR.chapter),
             format!(
-                "{:.2} ({at}the west beacon re-sighted after a median of {blind} frames unmeasured, at least {F3_BLIND_STEPS})",
-                self.collapse_factor
+                "{:.2} ({at}the west beacon re-sighted after a median of {blind} frames unmeasured, at least {F3_BLIND_STEPS}{})",
+                self.collapse_factor,
+                missed(&chapter::COLLAPSE_FACTOR, self.collapse_factor)
             ),
             Measured::Value(self.collapse_factor),
             target(&chapter::COLLAPSE_FACTOR),

@@ -33,7 +33,7 @@ mod figure_table;
 pub mod readme;
 pub mod table;
 
-pub use f1_ablation::{f1, f1_pool, F1};
+pub use f1_ablation::{f1, f1_pool, target as printed_target, F1};
 pub use f2_floors::{f2, EastLandmark, WestLandmark, CLUSTER_SPLIT_X, F2};
 pub use f3_collapse::{f3, F3, F3_BLIND_STEPS, F3_WINDOW};
 pub use f4_nees::{

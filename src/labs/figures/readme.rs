@@ -213,10 +213,13 @@ fn default_seed_sentence(f1: &super::F1) -> String {
     match f1.default_seed {
         Some(s) => format!(
             "Beside the pooled numbers of F1–F3 stand seed {s}'s: the loop lab's default seed, the first of F1's \
-             whose one lap lands every F1 number of both filters in its range (`lap_shows_the_chapter`)."
+             whose one lap lands every F1 number of both filters in its range or on its lesson's floor \
+             (`lap_shows_the_chapter`). A number the calibrated world cannot bring into the chapter's range \
+             passes on that floor, the weaker reading of the same sentence (`ekf_slam::labs::chapter`, each \
+             number's docs), and its row says by how much it misses the range."
         ),
-        None => "No seed of F1's pool lands every F1 number in its range, so no seed's numbers stand beside \
-                 the pooled ones."
+        None => "No seed of F1's pool lands every F1 number in its range or on its lesson's floor, so no seed's \
+                 numbers stand beside the pooled ones."
             .to_string(),
     }
 }

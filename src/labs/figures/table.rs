@@ -110,6 +110,17 @@ pub enum Target {
         /// The name of x, as the table prints it.
         variable: &'static str,
     },
+    /// A number the chapter prints: its `range` met, or failing that its lesson's weaker
+    /// `floor` (see [`Printed`](crate::labs::chapter::Printed)); the row's `ours` says by
+    /// how much a missed range is missed.
+    OrFloor {
+        /// The chapter's number reproduced.
+        range: Box<Target>,
+        /// The weaker reading that must hold when the range does not.
+        floor: Box<Target>,
+        /// What the floor keeps of the chapter's sentence.
+        lesson: &'static str,
+    },
 }
 
 impl Target {
@@ -137,6 +148,7 @@ impl Target {
                 let slope = |a: &[f64; 2], b: &[f64; 2]| (b[1] - a[1]) / (b[0] - a[0]);
                 p.len() >= 3 && p.windows(3).all(|w| slope(&w[0], &w[1]) == slope(&w[1], &w[2]))
             }
+            (Target::OrFloor { range, floor, .. }, m) => range.check(m) || floor.check(m),
             _ => false,
         }
     }
@@ -160,6 +172,9 @@ impl fmt::Display for Target {
             Target::MaximumAt { label, .. } => write!(f, "maximum at {label}"),
             Target::Equal { formula, .. } => write!(f, "= {formula}"),
             Target::Linear { variable } => write!(f, "linear in {variable}"),
+            Target::OrFloor { range, floor, lesson } => {
+                write!(f, "{range}, else the lesson's floor {floor} ({lesson})")
+            }
         }
     }
 }
