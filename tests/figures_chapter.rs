@@ -274,7 +274,7 @@ fn a_printed_number_passes_in_its_range_or_on_its_lessons_floor_and_fails_below_
         assert_eq!(row(x).pass(), pass, "{x}: {}", row(x).target_text());
         assert_eq!(p.meets_floor(x), pass, "{x}");
     }
-    assert_eq!(p.contains(0.19), false);
+    assert!(!p.contains(0.19), "0.19 is outside the chapter's range, on the floor only");
     // A number without a floor is its range alone.
     let rmse = chapter::HONEST.map_rmse_m;
     assert!(!rmse.has_floor());
