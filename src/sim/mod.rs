@@ -637,12 +637,16 @@ mod tests {
         let max = |f: &dyn Fn(&[f64; 2]) -> f64| line.iter().map(f).fold(f64::NEG_INFINITY, f64::max);
         assert!((max(&|p| -p[0]) + b.xmin).abs() < 1e-12 && (max(&|p| p[0]) - b.xmax).abs() < 1e-12);
         assert!((max(&|p| -p[1]) + b.ymin).abs() < 1e-12 && (max(&|p| p[1]) - b.ymax).abs() < 1e-12);
-        // The world's box adds the beacons.
+        // The world's box adds the beacons: the smallest box holding the lap's and theirs.
         let w = WorldConfig::default();
-        let wb = w.bounds();
-        assert_eq!(wb.ymin, CHAPTER_BEACONS.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min));
-        assert_eq!(wb.xmax, w.straight_length_m + w.turn_radius_m);
-        assert!(wb.ymin < b.ymin, "the east beacons lie south of the outbound lane");
+        let (wb, b) = (w.bounds(), w.stadium().bounds());
+        let lo = |f: &dyn Fn(&[f64; 2]) -> f64| CHAPTER_BEACONS.iter().map(f).fold(f64::INFINITY, f64::min);
+        let hi = |f: &dyn Fn(&[f64; 2]) -> f64| CHAPTER_BEACONS.iter().map(f).fold(f64::NEG_INFINITY, f64::max);
+        assert_eq!(wb.xmin, b.xmin.min(lo(&|p| p[0])));
+        assert_eq!(wb.xmax, b.xmax.max(hi(&|p| p[0])));
+        assert_eq!(wb.ymin, b.ymin.min(lo(&|p| p[1])));
+        assert_eq!(wb.ymax, b.ymax.max(hi(&|p| p[1])));
+        assert_eq!(b.xmax, w.straight_length_m + w.turn_radius_m);
         assert!(CHAPTER_BEACONS
             .iter()
             .all(|p| p[0] >= wb.xmin && p[0] <= wb.xmax && p[1] >= wb.ymin && p[1] <= wb.ymax));
