@@ -478,8 +478,10 @@ fn exhaustive(f: &EkfSlam, z: &[Vector2<f64>]) -> (usize, f64) {
 fn the_branch_and_bound_finds_the_exhaustive_optimum_frame_by_frame() {
     // The poisoned web's world, with clutter and a wide gate so frames hold several
     // candidates per feature; joint updates, so every pairing is linearized at the
-    // frame's prior, where the exhaustive search runs.
-    let world = WorldConfig { clutter_rate: 1.5, ..WorldConfig::default() };
+    // frame's prior, where the exhaustive search runs. The detector reaches 4 m, so that
+    // many frames pair three or more beacons (the apartment's 2.4 m sees few at once).
+    let mut world = WorldConfig { clutter_rate: 1.5, ..WorldConfig::default() };
+    world.sensor.max_range = 4.0;
     let mut checked = 0;
     let mut several = 0;
     for (seed, use_log_det) in [(1, true), (2, false)] {
