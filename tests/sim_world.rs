@@ -78,7 +78,7 @@ fn detections_are_the_beacons_in_view_with_exactly_q() {
     let (sr, sp) = (world.noise.sigma_r, world.noise.sigma_phi);
     let mut sim = Simulator::new(world.clone(), 9).unwrap();
     let (mut zr, mut zp, mut n) = (0.0, 0.0, 0.0);
-    for _ in 0..3000 {
+    for _ in 0..4000 {
         let f = sim.step().clone();
         let pose = v3(f.true_pose);
         let mut in_view = Vec::new();
@@ -136,7 +136,10 @@ fn clutter_is_poisson_over_the_footprint() {
 fn the_controller_keeps_the_true_robot_on_the_stadium_and_counts_laps() {
     let world = WorldConfig::default();
     let steps = world.steps_per_lap();
-    assert_eq!(steps, 499, "the chapter's lap: 2·14 m + 2π·1.5 m at 0.075 m per frame");
+    // The chapter's lap, "after 400 steps": 2·L + 2π·r at v·dt per frame, rounded up.
+    let perimeter = 2.0 * world.straight_length_m + 2.0 * std::f64::consts::PI * world.turn_radius_m;
+    assert_eq!(steps, (perimeter / (world.speed * world.dt)).ceil() as usize);
+    assert_eq!(steps, 400, "one lap is the chapter's 400 steps");
     let mut sim = Simulator::new(world.clone(), 1).unwrap();
     let path = *sim.path();
     let mut worst: f64 = 0.0;
@@ -178,7 +181,8 @@ fn the_corridor_between_the_clusters_is_blind_and_no_beacon_sits_on_the_path() {
     let path = *sim.path();
     for b in &world.beacons {
         let q = path.point(path.project(b[0], b[1]));
-        assert!(((q[0] - b[0]).powi(2) + (q[1] - b[1]).powi(2)).sqrt() > 0.5, "beacon {b:?}");
+        // At least 0.5 m off it, the calibration's constraint (a beacon may sit exactly there).
+        assert!(((q[0] - b[0]).powi(2) + (q[1] - b[1]).powi(2)).sqrt() >= 0.5 - 1e-12, "beacon {b:?}");
     }
 }
 
