@@ -4,26 +4,17 @@
 // targets), and ours lie in the chapter's ranges or, where the calibrated world misses a
 // range, on that number's lesson's floor, for the honest and the diagonal-only filter
 // alike; the lap's announcement says the chapter's numbers too.
-import { after, before, test } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { slam } from '../node/load.mjs';
-import { clickButton, launch, num, settled, shadowText, startServer, waitState, watchedPage } from './harness.mjs';
+import { chapterSession, clickButton, num, settled, shadowText, waitState, watchedPage } from './harness.mjs';
 
-let server;
-let browser;
 let w;
 
-before(async () => {
-  server = await startServer();
-  browser = await launch();
+chapterSession(async ({ browser, url }) => {
   w = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
-  await w.page.goto(server.url);
+  await w.page.goto(url);
   await waitState(w.page, LAB, ['ready', 'idle']);
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.close();
 });
 
 const LAB = 'ekf-loop-lab';
