@@ -59,12 +59,16 @@ test('at the end of lap 1 the readouts carry the chapter’s numbers, and ours l
     assert.ok(onFloor(printed.mapRmseM, ours.rmse), `RMSE ${ours.rmse}`);
     assert.ok(onFloor(printed.ratio, ours.ratio), `ratio ${ours.ratio}`);
     const text = await shadowText(page, LAB, '.readouts');
-    assert.ok(text.includes(`claimed map σ ${metres(ours.claimed)} · chapter after lap 1: ${metres(printed.claimedSigmaM.chapter)}`), text);
-    assert.ok(text.includes(`actual map RMSE ${metres(ours.rmse)} · chapter after lap 1: ${metres(printed.mapRmseM.chapter)}`), text);
-    assert.ok(text.includes(`chapter lap: ${chapter.lapSteps.chapter} steps`), text);
+    assert.ok(text.includes(`claimed map σ ${metres(ours.claimed)} · chapter ${metres(printed.claimedSigmaM.chapter)}`), text);
+    assert.ok(text.includes(`actual map RMSE ${metres(ours.rmse)} · chapter ${metres(printed.mapRmseM.chapter)}`), text);
+    assert.ok(text.includes(`(end of lap 1) · chapter ${chapter.lapSteps.chapter}`), text);
     const said = await page.evaluate(() => window.__said.join('|'));
     assert.ok(said.includes(`claimed map σ ${metres(ours.claimed)} (the chapter: ${metres(printed.claimedSigmaM.chapter)})`), said);
   }
   await page.locator(LAB).getByLabel('Diagonal only', { exact: false }).uncheck();
   await settled(page, LAB);
+  // Elsewhere than the end of lap 1 the readouts are ours alone.
+  await clickButton(page, LAB, 'Reset');
+  await settled(page, LAB);
+  assert.ok(!(await shadowText(page, LAB, '.readouts')).includes('chapter'), 'no chapter number at step 0');
 });

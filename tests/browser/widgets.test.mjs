@@ -43,10 +43,13 @@ describe('the chapter page', () => {
     const lab = 'ekf-loop-lab';
     // Two laps (the widget's default run length; +100 stops at its end): the chapter
     // reads its numbers after the loop has closed.
-    for (let i = 0; i < 10; i++) await clickButton(w.page, lab, '+100 steps');
-    await settled(w.page, lab);
+    const end = 2 * (await num(w.page, lab, 'data-steps-per-lap'));
+    while ((await num(w.page, lab, 'data-step')) < end) {
+      await clickButton(w.page, lab, '+100 steps');
+      await settled(w.page, lab);
+    }
     const step = await num(w.page, lab, 'data-step');
-    assert.ok(step >= 900, `step ${step}`);
+    assert.equal(step, end, `step ${step}`);
     const honest = await num(w.page, lab, 'data-claimed-sigma');
     const honestRmse = await num(w.page, lab, 'data-map-rmse');
     await shot(w.page, lab, 'loop-lab');

@@ -348,7 +348,12 @@ test('chapterNumbers() is what the figure table\'s F1 rows print beside ours and
   while (!table.figuresDone().includes('F1')) table.advance(20000);
   const rows = table.rows().filter((r) => r.figure === 'F1');
   table.free();
-  const range = (p) => (Number.isFinite(p.hi) ? `[${p.lo.toFixed(p.digits)}, ${p.hi.toFixed(p.digits)}]` : `≥ ${p.lo.toFixed(p.digits)}`);
+  const bounds = (lo, hi, d) => (Number.isFinite(hi) ? `[${lo.toFixed(d)}, ${hi.toFixed(d)}]` : `≥ ${lo.toFixed(d)}`);
+  // The chapter's range, then the lesson's floor where it has a weaker one.
+  const range = (p) =>
+    p.floorLo === p.lo && p.floorHi === p.hi
+      ? bounds(p.lo, p.hi, p.digits)
+      : `${bounds(p.lo, p.hi, p.digits)}, else the lesson's floor ${bounds(p.floorLo, p.floorHi, p.digits)} (${p.lesson})`;
   const printed = [
     ['one lap (frames)', c.lapSteps],
     ['honest claimed map σ after one lap (m)', c.honest.claimedSigmaM],

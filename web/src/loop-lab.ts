@@ -362,9 +362,12 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
     const map = (v: number) => (mapped ? metres(v) : '—');
     const ratio = mapped ? f.mapRmse / f.claimedSigma : NaN;
     const lapEnd = f.step > 0 && f.step % this.stepsPerLap === 0 ? f.step / this.stepsPerLap : 0;
-    // The chapter reads its numbers off after one lap: there they sit beside ours.
-    const c = this.printed();
-    const lap = this.chapter?.lapSteps.chapter;
+    // The chapter reads its numbers off after one lap: there, and only there, they sit
+    // beside ours.
+    const atLap1 = f.step === this.stepsPerLap;
+    const shown = this.printed();
+    const c = atLap1 ? shown : null;
+    const lap = atLap1 ? this.chapter?.lapSteps.chapter : undefined;
     const chapter = (v: string) => h('span', { class: 'chapter' }, ` · chapter ${v}`);
     const times = (v: number) => `${v.toFixed(v < 10 ? 2 : 1)}×`;
     this.setData({
@@ -374,16 +377,21 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
       'pose-sigma': f.poseSigma,
       ratio,
       'lap-end': lapEnd,
-      ...(c && lap !== undefined
-        ? { 'chapter-claimed-sigma': c.claimedSigmaM.chapter, 'chapter-map-rmse': c.mapRmseM.chapter, 'chapter-ratio': c.ratio.chapter, 'chapter-lap-steps': lap }
+      ...(this.chapter && shown
+        ? {
+            'chapter-claimed-sigma': shown.claimedSigmaM.chapter,
+            'chapter-map-rmse': shown.mapRmseM.chapter,
+            'chapter-ratio': shown.ratio.chapter,
+            'chapter-lap-steps': this.chapter.lapSteps.chapter,
+          }
         : {}),
     });
     this.ui.readouts.replaceChildren(
-      h('div', {}, 'step ', h('b', {}, `${f.step}`), lapEnd ? ` (end of lap ${lapEnd})` : ` (lap ${Math.max(0, f.laps).toFixed(2)})`, ...(lap !== undefined ? [chapter(`lap: ${lap} steps`)] : [])),
+      h('div', {}, 'step ', h('b', {}, `${f.step}`), lapEnd ? ` (end of lap ${lapEnd})` : ` (lap ${Math.max(0, f.laps).toFixed(2)})`, ...(lap !== undefined ? [chapter(`${lap}`)] : [])),
       h('div', {}, 'landmarks ', h('b', {}, `${f.landmarkCount}`), ` · dim Σ ${f.dim}`),
-      h('div', {}, 'claimed map σ ', h('b', {}, map(f.claimedSigma)), ...(c ? [chapter(`after lap 1: ${metres(c.claimedSigmaM.chapter)}`)] : [])),
-      h('div', {}, 'actual map RMSE ', h('b', {}, map(f.mapRmse)), ...(c ? [chapter(`after lap 1: ${metres(c.mapRmseM.chapter)}`)] : [])),
-      h('div', {}, 'RMSE / claimed ', h('b', {}, Number.isFinite(ratio) ? times(ratio) : '—'), ...(c ? [chapter(`after lap 1: ${times(c.ratio.chapter)}`)] : [])),
+      h('div', {}, 'claimed map σ ', h('b', {}, map(f.claimedSigma)), ...(c ? [chapter(metres(c.claimedSigmaM.chapter))] : [])),
+      h('div', {}, 'actual map RMSE ', h('b', {}, map(f.mapRmse)), ...(c ? [chapter(metres(c.mapRmseM.chapter))] : [])),
+      h('div', {}, 'RMSE / claimed ', h('b', {}, Number.isFinite(ratio) ? times(ratio) : '—'), ...(c ? [chapter(times(c.ratio.chapter))] : [])),
       h('div', {}, 'pose σ ', h('b', {}, metres(f.poseSigma))),
     );
   }
