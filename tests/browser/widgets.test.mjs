@@ -280,12 +280,15 @@ describe('the chapter page', () => {
     await shot(w.page, el, 'real-data');
   });
 
-  test('poisoned web: replaying 1500 steps after a setting changed never stalls a frame 50 ms', async () => {
+  test('poisoned web: replaying its whole run (three laps) after a setting changed never stalls a frame 50 ms', async () => {
     const el = 'ekf-poisoned-web';
     await w.page.evaluate((s) => document.querySelector(s).setAttribute('clutter-rate', '3'), el);
     await settled(w.page, el);
-    for (let i = 0; i < 12; i++) await clickButton(w.page, el, '+100 steps');
-    await settled(w.page, el);
+    const end = await num(w.page, el, 'data-max-steps');
+    while ((await num(w.page, el, 'data-step')) < end) {
+      await clickButton(w.page, el, '+100 steps');
+      await settled(w.page, el);
+    }
     const step = await num(w.page, el, 'data-step');
     await startGapProbe(w.page);
     const t0 = Date.now();
