@@ -166,7 +166,7 @@ pub(crate) struct FlatConfig {
     #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
     max_dt: f64,
     /// Largest plausible speed |v|, m/s: `predict` throws, naming v and this limit, for a faster control
-    /// (a unit error or garbage; the chapter's robot drives at 0.75 m/s, the UTIAS robot at most 0.09 m/s).
+    /// (a unit error or garbage; the chapter's robot drives at about 1 m/s, the UTIAS robot at most 0.09 m/s).
     /// @default 50
     #[cfg_attr(feature = "typescript", ts(as = "Option<f64>", optional))]
     max_speed: f64,

@@ -57,8 +57,8 @@ impl Declarations {
 }
 
 /// The main module's declarations: the filter's config, features, events, candidates and
-/// innovation, the covariance check, the four labs' configs, snapshots and worlds, and the
-/// widgets' defaults.
+/// innovation, the covariance check, the four labs' configs, snapshots and worlds, the
+/// widgets' defaults and the numbers the chapter prints about a lap.
 pub fn main_module() -> String {
     use ekf_slam::filter::Innovation;
     use ekf_slam::labs::{LandmarkStatus, LoopSnapshot, NeesSnapshot, PoisonedSnapshot, ScalingFit, ScalingPoint};
@@ -82,6 +82,7 @@ pub fn main_module() -> String {
     d.visit::<PoisonedSnapshot>();
     d.visit::<LandmarkStatus>();
     d.visit::<RunDefaultsJs>();
+    d.visit::<ekf_slam::labs::chapter::LapNumbers>();
     // The spread over seeds, which the runs module's results hold: declared here too, as
     // the package always has, for a page that types them before it loads that module.
     d.visit::<ekf_slam::labs::Spread>();

@@ -13,8 +13,8 @@ use ekf_slam::sim::Bounds;
 use ekf_slam::utias::{self, Subject};
 use ekf_slam::Event;
 
-/// How finely the world's lap polyline samples each half turn (chords per turn: at the
-/// chapter's r = 1.5 m a chord strays at most 1.8 mm from its arc).
+/// How finely the world's lap polyline samples each half turn (chords per turn: a chord
+/// strays at most r (1 − cos(π/64)) from its arc, 1.2 mm per metre of turn radius).
 const LAP_TURN_CHORDS: usize = 32;
 
 /// The world a lab drives in, for drawing (`World`).
