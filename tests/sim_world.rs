@@ -78,7 +78,7 @@ fn detections_are_the_beacons_in_view_with_exactly_q() {
     let (sr, sp) = (world.noise.sigma_r, world.noise.sigma_phi);
     let mut sim = Simulator::new(world.clone(), 9).unwrap();
     let (mut zr, mut zp, mut n) = (0.0, 0.0, 0.0);
-    for _ in 0..3000 {
+    for _ in 0..4000 {
         let f = sim.step().clone();
         let pose = v3(f.true_pose);
         let mut in_view = Vec::new();
@@ -136,7 +136,10 @@ fn clutter_is_poisson_over_the_footprint() {
 fn the_controller_keeps_the_true_robot_on_the_stadium_and_counts_laps() {
     let world = WorldConfig::default();
     let steps = world.steps_per_lap();
-    assert_eq!(steps, 499, "the chapter's lap: 2·14 m + 2π·1.5 m at 0.075 m per frame");
+    // The chapter's lap, "after 400 steps": 2·L + 2π·r at v·dt per frame, rounded up.
+    let perimeter = 2.0 * world.straight_length_m + 2.0 * std::f64::consts::PI * world.turn_radius_m;
+    assert_eq!(steps, (perimeter / (world.speed * world.dt)).ceil() as usize);
+    assert_eq!(steps, 400, "one lap is the chapter's 400 steps");
     let mut sim = Simulator::new(world.clone(), 1).unwrap();
     let path = *sim.path();
     let mut worst: f64 = 0.0;
@@ -150,33 +153,36 @@ fn the_controller_keeps_the_true_robot_on_the_stadium_and_counts_laps() {
 }
 
 #[test]
-fn the_corridor_is_blind_and_the_return_lane_never_sees_the_east() {
+fn the_corridor_between_the_clusters_is_blind_and_no_beacon_sits_on_the_path() {
+    // The layout the calibration keeps to (examples/calibrate.rs): two clusters about ten
+    // metres apart, a blind stretch of at least 3 m on each straight between them, and no
+    // beacon within 0.5 m of the path. Checked here by driving the world.
     let world = WorldConfig::default();
+    assert_eq!(world.beacons, CHAPTER_BEACONS.to_vec());
+    let centre = |bs: &[[f64; 2]]| bs.iter().map(|b| b[0]).sum::<f64>() / bs.len() as f64;
+    let apart = centre(&world.beacons[4..]) - centre(&world.beacons[..4]);
+    assert!((9.0..=12.0).contains(&apart), "the clusters are {apart} m apart");
     let mut sim = Simulator::new(world.clone(), 2).unwrap();
-    let mut blind_run = 0;
-    let mut longest = 0;
+    let step = world.speed * world.dt;
+    // Per straight (outbound, return): the longest run of frames without a detection.
+    let (mut run, mut longest) = ([0usize; 2], [0usize; 2]);
     for _ in 0..2 * world.steps_per_lap() {
         let f = sim.step().clone();
         let (x, y) = (f.true_pose[0], f.true_pose[1]);
-        if (4.5..7.0).contains(&x) {
-            assert!(f.detections.is_empty(), "nothing is visible from the corridor at x = {x}");
-        }
-        if y > 2.5 {
-            assert!(
-                f.detections.iter().all(|d| d.beacon.is_none_or(|b| world.beacons[b][0] < 5.0)),
-                "the return lane sees no east beacon"
-            );
-        }
-        blind_run = if f.detections.is_empty() { blind_run + 1 } else { 0 };
-        longest = longest.max(blind_run);
+        let lane = if y < world.turn_radius_m { 0 } else { 1 };
+        let on_straight = (0.0..=world.straight_length_m).contains(&x);
+        run[lane] = if on_straight && f.detections.is_empty() { run[lane] + 1 } else { 0 };
+        longest[lane] = longest[lane].max(run[lane]);
     }
-    assert!(longest > 100, "the blind stretch is long: {longest} frames");
-    assert_eq!(world.beacons, CHAPTER_BEACONS.to_vec());
+    for (lane, frames) in longest.iter().enumerate() {
+        assert!(*frames as f64 * step >= 2.9, "straight {lane}: blind for {frames} frames only");
+    }
     // No beacon sits on the path (a range of ~0 has no bearing).
     let path = *sim.path();
     for b in &world.beacons {
         let q = path.point(path.project(b[0], b[1]));
-        assert!(((q[0] - b[0]).powi(2) + (q[1] - b[1]).powi(2)).sqrt() > 0.5, "beacon {b:?}");
+        // At least 0.5 m off it, the calibration's constraint (a beacon may sit exactly there).
+        assert!(((q[0] - b[0]).powi(2) + (q[1] - b[1]).powi(2)).sqrt() >= 0.5 - 1e-12, "beacon {b:?}");
     }
 }
 

@@ -65,6 +65,9 @@ extern "C" {
     /// A `World` returned to JS.
     #[wasm_bindgen(typescript_type = "World")]
     pub type WorldObject;
+    /// `ChapterNumbers` returned to JS.
+    #[wasm_bindgen(typescript_type = "ChapterNumbers")]
+    pub type ChapterNumbersObject;
     /// `RunDefaults` returned to JS.
     #[wasm_bindgen(typescript_type = "RunDefaults")]
     pub type RunDefaultsObject;

@@ -17,7 +17,7 @@
 //! | module | JS |
 //! | --- | --- |
 //! | [`slam`] | `EkfSlam`, and the exported state's JSON |
-//! | [`labs`] | `LoopLab`, `NeesLab` (with `meanBand`, `runsForBandFraction`), `ScalingMeter`, `PoisonedWeb`, `defaultLoopSeed()`, `runDefaults()` |
+//! | [`labs`] | `LoopLab`, `NeesLab` (with `meanBand`, `runsForBandFraction`), `ScalingMeter`, `PoisonedWeb`, `defaultLoopSeed()`, `chapterNumbers()`, `runDefaults()` |
 //! | [`reads`] | the filter reads every one of those classes offers |
 //! | [`config`] | the filter's config from a JS object |
 //! | [`types`] | the `.d.ts` interfaces of this module's own objects |

@@ -248,13 +248,13 @@ impl TablePlan {
                 }
                 1 if self.f2.next_index().is_none() => {
                     let f = F2::from_plan(&self.f2);
-                    let rows = f.rows();
+                    let rows = f.rows(self.done.f1.as_ref().and_then(|f| f.default_seed));
                     self.done.f2 = Some(f);
                     rows
                 }
                 2 if self.f3.next_index().is_none() => {
                     let f = F3::from_plan(&self.f3);
-                    let rows = f.rows();
+                    let rows = f.rows(self.done.f1.as_ref().and_then(|f| f.default_seed));
                     self.done.f3 = Some(f);
                     rows
                 }
