@@ -78,7 +78,6 @@ const split = (mod, runner, config, ks) =>
     [mod, runner, config, ks],
   );
 
-const MAIN = 'ekf_slam.js';
 const RUNS = 'runs/ekf_slam_runs.js';
 
 describe('a long run in K shards, merged by the package in the browser, is the one-worker run', () => {
@@ -99,7 +98,7 @@ describe('a long run in K shards, merged by the package in the browser, is the o
       { rates: [0.5, 6, 12, 16], seeds: 2, steps: 150 },
       (one) => assert.ok(one.points.length < 4 && one.listStopsHelpingAt !== undefined, 'the sweep stops before its last rate'),
     ],
-    ['the NEES Monte Carlo', MAIN, 'NeesMonteCarlo', { runs: 5, laps: 1, seed: 3 }, (one) => assert.equal(one.meanNees.length, one.snapshot.stepsPerRun)],
+    ['the NEES Monte Carlo', RUNS, 'NeesMonteCarlo', { runs: 5, laps: 1, seed: 3 }, (one) => assert.equal(one.meanNees.length, one.snapshot.stepsPerRun)],
   ]) {
     test(`${name}: K = 1, 2, 3`, async () => {
       const { one, out } = await split(mod, runner, config, [1, 2, 3]);

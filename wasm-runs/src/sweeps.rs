@@ -14,11 +14,13 @@
 use wasm_bindgen::prelude::*;
 
 use ekf_slam::labs::figures::{FigureSetup, FigureTable, FigureTableMerge, FigureTablePartial, FigureTableShare};
-use ekf_slam::labs::{self, ClutterSweepConfig, GateSweepConfig, LoopLengthSweepConfig, SeedPoolConfig, WorldConfig};
+use ekf_slam::labs::{
+    self, ClutterSweepConfig, GateSweepConfig, LoopLengthSweepConfig, NeesConfig, SeedPoolConfig, WorldConfig,
+};
 use ekf_slam_wasm_shared::convert::{slam_error, to_js};
 use ekf_slam_wasm_shared::lab_config::{
     js_clock, read, read_base, ClutterSweepConfigJs, FigureTableConfigJs, GateSweepConfigJs, LoopLengthSweepConfigJs,
-    SeedPoolConfigJs,
+    NeesConfigJs, SeedPoolConfigJs,
 };
 use ekf_slam_wasm_shared::shapes::FigureRowJs;
 use ekf_slam_wasm_shared::shares::{read_partial, read_share};
@@ -57,6 +59,11 @@ macro_rules! chunked_class {
 /// A seed pool's config from its JS form.
 fn seed_pool_config(config: Option<SeedPoolConfigArg>) -> Result<SeedPoolConfig, JsError> {
     Ok(read::<SeedPoolConfigJs>(config.map(Into::into), "config")?.into())
+}
+
+/// A NEES lab's config from its JS form (the Monte Carlo a pool of workers shares).
+fn nees_config(config: Option<NeesConfigArg>) -> Result<NeesConfig, JsError> {
+    Ok(read::<NeesConfigJs>(config.map(Into::into), "config")?.into())
 }
 
 /// A loop-length sweep's config from its JS form.
@@ -314,6 +321,15 @@ impl FigureTableJs {
 }
 
 // ------------------------------------------------------------------ shares and merges
+
+ekf_slam_wasm_shared::share_classes! {
+    "a NEES lab's Monte Carlo (each of its runs a cell; the result its mean and run 0's curves and its summary, `meanNees`, `singleRunNees` and `snapshot()` of a NeesLab run to its end)";
+    share NeesMonteCarloShareJs as "NeesMonteCarloShare", merge NeesMonteCarloMergeJs as "NeesMonteCarloMerge";
+    runner: labs::NeesMonteCarlo, core share: labs::NeesMonteCarloShare, core merge: labs::NeesMonteCarloMerge,
+    core partial: labs::NeesMonteCarloPartial;
+    config: NeesConfigArg, read: nees_config;
+    partial: NeesMonteCarloPartialObject, result: NeesMonteCarloResultObject;
+}
 
 ekf_slam_wasm_shared::share_classes! {
     "a seed pool";

@@ -93,12 +93,6 @@ pub fn main_module() -> String {
     d.visit::<PoisonedSnapshot>();
     d.visit::<LandmarkStatus>();
     d.visit::<RunDefaultsJs>();
-    d.visit::<ekf_slam::labs::Share>();
-    d.visit::<ekf_slam::labs::NeesMonteCarloResult>();
-    d.alias::<ekf_slam::labs::NeesMonteCarloPartial>(
-        "NeesMonteCarloPartial",
-        "What a `NeesMonteCarloShare` gives (its `result()`), for a `NeesMonteCarloMerge`'s `add`.",
-    );
     d.visit::<ekf_slam::labs::chapter::LapNumbers>();
     // The spread over seeds, which the runs module's results hold: declared here too, as
     // the package always has, for a page that types them before it loads that module.
@@ -126,7 +120,13 @@ pub fn runs_module() -> String {
     d.visit::<FigureTableConfigJs>();
     d.visit::<FigureRowJs>();
     d.visit::<ekf_slam::labs::Share>();
+    d.visit::<NeesConfigJs>();
+    d.visit::<ekf_slam::labs::NeesMonteCarloResult>();
     let what = |share: &str, merge: &str| format!("What a `{share}` gives (its `result()`), for a `{merge}`'s `add`.");
+    d.alias::<ekf_slam::labs::NeesMonteCarloPartial>(
+        "NeesMonteCarloPartial",
+        &what("NeesMonteCarloShare", "NeesMonteCarloMerge"),
+    );
     d.alias::<ekf_slam::labs::SeedPoolPartial>("SeedPoolPartial", &what("SeedPoolShare", "SeedPoolMerge"));
     d.alias::<ekf_slam::labs::LoopLengthSweepPartial>(
         "LoopLengthSweepPartial",

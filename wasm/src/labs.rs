@@ -106,15 +106,6 @@ fn nees_config(config: Option<NeesConfigArg>) -> Result<labs::NeesConfig, JsErro
     Ok(read::<NeesConfigJs>(config.map(Into::into), "config")?.into())
 }
 
-ekf_slam_wasm_shared::share_classes! {
-    "a NEES lab's Monte Carlo (each of its runs a cell; the result its mean and run 0's curves and its summary, `meanNees`, `singleRunNees` and `snapshot()` of a NeesLab run to its end)";
-    share NeesMonteCarloShareJs as "NeesMonteCarloShare", merge NeesMonteCarloMergeJs as "NeesMonteCarloMerge";
-    runner: labs::NeesMonteCarlo, core share: labs::NeesMonteCarloShare, core merge: labs::NeesMonteCarloMerge,
-    core partial: labs::NeesMonteCarloPartial;
-    config: NeesConfigArg, read: nees_config;
-    partial: NeesMonteCarloPartialObject, result: NeesMonteCarloResultObject;
-}
-
 /// w14.2, Monte-Carlo NEES: M runs of the loop, the mean pose NEES per step against its
 /// χ² acceptance band. Config: the world's fields plus `seed`, `runs`, `laps` and
 /// `probability`. Advance it in chunks so a page can show progress.

@@ -13,9 +13,9 @@ import type {
   ScalingPoint as WasmScalingPoint,
   ScalingFit as WasmScalingFit,
   NeesLabConfig,
-  NeesMonteCarloResult,
   NeesSnapshot,
 } from '../../pkg/ekf_slam.js';
+import type { NeesMonteCarloResult } from '../../pkg/runs/ekf_slam_runs.js';
 
 export type Pose = { x: number; y: number; theta: number };
 export type Landmark = { id: number; x: number; y: number; cxx: number; cxy: number; cyy: number };

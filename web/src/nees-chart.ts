@@ -302,8 +302,8 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
     this.ui.status.textContent = `running ${what}…`;
     const configs = linearizations.map((linearization) => ({ seed, straightLengthM: loopLength, runs, linearization }));
     this.job.start(
-      'filter',
-      configs.map((config) => ({ merge: (ekf) => new ekf.NeesMonteCarloMerge(config), share: 'NeesMonteCarloShare', args: () => [config] })),
+      'runs',
+      configs.map((config) => ({ merge: (runs) => new runs.NeesMonteCarloMerge(config), share: 'NeesMonteCarloShare', args: () => [config] })),
       this.num('workers'),
       {
         progress: (fraction) => {
