@@ -47,7 +47,10 @@ const split = (mod, runner, config, ks) =>
       let one;
       if (runner === 'NeesMonteCarlo') {
         // The NEES lab itself, its runs in lockstep: the chart's Monte Carlo before pools.
-        const lab = new m.NeesLab(config);
+        // (the lab is the main module's; its shares are the runs module's, with the other long runs)
+        const main = await import('./pkg/ekf_slam.js');
+        await main.default();
+        const lab = new main.NeesLab(config);
         lab.step(1e9);
         one = json({ meanNees: lab.meanNees(), singleRunNees: lab.singleRunNees(), snapshot: lab.snapshot() });
         lab.free();

@@ -23,7 +23,8 @@ export class Chunked implements PageBound {
   /**
    * Runs `slice(deadline)` until it returns true (done), then `done()`. A slice works
    * until `performance.now()` passes `deadline`. The first slice runs at once (so short
-   * work finishes before `run` returns), the others one per animation frame. An
+   * work finishes before `run` returns), the others one per animation frame, and `done`
+   * after a slice that was not the first in a frame of its own. An
    * exception in a slice ends the job and propagates to whoever ran that slice: the
    * caller of `run` for the first, `onError` for the others.
    */
@@ -42,9 +43,18 @@ export class Chunked implements PageBound {
         onError(e);
         return;
       }
-      if (finished) {
+      if (finished && first) {
         this.finish();
         done();
+      } else if (finished) {
+        // This frame has had its slice: `done` (which draws the result) gets a frame of
+        // its own, so a slice and the drawing never add up to one long frame.
+        this.raf = requestAnimationFrame(() => {
+          this.raf = 0;
+          if (this.job !== job) return;
+          this.finish();
+          done();
+        });
       } else {
         if (first) this.onBusy(true);
         this.raf = requestAnimationFrame(() => ((this.raf = 0), step(false)));

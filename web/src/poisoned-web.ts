@@ -34,7 +34,9 @@ const DEFINITIONS =
   'any clutter. A duplicate is a landmark that is not false, beyond the first such landmark (by slot) with the same ' +
   'nearest beacon: a false landmark is never also a duplicate.';
 
-const LOG_LINES = 200;
+/** The log's newest lines on screen: a frame's worth of events many times over (the box
+ * scrolls a dozen), few enough that redrawing them after a long replay lays out quickly. */
+const LOG_LINES = 80;
 
 type Association = NonNullable<PoisonedSettings['association']>;
 const ASSOCIATIONS: readonly Association[] = ['individual', 'jcbb'];
