@@ -2,13 +2,16 @@
 // Rust code as the README's. In CI the quick setting (fewer batches: ~30 s here) runs to
 // the end: every row of the README's table appears, in its order, each saying it is
 // quick, with the pass count the rows show, and the rows the quick setting computes at
-// the README's sizes (F1–F3, F6) print the README's numbers. The full table (a minute or
-// more on a loaded machine) runs with EKF_FIGURES_FULL=1: it ends as the README does —
-// the same rows passing — with every value the README's, digit for digit.
+// the README's sizes (F1–F3, F6) print the README's numbers. It runs on 3 workers (the page
+// is told the machine has 8 cores), and every row is the one-worker table's, computed
+// again by the package in Node. The full table (a minute or more on a loaded machine) runs
+// with EKF_FIGURES_FULL=1: it ends as the README does — the same rows passing — with every
+// value the README's, digit for digit.
 import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync, writeFileSync } from 'node:fs';
 import { breakableWorkers, clickButton, launch, num, outDir, root, shadowText, startServer, waitRun, waitState, watchedPage } from './harness.mjs';
+import { runs } from '../node/load.mjs';
 
 const el = 'ekf-figures';
 const full = process.env.EKF_FIGURES_FULL === '1';
@@ -54,6 +57,8 @@ before(async () => {
   server = await startServer();
   browser = await launch();
   w = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
+  // More cores than this machine has, so that the table can run on 3 workers.
+  await w.context.addInitScript(() => Object.defineProperty(Navigator.prototype, 'hardwareConcurrency', { get: () => 8 }));
   await w.page.goto(server.url);
   await w.page.locator(el).scrollIntoViewIfNeeded();
   await waitState(w.page, el, ['ready']);
@@ -76,12 +81,13 @@ describe('the figure table in the browser', () => {
     assert.equal(await visible('p.pass-rule'), false);
     const quickBox = w.page.locator(el).getByLabel('Quick (fewer batches)');
     if (!full) await quickBox.check();
+    await w.page.evaluate((s) => document.querySelector(s).setAttribute('workers', '3'), el);
     const t0 = Date.now();
     // The table's ekf-run-done event, heard on the document: it carries the rows shown.
     const heard = w.page.evaluate(
       () =>
         new Promise((resolve) =>
-          document.addEventListener('ekf-run-done', (e) => e.detail.run === 'figures' && resolve({ result: e.detail.result, sameAsProperty: e.target.figuresResult === e.detail.result })),
+          document.addEventListener('ekf-run-done', (e) => e.detail.run === 'figures' && resolve({ result: e.detail.result, pool: e.detail.pool, sameAsProperty: e.target.figuresResult === e.detail.result })),
         ),
     );
     await clickButton(w.page, el, 'Compute the table');
@@ -104,6 +110,9 @@ describe('the figure table in the browser', () => {
     const total = await num(w.page, el, 'data-rows-total');
     const event = await heard;
     assert.equal(event.sameAsProperty, true);
+    assert.equal(event.pool.workers, 3, 'the table ran on 3 workers');
+    assert.equal(await w.page.getAttribute(el, 'data-figures-workers'), '3');
+    assert.match(await shadowText(w.page, el, '.controls'), /done in [\d.]+ (ms|s) on 3 workers/);
     assert.deepEqual([event.result.rowsPassed, event.result.rowsTotal, event.result.quick], [passed, total, !full]);
     assert.deepEqual(event.result.rows.map((r) => [r.figure, r.ours, r.pass]), rows.map((r) => [r.figure, r.ours, r.pass]));
     console.log(
@@ -143,6 +152,12 @@ describe('the figure table in the browser', () => {
       const note = await shadowText(w.page, el, 'p.compare');
       if (passed < total) assert.match(note, /can miss it by chance .* run the full table for the verdict\.$/);
       else assert.doesNotMatch(note, /by chance/);
+      // Merged from 3 workers, the one-worker table's rows: the package's FigureTable in Node.
+      const table = new runs.FigureTable({ quick: true });
+      while (!table.isDone) table.advance(1e6);
+      const one = table.rows();
+      table.free();
+      assert.deepEqual(rows.map((r) => [r.figure, r.quantity, r.ours, r.target, r.pass]), one.map((r) => [r.figure, r.quantity, r.ours, r.target, r.pass]));
       // F1–F3 and F6 run at the README's sizes in the quick setting too.
       const same = rows.filter((r) => ['F1', 'F2', 'F3', 'F6'].includes(r.figure));
       assert.ok(same.length >= 4);
@@ -197,23 +212,41 @@ describe('faults', () => {
     await f.context.close();
   });
 
-  test('a worker that dies: the table says so, keeps Compute and Quick, and the retry clears it', async () => {
+  test('workers that die: the table says so once, keeps Compute and Quick; the retry clears it, and Stop ends every worker', async () => {
     const f = await watchedPage(browser, { viewport: { width: 1280, height: 900 }, reducedMotion: 'reduce' });
+    // A pool of 4 (the page is told the machine has 8 cores): all 4 die, one fault is shown.
+    await f.context.addInitScript(() => Object.defineProperty(Navigator.prototype, 'hardwareConcurrency', { get: () => 8 }));
     await f.context.addInitScript(breakableWorkers);
     await f.page.goto(server.url);
     await waitState(f.page, el, ['ready']);
+    await f.page.evaluate((s) => {
+      const e = document.querySelector(s);
+      e.setAttribute('workers', '4');
+      window.__faults = 0;
+      e.addEventListener('ekf-fault', () => window.__faults++);
+    }, el);
     await clickButton(f.page, el, 'Compute the table');
     await waitState(f.page, el, ['error']).catch(() => {});
     assert.equal(await f.page.getAttribute(el, 'data-fault'), 'worker');
     assert.match(await faultText(f.page), /^The figure table stopped: its background worker failed\.\n+Press Compute the table to try again\.\n+simulated crash/);
     assert.deepEqual(await disabled(f.page), { 'Compute the table': false, Stop: true, 'Quick (fewer batches)': false });
+    // Every worker's crash has arrived by now (each 20 ms after its start): still one fault.
+    await f.page.waitForTimeout(300);
+    assert.equal(await f.page.evaluate(() => window.__faults), 1, 'four dead workers are reported once');
+    assert.equal(await f.page.locator(el).locator('.fault:not([hidden])').count(), 1);
     await f.page.evaluate(() => (window.__breakWorkers = false));
     await clickButton(f.page, el, 'Compute the table');
     await waitState(f.page, el, ['running']);
     assert.equal(await faultText(f.page), '');
     assert.equal(await f.page.getAttribute(el, 'data-fault'), null);
+    // The pool's 4 workers run; Stop ends every one of them.
+    const deadline = Date.now() + 30000;
+    while (f.page.workers().length < 4 && Date.now() < deadline) await f.page.waitForTimeout(50);
+    assert.equal(f.page.workers().length, 4, 'the table runs on 4 workers');
     await clickButton(f.page, el, 'Stop');
     await waitState(f.page, el, ['ready']);
+    while (f.page.workers().length > 0 && Date.now() < deadline + 5000) await f.page.waitForTimeout(50);
+    assert.equal(f.page.workers().length, 0, 'Stop ended every worker');
     assert.deepEqual(f.problems.filter((p) => !p.includes('stopped: its background worker failed')), []);
     await f.context.close();
   });

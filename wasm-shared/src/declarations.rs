@@ -27,6 +27,9 @@ impl TypeVisitor for Declarations {
         if T::output_path().is_some() {
             let name = T::ident(&self.cfg);
             if self.by_name.contains_key(&name) {
+                // Declared once, but each use of a generic type names its own arguments
+                // (`ShareResult<LoopRun>`, `ShareResult<WebRun>`): those are declared too.
+                T::visit_generics(self);
                 return;
             }
             let docs = T::docs().unwrap_or_default();
@@ -44,6 +47,14 @@ impl Declarations {
     fn new() -> Self {
         // Every integer the modules pass is below 2⁵³: a JS number, not a bigint.
         Declarations { cfg: Config::new().with_large_int("number"), by_name: BTreeMap::new() }
+    }
+
+    /// `export type $alias = $T;` for a share's partial result (`ShareResult<…>`, declared
+    /// with what it names).
+    fn alias<T: TS + 'static>(&mut self, alias: &str, docs: &str) {
+        self.visit::<T>();
+        let decl = format!("/**\n * {docs}\n */\nexport type {alias} = {};", T::name(&self.cfg));
+        self.by_name.insert(alias.to_string(), decl);
     }
 
     fn text(self) -> String {
@@ -108,6 +119,28 @@ pub fn runs_module() -> String {
     d.visit::<ClutterSweepResult>();
     d.visit::<FigureTableConfigJs>();
     d.visit::<FigureRowJs>();
+    d.visit::<ekf_slam::labs::Share>();
+    d.visit::<NeesConfigJs>();
+    d.visit::<ekf_slam::labs::NeesMonteCarloResult>();
+    let what = |share: &str, merge: &str| format!("What a `{share}` gives (its `result()`), for a `{merge}`'s `add`.");
+    d.alias::<ekf_slam::labs::NeesMonteCarloPartial>(
+        "NeesMonteCarloPartial",
+        &what("NeesMonteCarloShare", "NeesMonteCarloMerge"),
+    );
+    d.alias::<ekf_slam::labs::SeedPoolPartial>("SeedPoolPartial", &what("SeedPoolShare", "SeedPoolMerge"));
+    d.alias::<ekf_slam::labs::LoopLengthSweepPartial>(
+        "LoopLengthSweepPartial",
+        &what("LoopLengthSweepShare", "LoopLengthSweepMerge"),
+    );
+    d.alias::<ekf_slam::labs::GateSweepPartial>("GateSweepPartial", &what("GateSweepShare", "GateSweepMerge"));
+    d.alias::<ekf_slam::labs::ClutterSweepPartial>(
+        "ClutterSweepPartial",
+        &what("ClutterSweepShare", "ClutterSweepMerge"),
+    );
+    d.alias::<ekf_slam::labs::figures::FigureTablePartial>(
+        "FigureTablePartial",
+        &what("FigureTableShare", "FigureTableMerge"),
+    );
     d.visit::<SnapshotJs>();
     d.visit::<SummaryJs>();
     d.text()
