@@ -201,7 +201,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
       this.sweepBlock(
         'Exercise 6: duplicates and wrong associations against the gate',
         u.gateSweep,
-        'One seed is one draw of these counts, and a few seeds go badly wrong where most do not. This sweep runs ',
+        'One seed is one draw of these counts, and seeds differ widely (the charts shade the quartiles over seeds around the mean). This sweep runs ',
         u.gateSweepSeeds,
         ' seeds at each of a range of gates, without clutter (as the exercise asks), under both associations: individual ML (solid) and JCBB (dashed).',
       ),
