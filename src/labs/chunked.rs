@@ -44,6 +44,18 @@ pub(crate) trait Cell: core::fmt::Debug + Clone {
     fn output(&self) -> Self::Output;
 }
 
+/// One unfinished cell's turn in a chunk: runs it on what is `left` of the chunk's budget,
+/// takes what it used from `left` and returns it; `None` when the chunk must end here (no
+/// budget left, or a cell that did nothing with budget left, which would loop forever).
+fn run_turn<C: Cell>(cell: &mut C, left: &mut usize, clock: &mut dyn FnMut() -> f64) -> Option<u64> {
+    if *left == 0 {
+        return None;
+    }
+    let used = cell.run(*left, clock);
+    *left -= used.min(*left);
+    (used > 0).then_some(used as u64)
+}
+
 /// The output of a plan's cells.
 pub(crate) type Output<P> = <<P as Plan>::Cell as Cell>::Output;
 
@@ -129,16 +141,8 @@ impl<P: Plan> Stepper<P> {
             }
             let Some((_, cell)) = self.cell.as_mut() else { break };
             if cell.remaining() > 0 {
-                if left == 0 {
-                    break;
-                }
-                let used = cell.run(left, clock);
-                self.units_done += used as u64;
-                left -= used.min(left);
-                if used == 0 {
-                    // A cell that does nothing with units left would loop forever.
-                    break;
-                }
+                let Some(used) = run_turn(cell, &mut left, clock) else { break };
+                self.units_done += used;
             }
             if cell.remaining() == 0 {
                 if let Some((i, c)) = self.cell.take() {
@@ -344,16 +348,9 @@ impl<P: Plan> ShareRunner<P> {
             }
             let Some((_, cell, units)) = self.cell.as_mut() else { break };
             if cell.remaining() > 0 {
-                if left == 0 {
-                    break;
-                }
-                let used = cell.run(left, clock);
-                *units += used as u64;
-                self.units_done += used as u64;
-                left -= used.min(left);
-                if used == 0 {
-                    break;
-                }
+                let Some(used) = run_turn(cell, &mut left, clock) else { break };
+                *units += used;
+                self.units_done += used;
             }
             if cell.remaining() == 0 {
                 if let Some((index, c, units)) = self.cell.take() {
