@@ -15,6 +15,11 @@
 //!   bandwidth reference;
 //! - `predict`, `birth` (one landmark appended), and `step_joint` / `step_sequential`
 //!   (predict + 4 observations, stacked into one update or folded one by one);
+//! - `sweep_rank8`: the joint step's covariance sweep alone — one
+//!   [`PackedSymmetric::downdate`] of rank 8 over a copy of the joint filter's Σ, with
+//!   gains and ΣHᵀ columns of fixed small values (the kernel has no branch on the
+//!   values, and these keep every entry a normal number), so that the step splits into
+//!   its sweep and the rest (prediction, ΣHᵀ, S, the gain, the form's checks);
 //! - `floor_rank8`: the arithmetic alone of a joint step's rank-8 downdate — 8 multiplies
 //!   and 8 subtracts per stored entry of the packed triangle, as f64x2 operations on
 //!   values held in registers, no memory traffic: the time below which no deterministic
@@ -51,7 +56,7 @@ use serde::ser::{SerializeMap, Serializer};
 use serde::Serialize;
 
 use super::slam::filter::models::expected_measurement;
-use super::slam::filter::{landmark_index, packed_len, Association, UpdateMode};
+use super::slam::filter::{landmark_index, packed_len, Association, PackedSymmetric, UpdateMode};
 use super::slam::stats::median;
 use super::slam::{Config, EkfSlam, Feature};
 
@@ -77,8 +82,8 @@ const BENCH_MAX_LANDMARKS: usize = 2000 + 2 * (MAX_BIRTHS_PER_SAMPLE + 1);
 
 /// The workload's own quantities, in the JSON file's order (the caller's [`Peer`]s follow).
 /// A new quantity is a name here, a method of [`Workload`] and its arm in `Workload::run`.
-pub const QUANTITIES: [&str; 8] =
-    ["update", "textbook", "probe", "predict", "birth", "step_joint", "step_sequential", "floor_rank8"];
+pub const QUANTITIES: [&str; 9] =
+    ["update", "textbook", "probe", "predict", "birth", "step_joint", "step_sequential", "sweep_rank8", "floor_rank8"];
 
 /// The suffix of a quantity's minimum over the rounds, reported next to the medians: on
 /// a shared machine the minimum is the sample least disturbed by other work.
@@ -321,6 +326,8 @@ pub struct Workload {
     seq: EkfSlam,
     joint: EkfSlam,
     textbook: Textbook,
+    /// A copy of the joint filter's Σ and the 8 gain and 8 ΣHᵀ columns `sweep_rank8` sweeps it with.
+    sweep: (PackedSymmetric, Vec<f64>, Vec<f64>),
     cursor: usize,
     next_id: u32,
     born: Vec<u32>,
@@ -332,7 +339,23 @@ impl Workload {
         let seq = build_filter(n, UpdateMode::Sequential);
         let joint = build_filter(n, UpdateMode::Joint);
         let textbook = Textbook::new(&seq, n / 2);
-        Workload { n, seq, joint, textbook, cursor: 0, next_id: n as u32, born: Vec::new(), features: Vec::new() }
+        let dim = joint.dim();
+        let sigma = PackedSymmetric::from_packed(dim, joint.packed_covariance().to_vec()).expect("Σ's packed size");
+        // Products of about 1e-18 against entries of about 1e-2 or more: the sweeps leave
+        // Σ's magnitudes as they are for as long as the bench runs.
+        let column = |salt: usize| (0..8 * dim).map(|i| 1e-9 * (1 + (i + salt) % 7) as f64).collect::<Vec<f64>>();
+        let sweep = (sigma, column(0), column(3));
+        Workload {
+            n,
+            seq,
+            joint,
+            textbook,
+            sweep,
+            cursor: 0,
+            next_id: n as u32,
+            born: Vec::new(),
+            features: Vec::new(),
+        }
     }
 
     /// The next landmark slot to observe: a stride through the map, so successive
@@ -410,6 +433,13 @@ impl Workload {
         self.step(true)
     }
 
+    /// The joint step's rank-8 sweep alone (see the module docs).
+    pub fn sweep_rank8(&mut self) {
+        let (sigma, k, p) = &mut self.sweep;
+        sigma.downdate(k, p, 2 * STEP_OBSERVATIONS);
+        black_box(sigma.get(0, 0));
+    }
+
     /// The rank-8 arithmetic floor at this map size (see the module docs).
     pub fn floor_rank8(&mut self) {
         let entries = packed_len(self.joint.dim());
@@ -435,6 +465,7 @@ impl Workload {
                 "birth" => self.birth(),
                 "step_joint" => self.step_joint(),
                 "step_sequential" => self.step_sequential(),
+                "sweep_rank8" => self.sweep_rank8(),
                 "floor_rank8" => self.floor_rank8(),
                 _ => unreachable!("the quantities are fixed"),
             }

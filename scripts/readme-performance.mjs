@@ -24,6 +24,7 @@ const quantities = [
   ['birth', '(e) birth'],
   ['step_joint', '(f) step, joint'],
   ['step_sequential', '(f) step, sequential'],
+  ['sweep_rank8', "(f') the joint step's sweep"],
   ['floor_rank8', '(g) rank-8 floor'],
 ];
 
@@ -120,6 +121,25 @@ const checkText = engines.map(([e, p]) => `${sci(worstCheck(p))} in ${e}`).join(
 
 /** Why (h)/(a) has a ceiling in this run: (a) must read and write every stored entry of the
  * triangle once, and the probe (c) measures what reading and writing an entry costs here. */
+/** What the joint step spends beyond (g): its sweep alone (f') and the rest, per engine. */
+function jointStepBound() {
+  const parts = [['Node', w], ['Chromium', br], ['native', nat]]
+    .filter(([, p]) => p?.sweep_rank8?.[at] !== undefined)
+    .map(([e, p]) => {
+      const [step, sweep, floor] = [p.step_joint[at], p.sweep_rank8[at], p.floor_rank8[at]];
+      return `${e} ${ratio(step / floor)} × (g) = sweep ${ratio(sweep / floor)} × + the rest ${ratio((step - sweep) / floor)} ×`;
+    });
+  if (parts.length === 0) return '';
+  return `What bounds the joint step, at N = ${at} on this run's ${m.cpu ?? 'CPU'} (${m.cores ?? '?'} cores): ${parts.join('; ')}.
+(f') is the step's one rank-8 sweep of Σ alone, so "the rest" is everything else a step does: the prediction, the
+gather of ΣHᵀ (five columns of Σ per observation, one cache line per row of the triangle: latency-bound), S and
+its inverse, the gain, the mean and the form's checks on the diagonal. The sweep is above (g) because it does more
+than (g)'s arithmetic: its gains do not all fit in the 16 vector registers, so its code reloads them beside the
+loads and stores of Σ and ΣHᵀ, and the loads, not the multiplies, set its pace on a core that issues two per cycle.
+The kernel's documentation (\`downdate_row_quad\` in src/filter/covariance.rs) counts the instructions of
+TurboFan's code for it and lists the other forms of the sweep that were timed against it, each slower.`;
+}
+
 function ceilingText() {
   const n = 3 + 2 * at;
   const stored = (n * (n + 1)) / 2;
@@ -419,6 +439,8 @@ memory. At N = ${at} the arithmetic alone (g) takes ${ms(w.floor_rank8[at])} und
 joint step ${ratio(w.step_joint[at] / w.floor_rank8[at])} × (g): its whole sweep, its O(N) gain and its ΣHᵀ run at ${(100 * w.floor_rank8[at] / w.step_joint[at]).toFixed(0)} % of the
 core's peak for this instruction mix. A fused multiply–add would halve the floor, but wasm has no deterministic
 one (relaxed SIMD's \`madd\` may or may not fuse), and the filter must give the same bits natively and in wasm.
+
+${jointStepBound()}
 Why JavaScript cannot follow (a) down: JavaScript has no SIMD, so (h) does each entry's 2 multiplies and
 2 adds one lane at a time with a bounds check per load and store; at N = ${at} it spends
 ${((1e6 * w.js_packed?.[at]) / ((((3 + 2 * at) * (4 + 2 * at)) / 2))).toFixed(2)} ns per stored entry under Node, (a) ${((1e6 * w.update[at]) / ((((3 + 2 * at) * (4 + 2 * at)) / 2))).toFixed(2)} ns.${ceilingText()} The machine is shared: under load the

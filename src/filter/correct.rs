@@ -154,23 +154,25 @@ impl EkfSlam {
 
     /// Fills scratch.p (component-major, `components` columns) with ΣHᵀ for a set of
     /// linearized observations, gathering the five columns of Σ each one reads.
+    ///
+    /// Row by row for all the observations at once: row i's pose entries are read once
+    /// however many observations there are, and each of its landmark entries in the same
+    /// visit, so a stacked update touches each row's cache lines once rather than once per
+    /// observation (at N = 1000 this gather is latency-bound, about a tenth of a
+    /// four-observation step). Each output is the same five-term sum in the same order
+    /// either way.
     pub(super) fn fill_sigma_ht(&mut self, obs: &[Linearized]) {
         let n = self.dim();
         let comps = 2 * obs.len();
         self.scratch.p.clear();
         self.scratch.p.resize(comps * n, 0.0);
         let p = &mut self.scratch.p;
-        for (m, o) in obs.iter().enumerate() {
-            let l = landmark_index(o.slot);
-            let (h0, h1) = (o.h.row(0), o.h.row(1));
-            for i in 0..n {
-                let cols = [
-                    self.sigma.get(i, 0),
-                    self.sigma.get(i, 1),
-                    self.sigma.get(i, 2),
-                    self.sigma.get(i, l),
-                    self.sigma.get(i, l + 1),
-                ];
+        for i in 0..n {
+            let head = [self.sigma.get(i, 0), self.sigma.get(i, 1), self.sigma.get(i, 2)];
+            for (m, o) in obs.iter().enumerate() {
+                let l = landmark_index(o.slot);
+                let (h0, h1) = (o.h.row(0), o.h.row(1));
+                let cols = [head[0], head[1], head[2], self.sigma.get(i, l), self.sigma.get(i, l + 1)];
                 let mut a = 0.0;
                 let mut b = 0.0;
                 for c in 0..5 {
@@ -255,16 +257,19 @@ impl EkfSlam {
         let Some(chol) = Cholesky::new(s.clone()) else { return false };
         let s_inv = chol.inverse();
         let nu: Vec<f64> = obs.iter().flat_map(|o| [o.nu[0], o.nu[1]]).collect();
+        // K = P S⁻¹, column c of K being Σ_d P_d (S⁻¹)_dc summed over d in order from 0.0:
+        // as axpys over whole columns (which vectorise), each entry sees the additions of
+        // the entry-by-entry sum in the same order, so the bits are the same.
         self.scratch.k.clear();
         self.scratch.k.resize(m * n, 0.0);
         let (p, k) = (&self.scratch.p, &mut self.scratch.k);
-        for i in 0..n {
-            for c in 0..m {
-                let mut acc = 0.0;
-                for d in 0..m {
-                    acc += p[d * n + i] * s_inv[(d, c)];
+        for c in 0..m {
+            let kc = &mut k[c * n..(c + 1) * n];
+            for d in 0..m {
+                let w = s_inv[(d, c)];
+                for (kci, &pdi) in kc.iter_mut().zip(&p[d * n..(d + 1) * n]) {
+                    *kci += pdi * w;
                 }
-                k[c * n + i] = acc;
             }
         }
         self.scratch.delta.clear();

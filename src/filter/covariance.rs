@@ -373,6 +373,21 @@ impl PackedSymmetric {
 /// and step, the same operations) was slower than this auto-vectorised loop in both
 /// engines. The wasm loop has no bounds checks (checked in the module: the slices are
 /// cut to `len` before it).
+///
+/// At rank 8 (four pairs, a joint step of four observations) on an AMD EPYC the sweep
+/// runs at about 2.3 × the benchmark's arithmetic floor under Node (1.5 × natively), and
+/// this is what bounds it: TurboFan's code for one iteration (four rows, one `f64x2`
+/// each: 8 entries) is the 64 arithmetic operations, 32 reloads of gains (4 rows × 4
+/// pairs × 2 gains, hoisted by LLVM, cannot all stay in x86-64's 16 vector registers,
+/// and V8 does not fold a reload into the multiply), 8 loads of p with their address
+/// arithmetic, and 4 loads and 4 stores of Σ — about 125 instructions where the floor
+/// has 64, with the loads at two per cycle setting the pace. Timed against it in wasm
+/// under Node 20 at rank 8 and n = 2003, same session, same bits: one row at a time
+/// (gains in registers, no sharing of p) 1.14 ×, two rows 1.13 ×, the auto-vectorised
+/// loop over 2, 4 or 8 entries per row and step 2.8 ×, 1.6 ×, 1.4 ×, and
+/// `core::arch::wasm32` with four rows × two `f64x2` (gains held as splats, or re-read
+/// as splat loads) 1.7 × and 1.9 × its time. On an Intel Xeon, whose cores issue more
+/// loads per cycle, the same joint step ran at 1.38 × the floor.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn downdate_row_quad<const P: usize>(
