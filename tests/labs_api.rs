@@ -252,11 +252,8 @@ fn the_poisoned_web_configures_the_filter_by_probability_and_keeps_honest_books(
 fn no_clutter_and_the_chapters_gate_map_each_beacon_once() {
     // With the chapter's gate, no clutter and the provisional list, the first lap maps
     // each beacon exactly once from its own detections; the close east pairs may still
-    // swap a rare detection. (Without clutter every landmark comes from a beacon; the
-    // "false landmark" and "duplicate" counts judge landmarks by 3σ of their marginals,
-    // and a filter "the wrong side of honest" — its map error twice its claim after a
-    // lap — leaves a few landmarks beyond that: at most one counted as a duplicate, and
-    // no more than three as false, here.)
+    // swap a rare detection. Without clutter no landmark is false, and with one landmark
+    // per beacon none is a duplicate — whatever the overconfident filter's map errors.
     let config = PoisonedConfig {
         world: WorldConfig { clutter_rate: 0.0, ..WorldConfig::default() },
         seed: 2,
@@ -266,28 +263,28 @@ fn no_clutter_and_the_chapters_gate_map_each_beacon_once() {
     let mut web = PoisonedWeb::new(config).unwrap();
     let s = web.step(lap);
     assert_eq!(s.landmark_count, 8);
-    assert!(s.duplicates <= 1 && s.false_landmarks <= 3, "{} duplicates, {} false", s.duplicates, s.false_landmarks);
+    assert_eq!((s.duplicates, s.false_landmarks), (0, 0));
     assert!(s.wrong_associations * 100 < s.matches, "{} wrong of {}", s.wrong_associations, s.matches);
     let mut origins: Vec<_> = web.landmarks().iter().map(|l| l.origin.unwrap()).collect();
     origins.sort();
     assert_eq!(origins, (0..8).collect::<Vec<_>>());
 }
 
-/// The duplicates the definition gives, recounted from the landmarks' own flags and
-/// nearest beacons: among the landmarks that are not false, every one beyond the first
-/// per nearest beacon.
-fn recount_duplicates(status: &[labs::LandmarkStatus]) -> usize {
+/// The duplicates and false landmarks the definitions give, recounted from the
+/// landmarks' origins: a clutter-born landmark is false, and every landmark beyond the
+/// first (by slot) born from one beacon is a duplicate.
+fn recount(status: &[labs::LandmarkStatus]) -> (usize, usize) {
     let mut per_beacon = std::collections::HashMap::new();
-    for l in status.iter().filter(|l| !l.false_landmark) {
-        *per_beacon.entry(l.nearest_beacon).or_insert(0usize) += 1;
+    for b in status.iter().filter_map(|l| l.origin) {
+        *per_beacon.entry(b).or_insert(0usize) += 1;
     }
-    per_beacon.values().map(|n| n - 1).sum()
+    (per_beacon.values().map(|n| n - 1).sum(), status.iter().filter(|l| l.origin.is_none()).count())
 }
 
 #[test]
 fn a_false_landmark_is_never_also_a_duplicate() {
-    // The chapter's web at step 800 (seed 1, clutter 0.5) holds two false landmarks and no
-    // second landmark of any beacon; at clutter 3 without the list, most of the map is
+    // The chapter's web at step 800 (seed 1, clutter 0.5) has mapped most beacons and
+    // holds clutter-born landmarks too; at clutter 3 without the list, most of the map is
     // false and almost none of it duplicates a beacon.
     let cases = [
         (PoisonedConfig { seed: 1, ..PoisonedConfig::default() }, 800),
@@ -306,11 +303,18 @@ fn a_false_landmark_is_never_also_a_duplicate() {
         let s = web.step(steps);
         let status = web.landmarks();
         assert!(status.iter().all(|l| !(l.duplicate && l.false_landmark)), "case {k}");
-        assert_eq!(s.duplicates, recount_duplicates(&status), "case {k}");
+        assert_eq!((s.duplicates, s.false_landmarks), recount(&status), "case {k}");
+        // The first landmark of each beacon is the one not counted.
+        for (j, l) in status.iter().enumerate() {
+            let earlier = status[..j].iter().any(|e| e.origin.is_some() && e.origin == l.origin);
+            assert_eq!(l.duplicate, earlier, "case {k}, slot {j}");
+        }
         assert!(s.duplicates + s.false_landmarks <= s.landmark_count, "case {k}");
         assert!(s.false_landmarks > 0, "case {k}: the scene has false landmarks");
         if k == 0 {
-            assert_eq!(s.duplicates, 0, "no beacon is mapped twice");
+            let mapped: std::collections::BTreeSet<usize> = status.iter().filter_map(|l| l.origin).collect();
+            assert!(2 * mapped.len() > web.world().beacons().len(), "{} beacons mapped", mapped.len());
+            assert!(s.duplicates < mapped.len(), "{} duplicates", s.duplicates);
         } else {
             assert!(
                 s.false_landmarks > 100 && s.duplicates * 50 < s.false_landmarks,

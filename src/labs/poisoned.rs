@@ -7,17 +7,21 @@
 //! - a **wrong association** is a `Matched` event whose detection's label differs from
 //!   the matched landmark's origin (clutter matched to a beacon's landmark counts, and
 //!   so does a beacon matched to a clutter-born landmark);
-//! - a **false landmark** has no true beacon within 3σ of its marginal: every beacon's
-//!   squared Mahalanobis distance (m − b)ᵀ Σ_jj⁻¹ (m − b) exceeds 9 (so a beacon's
-//!   landmark that drifted far from its beacon counts too, and a clutter-born landmark
-//!   that happens to sit near a beacon does not);
-//! - a **duplicate** is a live landmark that is not false, beyond the first such
-//!   landmark (by slot) whose nearest true beacon is the same: `Σ_b max(0, n_b − 1)`
-//!   over beacons b, with n_b the landmarks within 3σ of some beacon whose nearest
-//!   beacon is b. The two counts never share a landmark: duplicates + false landmarks
-//!   ≤ landmarks.
+//! - a **false landmark** was born from clutter: its origin is `None`. That is what the
+//!   provisional list exists to keep out of the map (exercise 7);
+//! - a **duplicate** is a second (third, …) live landmark born from the same beacon: a
+//!   beacon mapped twice (exercise 6), `Σ_b max(0, n_b − 1)` over beacons b with n_b the
+//!   live landmarks whose origin is b, the first by slot not counted. The two counts never
+//!   share a landmark: duplicates + false landmarks ≤ landmarks.
+//!
+//! Both are judged by the true labels, not by where the landmarks sit: the chapter's
+//! filter is overconfident (its map errors run at about twice the σ it claims, and grow
+//! with the laps), so a test against the landmark's own marginal — "no beacon within
+//! 3σ" — would call most of a correct map false and hide its duplicates, and a fixed
+//! distance would do the same once the whole map has drifted. How far each landmark
+//! sits from its nearest beacon is reported beside them ([`LandmarkStatus`]).
 
-use nalgebra::{Matrix2, Vector2};
+use nalgebra::Vector2;
 use serde::Serialize;
 
 use crate::filter::{Association, AssociationConfig, Feature, SlamError};
@@ -134,12 +138,14 @@ pub struct LandmarkStatus {
     #[serde(skip_serializing_if = "Option::is_none")]
     #[cfg_attr(feature = "typescript", ts(optional))]
     pub nearest_beacon: Option<usize>,
-    /// Not a false landmark, and not the first landmark that is not false (by slot) whose
-    /// nearest beacon is `nearest_beacon` (see the module docs).
+    /// Born from a beacon that an earlier live landmark (by slot) was born from too (see
+    /// the module docs).
     pub duplicate: bool,
-    /// No true beacon within 3σ of its marginal: (m − b)ᵀ Σ_jj⁻¹ (m − b) > 9 for every
-    /// beacon b, whatever the landmark was born from.
+    /// Born from clutter (`origin` is `None`).
     pub false_landmark: bool,
+    /// Distance from its estimate to the nearest true beacon (m; infinite if the world
+    /// has no beacon).
+    pub beacon_distance_m: f64,
     /// Its existence log-odds.
     pub existence: f64,
 }
@@ -165,10 +171,10 @@ pub struct PoisonedSnapshot {
     pub landmark_count: usize,
     /// Candidates on the provisional list.
     pub candidate_count: usize,
-    /// Live duplicates now: landmarks within 3σ of a beacon beyond the first whose
-    /// nearest beacon is the same (false landmarks are never duplicates).
+    /// Live duplicates now: landmarks born from a beacon that an earlier live landmark
+    /// was born from too (see the module docs).
     pub duplicates: usize,
-    /// Live false landmarks now: no true beacon within 3σ of the marginal.
+    /// Live false landmarks now: landmarks born from clutter.
     pub false_landmarks: usize,
     /// Wrong associations since the start (see the module docs).
     pub wrong_associations: usize,
@@ -326,37 +332,29 @@ impl PoisonedWeb {
     pub fn landmarks(&self) -> Vec<LandmarkStatus> {
         let beacons = self.sim.beacons();
         let ids = self.filter.landmark_ids();
-        let mut claimed = vec![false; beacons.len()];
+        let mut mapped = vec![false; beacons.len()];
         let mut out = Vec::with_capacity(ids.len());
         for (j, id) in ids.into_iter().enumerate() {
             let m = self.filter.landmark_mean(j).unwrap_or_else(|_| Vector2::zeros());
-            let s = self.filter.landmark_covariance(j).unwrap_or_else(|_| Matrix2::identity());
-            let inv = s.try_inverse();
             let mut nearest: Option<(usize, f64)> = None;
-            let mut within = false;
             for (b, p) in beacons.iter().enumerate() {
-                let d = m - Vector2::new(p[0], p[1]);
-                let d2 = d.norm_squared();
+                let d2 = (m - Vector2::new(p[0], p[1])).norm_squared();
                 if nearest.is_none_or(|(_, best)| d2 < best) {
                     nearest = Some((b, d2));
                 }
-                if let Some(inv) = inv {
-                    within |= d.dot(&(inv * d)) <= 9.0;
-                }
             }
-            let nearest_beacon = nearest.map(|(b, _)| b);
-            // A false landmark claims no beacon and duplicates none: it is counted once,
-            // as false.
-            let duplicate = match nearest_beacon {
-                Some(b) if within => core::mem::replace(&mut claimed[b], true),
-                _ => false,
+            let origin = self.origin.get(id as usize).copied().flatten();
+            let duplicate = match origin {
+                Some(b) => core::mem::replace(&mut mapped[b], true),
+                None => false,
             };
             out.push(LandmarkStatus {
                 id,
-                origin: self.origin.get(id as usize).copied().flatten(),
-                nearest_beacon,
+                origin,
+                nearest_beacon: nearest.map(|(b, _)| b),
                 duplicate,
-                false_landmark: !within,
+                false_landmark: origin.is_none(),
+                beacon_distance_m: nearest.map_or(f64::INFINITY, |(_, d2)| d2.sqrt()),
                 existence: self.filter.existence(j).unwrap_or(f64::NAN),
             });
         }

@@ -149,13 +149,15 @@ describe('the poisoned web, exercises 6 and 7', () => {
     }
     assert.equal(await num(w.page, el, 'data-step'), end);
     // Without clutter every landmark comes from a beacon, so more landmarks than beacons is
-    // the poisoning: a gate too small births a beacon again. (The extra copies count as
-    // duplicates while they sit within 3σ of their beacon, as false landmarks once drifted
-    // beyond it: the calibrated filter is "the wrong side of honest".)
+    // the poisoning: a gate too small births a beacon again, and each extra copy counts as
+    // a duplicate; nothing is false.
     const beacons = new slam.LoopLab().world().beacons.length;
     const landmarks = await num(w.page, el, 'data-landmarks');
     assert.ok(landmarks > beacons, `seed 1 at γ = 3 keeps ${landmarks} landmarks for ${beacons} beacons: the map is poisoned here`);
-    assert.ok((await num(w.page, el, 'data-duplicates')) + (await num(w.page, el, 'data-false-landmarks')) > 0);
+    assert.equal(await num(w.page, el, 'data-false-landmarks'), 0);
+    // Every landmark beyond one per beacon is a duplicate (more, if a beacon went unmapped).
+    const duplicates = await num(w.page, el, 'data-duplicates');
+    assert.ok(duplicates >= landmarks - beacons && duplicates < landmarks, `${duplicates} duplicates of ${landmarks} landmarks`);
     const png = await w.page.locator(el).locator('canvas.view').screenshot();
     writeFileSync(`${outDir}/poisoned-web-gate3.png`, png);
     const { PNG } = await import('pngjs');

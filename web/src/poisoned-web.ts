@@ -29,10 +29,10 @@ const WITHOUT_COLOUR: ColourName = 'corr';
 
 /** What the counters mean, as the package defines them (`PoisonedSnapshot`). */
 const DEFINITIONS =
-  'A false landmark has no true beacon within 3σ of its marginal ((m − b)ᵀ Σ_jj⁻¹ (m − b) > 9 for every beacon b), ' +
-  'whatever it was born from: a beacon’s landmark that drifted away counts, so at a small gate some appear without ' +
-  'any clutter. A duplicate is a landmark that is not false, beyond the first such landmark (by slot) with the same ' +
-  'nearest beacon: a false landmark is never also a duplicate.';
+  'A false landmark was born from clutter; a duplicate is a second (or third) live landmark born from the same ' +
+  'beacon: a beacon mapped twice. Both are judged by the detections’ true labels, which the filter never sees, not ' +
+  'by where the landmarks sit: this filter’s map errors run at about twice the σ it claims, so a test against its ' +
+  'own ellipses would call most of a correct map false. A false landmark is never also a duplicate.';
 
 /** The log's newest lines on screen: a frame's worth of events many times over (the box
  * scrolls a dozen), few enough that redrawing them after a long replay lays out quickly. */
@@ -928,8 +928,7 @@ function clutterSummary(r: ClutterSweepResult, association: string, { promoteAft
     ` With the list on, no landmark is born from a single detection: one beyond χ²_new from every landmark becomes a candidate, ` +
     `and a candidate becomes a landmark only with ${promoteAfter} consistent sightings (each in its own frame, each inside ` +
     `the candidate’s gate) within ${candidateWindow} frames of its first. So the false landmarks the list lets through are ` +
-    `clutter returns that happened to fall near one another ${promoteAfter} times in ${candidateWindow} frames (and the odd ` +
-    `landmark that drifted away from its beacon).`;
+    `clutter returns that happened to fall near one another ${promoteAfter} times in ${candidateWindow} frames.`;
   const at = r.listStopsHelpingAt;
   const first = above[0];
   if (at === undefined) {

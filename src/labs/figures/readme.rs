@@ -167,8 +167,9 @@ impl Figures {
                  median over {} batches of a sweep in {} m steps. F5 averages {} seeds over {} laps with χ²_new = \
                  {:.2} × γ_gate, and {} frames at clutter {} per frame for the provisional list; exercise 7's clutter \
                  sweep averages {} seeds per rate and stops at the first rate at which the list no longer halves the \
-                 false landmarks (`LIST_HELPS_FACTOR`). A false landmark has no beacon within 3σ of its marginal; a \
-                 duplicate is a landmark within 3σ of a beacon beyond the first with the same nearest beacon.",
+                 false landmarks (`LIST_HELPS_FACTOR`). A false landmark was born from clutter; a duplicate is a \
+                 second (third, …) live landmark born from the same beacon — both judged by the detections' true \
+                 labels, not by the overconfident filter's own ellipses.",
                 f1.seeds,
                 f1.steps,
                 f2.seeds,
