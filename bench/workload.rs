@@ -214,7 +214,7 @@ pub struct PeerCase {
 /// latency, so this runs at the core's throughput for the mix. With `y = 1` and `x = 0`
 /// the values stay put (no overflow, no subnormals); the caller hides them from the
 /// optimiser.
-fn rank8_arithmetic(entries: usize, one: f64) -> f64 {
+pub fn rank8_arithmetic(entries: usize, one: f64) -> f64 {
     const CHAINS: usize = 12;
     let steps = (8 * entries).div_ceil(2 * CHAINS);
     #[cfg(target_arch = "wasm32")]

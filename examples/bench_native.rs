@@ -73,6 +73,44 @@ impl workload::Clock for Wall {
     }
 }
 
+/// How much the machine's cores slow each other on pure register arithmetic: the
+/// rank-8 floor's kernel (no memory traffic) at N = 1000, on one thread, then on as many
+/// threads at once as the machine has cores. On separate physical cores the times match;
+/// on two hyperthreads of one core (which a virtual machine may not reveal) each runs at
+/// about half speed. This bounds what any pool of workers can gain on compute-bound work.
+#[derive(serde::Serialize)]
+struct ArithmeticSharing {
+    threads: usize,
+    /// Median time of one floor operation on one thread, the others idle (ms).
+    alone_ms: f64,
+    /// Median time of one floor operation on each thread, all running at once (ms).
+    together_ms: f64,
+}
+
+fn arithmetic_sharing() -> ArithmeticSharing {
+    let entries = ekf_slam::filter::packed_len(3 + 2 * 1000);
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    // Each thread times 41 operations after 10 untimed ones; the median of each thread's
+    // times, then the median over the threads.
+    let run = || {
+        let mut times = Vec::with_capacity(41);
+        for k in 0..51 {
+            let t0 = Instant::now();
+            std::hint::black_box(workload::rank8_arithmetic(entries, std::hint::black_box(1.0)));
+            if k >= 10 {
+                times.push(t0.elapsed().as_secs_f64() * 1e3);
+            }
+        }
+        ekf_slam::stats::median(&times)
+    };
+    let alone_ms = run();
+    let together: Vec<f64> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..threads).map(|_| s.spawn(run)).collect();
+        handles.into_iter().map(|h| h.join().expect("a floor thread")).collect()
+    });
+    ArithmeticSharing { threads, alone_ms, together_ms: ekf_slam::stats::median(&together) }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let arg = |name: &str| args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).cloned();
@@ -139,6 +177,15 @@ fn main() {
     if !association.is_empty() {
         apart.insert(0, ("association", workload::association_json(&association)));
     }
+    let sharing = arithmetic_sharing();
+    eprintln!(
+        "native: the arithmetic floor at N = 1000 on {} threads at once: {:.3} ms each, {:.3} ms alone ({:.2}×)",
+        sharing.threads,
+        sharing.together_ms,
+        sharing.alone_ms,
+        sharing.together_ms / sharing.alone_ms
+    );
+    apart.push(("arithmetic_sharing", serde_json::to_value(&sharing).expect("plain numbers")));
     let folding = workload::folding(50);
     let json = workload::platform_json(&results, (workload::MEMORY_N, peak as f64, sigma_bytes), &folding, &apart);
     if let Some(dir) = std::path::Path::new(&out).parent() {

@@ -6,6 +6,7 @@
 //! cargo run --release --example calibrate -- --quick   # a much smaller search, for a look at the output
 //! cargo run --release --example calibrate -- --point 0.08,0.02,…   # one grid point's world and numbers
 //! cargo run --release --example calibrate -- --rewrite # src/sim/apartment.rs again from the committed world
+//! cargo run --release --example calibrate -- --floor-weight 1000   # the search with the diagonal-only floor weighted as the lessons
 //! ```
 //!
 //! **What is free, and what is fixed.** The chapter fixes eight beacons in a west and an
@@ -46,7 +47,7 @@
 //! how far xᵢ lies outside its range, relative to the bound it passes. T₁ is the tier-1
 //! misses Σ mᵢ² (the lap and the honest filter, both seed sets), T₂ the diagonal-only
 //! filter's misses against its floor (a claim ≤ 10 mm and a ratio ≥ 40: "a hundredfold
-//! lie" read as well over an order of magnitude). The search descends J + 10³ T₁ + 10² T₂;
+//! lie" read as well over an order of magnitude). The search descends J + 10³ T₁ + w₂ T₂ (w₂ = 10², or `--floor-weight`);
 //! the finalists are ranked lessons first: by T₁, then T₂, then J.
 //!
 //! **The search**, seeded (ChaCha8 from `ekf_slam::sim::Rng`, seed [`SEARCH_SEED`]): a
@@ -358,15 +359,13 @@ impl Score {
     const WORST: Score = Score { tier1: f64::MAX, tier2: f64::MAX, objective: f64::MAX };
     /// What the search descends: J + 10³ T₁ + 10² T₂, so that it may trade a sliver of a
     /// tier-1 miss for a large tier-2 gain on its way (the final choice is lessons first).
-    fn key(&self) -> f64 {
+    /// The key with the tier-2 misses weighted by `tier2_weight` (10² in the main search).
+    fn key_with(&self, tier2_weight: f64) -> f64 {
         if *self == Score::WORST {
             f64::MAX
         } else {
-            self.objective + 1e3 * self.tier1 + 1e2 * self.tier2
+            self.objective + 1e3 * self.tier1 + tier2_weight * self.tier2
         }
-    }
-    fn better_than(&self, o: &Score) -> bool {
-        self.key() < o.key()
     }
 }
 
@@ -378,9 +377,15 @@ struct Search {
     /// Every point whose lesson rows were checked, and whether they hold.
     taught: std::collections::HashMap<Point, bool>,
     lesson_checks: usize,
+    /// The weight of the tier-2 misses in the key the pattern search descends.
+    tier2_weight: f64,
 }
 
 impl Search {
+    fn better(&self, t: &Score, s: &Score) -> bool {
+        t.key_with(self.tier2_weight) < s.key_with(self.tier2_weight)
+    }
+
     /// The point's rank, from its numbers; [`Score::WORST`] outside the constraints.
     fn evaluate(&mut self, p: &Point) -> Score {
         if let Some(s) = self.seen.get(p) {
@@ -449,7 +454,7 @@ impl Search {
                     let mut q = p;
                     q[i] = (q[i] + d).clamp(0, KNOBS[i].count() - 1);
                     let t = self.evaluate(&q);
-                    if t.better_than(&s) && self.teaches(&q) {
+                    if self.better(&t, &s) && self.teaches(&q) {
                         (p, s, improved) = (q, t, true);
                         break;
                     }
@@ -459,7 +464,7 @@ impl Search {
                 for _ in 0..kicks {
                     let q = self.neighbour(&p);
                     let t = self.evaluate(&q);
-                    if t.better_than(&s) && self.teaches(&q) {
+                    if self.better(&t, &s) && self.teaches(&q) {
                         (p, s) = (q, t);
                         continue 'passes;
                     }
@@ -622,7 +627,12 @@ fn main() {
         seen: Default::default(),
         taught: Default::default(),
         lesson_checks: 0,
+        tier2_weight: 1e2,
     };
+    if let Some(i) = args.iter().position(|a| a == "--floor-weight") {
+        // The weight of the diagonal-only floor's misses in the search's key (10² by default).
+        search.tier2_weight = args.get(i + 1).and_then(|v| v.parse().ok()).unwrap_or(1e2);
+    }
 
     let before = WorldConfig::default();
     println!("The world now (WorldConfig::default()):");
@@ -639,7 +649,8 @@ fn main() {
             pool.push((s, p));
         }
     }
-    pool.sort_by(|a, b| a.0.key().total_cmp(&b.0.key()));
+    let w2 = search.tier2_weight;
+    pool.sort_by(|a, b| a.0.key_with(w2).total_cmp(&b.0.key_with(w2)));
     eprintln!("calibrate: {samples} random points in {:.0} s", t0.elapsed().as_secs_f64());
 
     // Pattern search from the best starts that differ from each other in at least three knobs.

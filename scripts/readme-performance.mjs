@@ -232,7 +232,21 @@ Targets on this ${m.cores ?? '?'}-core machine: every run over 5 s on one worker
 ${missed.length ? `**not met** by ${list(missed)}` : `met (${list(long)})`}; the full figure table at least ${target} × —
 ${full ? (full.speedup_2 >= target ? `met (${ratio(full.speedup_2)} ×)` : `**not met** (${ratio(full.speedup_2)} ×)`) : 'not measured'};
 no frame gap over ${lr.frame_gap_limit_ms} ms while a pool runs — ${worstGap <= lr.frame_gap_limit_ms ? `met (${worstGap.toFixed(0)} ms at most)` : `**not met** (${worstGap.toFixed(0)} ms)`}.
+${sharingText()}
+`;
+}
 
+/** What the machine's cores give each other, from the native half's \`arithmetic_sharing\`. */
+function sharingText() {
+  const a = nat?.arithmetic_sharing;
+  if (!a) return '';
+  const slow = a.together_ms / a.alone_ms;
+  return `
+What two workers can gain here at most, measured in the native half of the same run: the arithmetic floor (g) at
+N = 1000 — register arithmetic only, no memory traffic, nothing shared — takes ${ms(a.alone_ms)} on one thread and
+${ms(a.together_ms)} on each of ${a.threads} threads running at once, ${ratio(slow)} × as long. So on this machine ${a.threads}
+threads of compute-bound work run at most ${ratio(a.threads / slow)} × as fast as one, whatever the pool does${slow > 1.15 ? ` (its
+${a.threads} virtual cores share execution units, as two hyperthreads of one core do)` : ''}.
 `;
 }
 
