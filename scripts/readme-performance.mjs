@@ -245,8 +245,8 @@ function sharingText() {
 What two workers can gain here at most, measured in the native half of the same run: the arithmetic floor (g) at
 N = 1000 — register arithmetic only, no memory traffic, nothing shared — takes ${ms(a.alone_ms)} on one thread and
 ${ms(a.together_ms)} on each of ${a.threads} threads running at once, ${ratio(slow)} × as long. So on this machine ${a.threads}
-threads of compute-bound work run at most ${ratio(a.threads / slow)} × as fast as one, whatever the pool does${slow > 1.15 ? ` (its
-${a.threads} virtual cores share execution units, as two hyperthreads of one core do)` : ''}.
+threads of compute-bound work run at most ${ratio(a.threads / slow)} × as fast as one, whatever the pool does${slow > 1.1 ? ` (its
+${a.threads} virtual cores are not independent: they slow each other on work that shares no memory at all)` : ''}.
 `;
 }
 
