@@ -173,7 +173,20 @@ pub struct LapNumbers {
     pub honest: PrintedClaim,
     /// [`ABLATED`].
     pub ablated: PrintedClaim,
+    /// The diagonal-only numbers with the ranges the chapter's own words stand for
+    /// ([`ABLATED_CLAIM_AS_PRINTED`], [`ABLATED_RATIO_AS_PRINTED`]; the error's is
+    /// [`ABLATED`]'s), which the apartment does not reach: for a page to say so beside them.
+    pub ablated_as_printed: PrintedClaim,
 }
 
 /// [`LAP_STEPS`], [`HONEST`] and [`ABLATED`] together.
-pub const LAP: LapNumbers = LapNumbers { lap_steps: LAP_STEPS, honest: HONEST, ablated: ABLATED };
+pub const LAP: LapNumbers = LapNumbers {
+    lap_steps: LAP_STEPS,
+    honest: HONEST,
+    ablated: ABLATED,
+    ablated_as_printed: PrintedClaim {
+        claimed_sigma_m: ABLATED_CLAIM_AS_PRINTED,
+        map_rmse_m: ABLATED.map_rmse_m,
+        ratio: ABLATED_RATIO_AS_PRINTED,
+    },
+};

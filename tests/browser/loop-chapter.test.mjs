@@ -20,7 +20,9 @@ chapterSession(async ({ browser, url }) => {
 const LAB = 'ekf-loop-lab';
 
 /** metres() of web/src/ui.ts, for the numbers the page prints. */
-const metres = (v) => (Math.abs(v) < 0.01 ? `${(v * 1000).toFixed(1)} mm` : Math.abs(v) < 1 ? `${(v * 100).toFixed(1)} cm` : `${v.toFixed(2)} m`);
+// v in the unit the widget shows a length like `like` in.
+const inUnitOf = (v, like) => (Math.abs(like) < 0.01 ? `${(v * 1000).toFixed(1)} mm` : Math.abs(like) < 1 ? `${(v * 100).toFixed(1)} cm` : `${v.toFixed(2)} m`);
+const metres = (v) => inUnitOf(v, v);
 const inside = (p, x) => p.lo <= x && x <= p.hi;
 const onFloor = (p, x) => p.floorLo <= x && x <= p.floorHi;
 
@@ -59,7 +61,14 @@ test('at the end of lap 1 the readouts carry the chapter’s numbers, and ours l
     assert.ok(onFloor(printed.mapRmseM, ours.rmse), `RMSE ${ours.rmse}`);
     assert.ok(onFloor(printed.ratio, ours.ratio), `ratio ${ours.ratio}`);
     const text = await shadowText(page, LAB, '.readouts');
-    assert.ok(text.includes(`claimed map σ ${metres(ours.claimed)} · chapter ${metres(printed.claimedSigmaM.chapter)}`), text);
+    // The chapter's claim in the unit ours is shown in.
+    assert.ok(text.includes(`claimed map σ ${metres(ours.claimed)} · chapter ${inUnitOf(printed.claimedSigmaM.chapter, ours.claimed)}`), text);
+    // Where the diagonal-only numbers fall short of the ranges the chapter's words stand
+    // for, one sentence says so, with those ranges; the honest filter's need none.
+    const asPrinted = chapter.ablatedAsPrinted;
+    const short = ablated && (ours.claimed > asPrinted.claimedSigmaM.hi || ours.ratio < asPrinted.ratio.lo);
+    assert.equal(text.includes('which no world of this project'), short, text);
+    if (short) assert.ok(text.includes(`a ratio of ${asPrinted.ratio.lo}× or more`) || ours.ratio >= asPrinted.ratio.lo, text);
     assert.ok(text.includes(`actual map RMSE ${metres(ours.rmse)} · chapter ${metres(printed.mapRmseM.chapter)}`), text);
     assert.ok(text.includes(`(end of lap 1) · chapter ${chapter.lapSteps.chapter}`), text);
     const said = await page.evaluate(() => window.__said.join('|'));

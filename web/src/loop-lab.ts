@@ -16,7 +16,7 @@ import type { LoopLabRuns, LoopLabSettings, LoopLapReadouts } from './api-types'
 import { initWasm, type Ekf } from './wasm';
 import { LOOP_LAB, type AttributeValue } from './attributes';
 import { LoopLabView, type LoopFrame } from './labs';
-import { h, legend, metres, chartWidth, fitChart, swatch, choice, named, beaconNumber } from './ui';
+import { h, legend, metres, inUnitOf, lengthUnit, chartWidth, fitChart, swatch, choice, named, beaconNumber } from './ui';
 import { SteppedLabWidget } from './stepped';
 import { ellipsePath, strokeTrail, poseMarks, heatmap, colourBar, HEATMAP_GUTTER, ELLIPSE_PROBABILITY, type Viewport } from './draw';
 import { axis, chartCss, linearTicks, logTicks, snap125 } from './chart';
@@ -370,6 +370,8 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
     const lap = atLap1 ? this.chapter?.lapSteps.chapter : undefined;
     const chapter = (v: string) => h('span', { class: 'chapter' }, ` · chapter ${v}`);
     const times = (v: number) => `${v.toFixed(v < 10 ? 2 : 1)}×`;
+    // The chapter's length in the unit ours is shown in, so that the two read side by side.
+    const sameUnit = (v: number) => (mapped ? inUnitOf(v, f.claimedSigma) : metres(v));
     this.setData({
       step: f.step,
       'claimed-sigma': f.claimedSigma,
@@ -389,11 +391,39 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
     this.ui.readouts.replaceChildren(
       h('div', {}, 'step ', h('b', {}, `${f.step}`), lapEnd ? ` (end of lap ${lapEnd})` : ` (lap ${Math.max(0, f.laps).toFixed(2)})`, ...(lap !== undefined ? [chapter(`${lap}`)] : [])),
       h('div', {}, 'landmarks ', h('b', {}, `${f.landmarkCount}`), ` · dim Σ ${f.dim}`),
-      h('div', {}, 'claimed map σ ', h('b', {}, map(f.claimedSigma)), ...(c ? [chapter(metres(c.claimedSigmaM.chapter))] : [])),
+      h('div', {}, 'claimed map σ ', h('b', {}, map(f.claimedSigma)), ...(c ? [chapter(sameUnit(c.claimedSigmaM.chapter))] : [])),
       h('div', {}, 'actual map RMSE ', h('b', {}, map(f.mapRmse)), ...(c ? [chapter(metres(c.mapRmseM.chapter))] : [])),
       h('div', {}, 'RMSE / claimed ', h('b', {}, Number.isFinite(ratio) ? times(ratio) : '—'), ...(c ? [chapter(times(c.ratio.chapter))] : [])),
       h('div', {}, 'pose σ ', h('b', {}, metres(f.poseSigma))),
+      ...(atLap1 && mapped ? this.outOfReach(f.claimedSigma, ratio) : []),
     );
+  }
+
+  /** Where the diagonal-only filter's lap-1 numbers fall short of the ranges the chapter's
+   * own words stand for (the package's `ablatedAsPrinted`), one sentence that says so:
+   * the calibrated apartment reaches the lesson, not the printed numbers. */
+  private outOfReach(claim: number, ratio: number): HTMLElement[] {
+    const p = this.chapter?.ablatedAsPrinted;
+    if (!p || !this.ui.ablate.input.checked) return [];
+    const claimOut = claim > p.claimedSigmaM.hi;
+    const ratioOut = ratio < p.ratio.lo;
+    if (!claimOut && !ratioOut) return [];
+    const c = p.claimedSigmaM;
+    const [scale, unit] = lengthUnit(c.hi);
+    const short = (v: number) => String(Number((v * scale).toFixed(1)));
+    const what = [
+      claimOut ? `a claim of ${short(c.lo)}–${short(c.hi)} ${unit} (it prints ${short(c.chapter)} ${unit})` : '',
+      ratioOut ? `a ratio of ${p.ratio.lo}× or more (it prints ${p.ratio.chapter.toFixed(0)}×)` : '',
+    ].filter(Boolean);
+    return [
+      h(
+        'p',
+        { class: 'note' },
+        `The chapter's words stand for ${what.join(' and ')}, which no world of this project's calibration reaches ` +
+          `while keeping the honest filter's numbers; the lie on screen, ${ratio.toFixed(1)}× its claim, is the same lesson ` +
+          `at this apartment's size: well over an order of magnitude.`,
+      ),
+    ];
   }
 
   private drawChart(): void {

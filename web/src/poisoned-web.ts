@@ -20,7 +20,13 @@ import { css, sizeCss, type ColourName } from './theme';
 
 /** A gate's P(χ²(2) ≤ γ) (the package's `gateProbability`) as a percentage with the
  * digits that tell gates apart (99.995% is not 100.0%). */
-const percent = (ekf: Ekf, g: number) => `${(100 * ekf.gateProbability(g)).toFixed(g > 16 ? 3 : 1)}%`;
+/** P as a percentage with the fewest decimals (at least one) that keep it short of 100 %. */
+const percent = (ekf: Ekf, g: number) => {
+  const p = 100 * ekf.gateProbability(g);
+  let d = 1;
+  while (d < 6 && p < 100 && p.toFixed(d) === (100).toFixed(d)) d++;
+  return `${p.toFixed(d)}%`;
+};
 
 const DUPLICATE_COLOUR: ColourName = 'warn';
 const WRONG_COLOUR: ColourName = 'anti';
@@ -30,9 +36,12 @@ const WITHOUT_COLOUR: ColourName = 'corr';
 /** What the counters mean, as the package defines them (`PoisonedSnapshot`). */
 const DEFINITIONS =
   'A false landmark was born from clutter; a duplicate is a second (or third) live landmark born from the same ' +
-  'beacon: a beacon mapped twice. Both are judged by the detections’ true labels, which the filter never sees, not ' +
-  'by where the landmarks sit: this filter’s map errors run at about twice the σ it claims, so a test against its ' +
-  'own ellipses would call most of a correct map false. A false landmark is never also a duplicate.';
+  'beacon: a beacon mapped twice. Both count the map as it is now, so a duplicate the filter has since retired no ' +
+  'longer counts (births beyond the beacons tell of those). A wrong association is a detection matched to a ' +
+  'landmark born from another beacon or from clutter, counted once per detection: one beacon absorbed into its ' +
+  'neighbour’s landmark adds one at every sighting after. All three are judged by the detections’ true labels, ' +
+  'which the filter never sees, not by where the landmarks sit: this filter’s map errors run at about twice the σ ' +
+  'it claims, so a test against its own ellipses would call most of a correct map false.';
 
 /** The log's newest lines on screen: a frame's worth of events many times over (the box
  * scrolls a dozen), few enough that redrawing them after a long replay lays out quickly. */
@@ -764,7 +773,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
     const item = (label: string, v: number | string) => h('div', {}, `${label} `, h('b', {}, String(v)));
     this.ui.counters.replaceChildren(
       item('step', `${f.step} (lap ${Math.max(0, f.laps).toFixed(2)})`),
-      item('γ_gate / χ²_new', `${f.gate.toFixed(2)} / ${f.newThreshold.toFixed(2)}`),
+      item('γ_gate / χ²_new', `${f.gate.toFixed(2)} / ${f.newThreshold.toFixed(2)} (χ²_new = ${(f.newThreshold / f.gate).toFixed(2)} × γ_gate)`),
       item('candidate sightings', this.candidateEvents),
     );
     // Both associations on the same world, side by side; the map shows the highlighted one.
@@ -873,6 +882,7 @@ function gateSummary(r: GateSweepResult, jcbb?: GateSweepResult): string {
   const most = (f: (p: (typeof pts)[number]) => number) => pts.reduce((a, b) => (f(b) > f(a) ? b : a));
   const least = (f: (p: (typeof pts)[number]) => number) => pts.reduce((a, b) => (f(b) < f(a) ? b : a));
   const dup = most((p) => p.duplicates.mean);
+  const dupLeast = least((p) => p.duplicates.mean);
   const wrong = most((p) => p.wrong.mean);
   const fewest = least((p) => p.wrong.mean);
   // The smallest gate from which on no seed leaves a duplicate.
@@ -881,7 +891,7 @@ function gateSummary(r: GateSweepResult, jcbb?: GateSweepResult): string {
   const dupText =
     dup.duplicates.mean > 0
       ? `duplicates are most at γ = ${dup.gate} (${dup.duplicates.mean.toFixed(2)} on average)` +
-        (clean !== null ? ` and no seed has any from γ = ${clean} up` : '')
+        (clean !== null ? ` and no seed has any from γ = ${clean} up` : `, fewest at γ = ${dupLeast.gate} (${dupLeast.duplicates.mean.toFixed(2)})`)
       : 'no seed leaves a duplicate at any gate';
   const individual =
     `Over ${r.seeds} seeds and ${r.laps} laps, individual ML: ${dupText}; wrong associations are fewest at γ = ${fewest.gate} ` +

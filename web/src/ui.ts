@@ -262,11 +262,21 @@ export function fitChart(chart: uPlot | null, container: HTMLElement, height: nu
 
 /** Formats a length in metres with a sensible unit. */
 export function metres(v: number): string {
+  return inUnitOf(v, v);
+}
+
+/** The unit [`metres`] shows a length like `like` (m) in: its scale from metres and its name. */
+export function lengthUnit(like: number): [number, string] {
+  const a = Math.abs(like);
+  return a < 0.01 ? [1000, 'mm'] : a < 1 ? [100, 'cm'] : [1, 'm'];
+}
+
+/** Formats length `v` (m) in the unit [`metres`] would choose for `like`, so two lengths
+ * side by side share a unit. */
+export function inUnitOf(v: number, like: number): string {
   if (!Number.isFinite(v)) return '—';
-  const a = Math.abs(v);
-  if (a < 0.01) return `${(v * 1000).toFixed(1)} mm`;
-  if (a < 1) return `${(v * 100).toFixed(1)} cm`;
-  return `${v.toFixed(2)} m`;
+  const [scale, unit] = lengthUnit(like);
+  return `${(v * scale).toFixed(scale === 1 ? 2 : 1)} ${unit}`;
 }
 
 export function bytes(b: number): string {

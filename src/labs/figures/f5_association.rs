@@ -207,7 +207,7 @@ impl F5 {
         let last = rates.last().copied().unwrap_or(f64::NAN);
         let stop = match rates.iter().position(|&r| r == self.list_stops_helping_at) {
             Some(i) => format!(
-                "it stops helping at {} ({:.1}× fewer, below {LIST_HELPS_FACTOR})",
+                "it stops helping at {} ({:.2}× fewer, below {LIST_HELPS_FACTOR})",
                 rates[i],
                 self.false_landmarks_without_by_rate[i] / self.false_landmarks_with_by_rate[i]
             ),
