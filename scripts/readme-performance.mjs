@@ -212,6 +212,7 @@ function longRunsSection() {
   const full = lr.runs.find((r) => r.key === 'figures');
   const gaps = lr.runs.flatMap((r) => Object.values(r.workers).map((x) => x.max_frame_gap_ms));
   const worstGap = Math.max(...gaps);
+  const gapsOver = lr.runs.reduce((n, r) => n + Object.values(r.workers).reduce((k, x) => k + (x.frames_over_50ms ?? 0), 0), 0);
   const list = (xs) => xs.map((r) => `${r.name} ${ratio(r.speedup_2)} ×`).join(', ');
   return `Generated from the \`long_runs\` object (\`node bench/long-runs.mjs\`, run by \`npm run bench\`): each long run of the built
 page started by its button in ${lr.browser}, once with the element's \`workers\` attribute at 1 and once at 2, in the
@@ -231,7 +232,7 @@ ${rows.join('\n')}
 Targets on this ${m.cores ?? '?'}-core machine: every run over 5 s on one worker at least ${target} × faster on two —
 ${missed.length ? `**not met** by ${list(missed)}` : `met (${list(long)})`}; the full figure table at least ${target} × —
 ${full ? (full.speedup_2 >= target ? `met (${ratio(full.speedup_2)} ×)` : `**not met** (${ratio(full.speedup_2)} ×)`) : 'not measured'};
-no frame gap over ${lr.frame_gap_limit_ms} ms while a pool runs — ${worstGap <= lr.frame_gap_limit_ms ? `met (${worstGap.toFixed(0)} ms at most)` : `**not met** (${worstGap.toFixed(0)} ms)`}.
+no frame gap over ${lr.frame_gap_limit_ms} ms while a pool runs — ${worstGap <= lr.frame_gap_limit_ms ? `met (${worstGap.toFixed(1)} ms at most)` : `**not met** (${worstGap.toFixed(1)} ms; ${gapsOver} ${gapsOver === 1 ? 'gap' : 'gaps'} over ${lr.frame_gap_limit_ms} ms in all)`}.
 ${sharingText()}
 `;
 }
