@@ -204,7 +204,8 @@ function longRunsSection() {
   const rows = lr.runs.map((r) => {
     const [one, two] = [r.workers[1], r.workers[2]];
     const gap = Math.max(one.max_frame_gap_ms, two.max_frame_gap_ms);
-    return `| ${r.name} | ${secs(one.seconds)} | ${secs(two.seconds)} | ${ratio(r.speedup_2)} × | ${(100 * r.serial_fraction).toFixed(1)} % | ${ratio(r.speedup_bound_8, 1)} × | ${secs(one.longest_cell_seconds)} | ${gap.toFixed(0)} ms |`;
+    const growth = two.cell_seconds / one.cell_seconds;
+    return `| ${r.name} | ${secs(one.seconds)} | ${secs(two.seconds)} | ${ratio(r.speedup_2)} × | ${secs(one.cell_seconds)} → ${secs(two.cell_seconds)} (${ratio(growth)} ×) | ${ratio(2 / growth)} × | ${(100 * r.serial_fraction).toFixed(1)} % | ${ratio(r.speedup_bound_8, 1)} × | ${secs(one.longest_cell_seconds)} | ${gap.toFixed(0)} ms |`;
   });
   const target = 1.7;
   const long = lr.runs.filter((r) => r.workers[1].seconds > 5);
@@ -225,9 +226,15 @@ cell's partial result, handing out cells, drawing the partial results) over the 
 before its slowest run does. The frame gap is the largest between animation frames on the page while either run
 was under way.
 
-| run | 1 worker | 2 workers | speed-up | serial fraction | bound on 8 cores | longest cell | largest frame gap |
-| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |
+| run | 1 worker | 2 workers | speed-up | the cells' summed time, 1 → 2 workers | 2 / that growth | serial fraction | bound on 8 cores | longest cell | largest frame gap |
+| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |
 ${rows.join('\n')}
+
+What bounds the speed-up on two workers here: the same cells take longer in all when two run at once — the column
+"the cells' summed time" adds up every cell's time in its worker — so two workers can be at most 2 / (that growth)
+times as fast, before any set-up or merging. The measured speed-ups sit at that bound (within ${ratio(100 * Math.max(...lr.runs.map((r) => 1 - r.speedup_2 / (2 / (r.workers[2].cell_seconds / r.workers[1].cell_seconds)))), 0)} %): what the pool
+loses is the cores slowing each other, by as little as ${ratio(Math.min(...lr.runs.map((r) => r.workers[2].cell_seconds / r.workers[1].cell_seconds)))} × for some cells and as much as
+${ratio(Math.max(...lr.runs.filter((r) => r.workers[1].seconds > 5).map((r) => r.workers[2].cell_seconds / r.workers[1].cell_seconds)))} × for others among the runs over 5 s, not its own work.
 
 Targets on this ${m.cores ?? '?'}-core machine: every run over 5 s on one worker at least ${target} × faster on two —
 ${missed.length ? `**not met** by ${list(missed)}` : `met (${list(long)})`}; the full figure table at least ${target} × —
