@@ -76,8 +76,9 @@ impl workload::Clock for Wall {
 /// How much the machine's cores slow each other on pure register arithmetic: the
 /// rank-8 floor's kernel (no memory traffic) at N = 1000, on one thread, then on as many
 /// threads at once as the machine has cores. On separate physical cores the times match;
-/// on two hyperthreads of one core (which a virtual machine may not reveal) each runs at
-/// about half speed. This bounds what any pool of workers can gain on compute-bound work.
+/// on two hyperthreads of one core (which a virtual machine may not reveal) each runs
+/// slower. One measure of how independent the cores a pool of workers runs on are (how
+/// much other work slows when it runs beside itself depends on the work).
 #[derive(serde::Serialize)]
 struct ArithmeticSharing {
     threads: usize,

@@ -198,13 +198,16 @@ function pageSection() {
 const secs = (v) => (v >= 100 ? `${v.toFixed(0)} s` : v >= 10 ? `${v.toFixed(1)} s` : `${v.toFixed(2)} s`);
 
 /** The page's long runs on 1 and on 2 workers, with the speed-up, the serial fraction and the frame gap (absent before the benchmark measured them). */
+/** How much a long run's cells' summed time grows from one worker to two. */
+const cellGrowth = (r) => r.workers[2].cell_seconds / r.workers[1].cell_seconds;
+
 function longRunsSection() {
   const lr = longRuns;
   if (!lr) return 'Not measured in this run.\n\n';
   const rows = lr.runs.map((r) => {
     const [one, two] = [r.workers[1], r.workers[2]];
     const gap = Math.max(one.max_frame_gap_ms, two.max_frame_gap_ms);
-    const growth = two.cell_seconds / one.cell_seconds;
+    const growth = cellGrowth(r);
     return `| ${r.name} | ${secs(one.seconds)} | ${secs(two.seconds)} | ${ratio(r.speedup_2)} × | ${secs(one.cell_seconds)} → ${secs(two.cell_seconds)} (${ratio(growth)} ×) | ${ratio(2 / growth)} × | ${(100 * r.serial_fraction).toFixed(1)} % | ${ratio(r.speedup_bound_8, 1)} × | ${secs(one.longest_cell_seconds)} | ${gap.toFixed(0)} ms |`;
   });
   const target = 1.7;
@@ -232,9 +235,9 @@ ${rows.join('\n')}
 
 What bounds the speed-up on two workers here: the same cells take longer in all when two run at once — the column
 "the cells' summed time" adds up every cell's time in its worker — so two workers can be at most 2 / (that growth)
-times as fast, before any set-up or merging. The measured speed-ups sit at that bound (within ${ratio(100 * Math.max(...lr.runs.map((r) => 1 - r.speedup_2 / (2 / (r.workers[2].cell_seconds / r.workers[1].cell_seconds)))), 0)} %): what the pool
-loses is the cores slowing each other, by as little as ${ratio(Math.min(...lr.runs.map((r) => r.workers[2].cell_seconds / r.workers[1].cell_seconds)))} × for some cells and as much as
-${ratio(Math.max(...lr.runs.filter((r) => r.workers[1].seconds > 5).map((r) => r.workers[2].cell_seconds / r.workers[1].cell_seconds)))} × for others among the runs over 5 s, not its own work.
+times as fast, before any set-up or merging. The measured speed-ups sit at that bound (within ${ratio(100 * Math.max(...lr.runs.map((r) => 1 - (r.speedup_2 * cellGrowth(r)) / 2)), 0)} %): what the pool
+loses is the cores slowing each other, by as little as ${ratio(Math.min(...lr.runs.map(cellGrowth)))} × for some cells and as much as
+${ratio(Math.max(...lr.runs.filter((r) => r.workers[1].seconds > 5).map(cellGrowth)))} × for others among the runs over 5 s, not its own work.
 
 Targets on this ${m.cores ?? '?'}-core machine: every run over 5 s on one worker at least ${target} × faster on two —
 ${missed.length ? `**not met** by ${list(missed)}` : `met (${list(long)})`}; the full figure table at least ${target} × —
@@ -250,11 +253,11 @@ function sharingText() {
   if (!a) return '';
   const slow = a.together_ms / a.alone_ms;
   return `
-What two workers can gain here at most, measured in the native half of the same run: the arithmetic floor (g) at
-N = 1000 — register arithmetic only, no memory traffic, nothing shared — takes ${ms(a.alone_ms)} on one thread and
-${ms(a.together_ms)} on each of ${a.threads} threads running at once, ${ratio(slow)} × as long. So on this machine ${a.threads}
-threads of compute-bound work run at most ${ratio(a.threads / slow)} × as fast as one, whatever the pool does${slow > 1.1 ? ` (its
-${a.threads} virtual cores are not independent: they slow each other on work that shares no memory at all)` : ''}.
+How independent this machine's cores are, measured in the native half of the same run: the arithmetic floor (g)
+at N = 1000 — register arithmetic only, no memory traffic, nothing shared — takes ${ms(a.alone_ms)} on one thread and
+${ms(a.together_ms)} on each of ${a.threads} threads running at once, ${ratio(slow)} × as long, so ${a.threads} threads of it run
+${ratio(a.threads / slow)} × as fast as one${slow > 1.1 ? ` (the ${a.threads} virtual cores slow each other even on work that shares no memory at
+all)` : ''}. How much the cells above slow each other depends on the cells, as their summed times show.
 `;
 }
 

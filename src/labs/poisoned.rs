@@ -18,8 +18,7 @@
 //! filter is overconfident (its map errors run at about twice the σ it claims, and grow
 //! with the laps), so a test against the landmark's own marginal — "no beacon within
 //! 3σ" — would call most of a correct map false and hide its duplicates, and a fixed
-//! distance would do the same once the whole map has drifted. How far each landmark
-//! sits from its nearest beacon is reported beside them ([`LandmarkStatus`]).
+//! distance would do the same once the whole map has drifted.
 
 use nalgebra::Vector2;
 use serde::Serialize;
@@ -143,9 +142,6 @@ pub struct LandmarkStatus {
     pub duplicate: bool,
     /// Born from clutter (`origin` is `None`).
     pub false_landmark: bool,
-    /// Distance from its estimate to the nearest true beacon (m; infinite if the world
-    /// has no beacon).
-    pub beacon_distance_m: f64,
     /// Its existence log-odds.
     pub existence: f64,
 }
@@ -354,7 +350,6 @@ impl PoisonedWeb {
                 nearest_beacon: nearest.map(|(b, _)| b),
                 duplicate,
                 false_landmark: origin.is_none(),
-                beacon_distance_m: nearest.map_or(f64::INFINITY, |(_, d2)| d2.sqrt()),
                 existence: self.filter.existence(j).unwrap_or(f64::NAN),
             });
         }

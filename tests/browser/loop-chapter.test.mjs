@@ -66,9 +66,11 @@ test('at the end of lap 1 the readouts carry the chapter’s numbers, and ours l
     // Where the diagonal-only numbers fall short of the ranges the chapter's words stand
     // for, one sentence says so, with those ranges; the honest filter's need none.
     const asPrinted = chapter.ablatedAsPrinted;
-    const short = ablated && (ours.claimed > asPrinted.claimedSigmaM.hi || ours.ratio < asPrinted.ratio.lo);
-    assert.equal(text.includes('which no world of this project'), short, text);
-    if (short) assert.ok(text.includes(`a ratio of ${asPrinted.ratio.lo}× or more`) || ours.ratio >= asPrinted.ratio.lo, text);
+    const claimShort = ablated && ours.claimed > asPrinted.claimedSigmaM.hi;
+    const ratioShort = ablated && ours.ratio < asPrinted.ratio.lo;
+    assert.equal(text.includes('which no world of this project'), claimShort || ratioShort, text);
+    assert.equal(text.includes('a claim of '), claimShort, text);
+    assert.equal(text.includes(`a ratio of ${asPrinted.ratio.lo}× or more`), ratioShort, text);
     assert.ok(text.includes(`actual map RMSE ${metres(ours.rmse)} · chapter ${metres(printed.mapRmseM.chapter)}`), text);
     assert.ok(text.includes(`(end of lap 1) · chapter ${chapter.lapSteps.chapter}`), text);
     const said = await page.evaluate(() => window.__said.join('|'));
