@@ -148,6 +148,15 @@ fn f5_is_the_exercises_sweeps() {
             .unwrap();
     assert_eq!(gates.points.iter().map(|p| p.duplicates.mean).collect::<Vec<_>>(), f.duplicates_by_gate);
     assert_eq!(gates.points.iter().map(|p| p.wrong.mean).collect::<Vec<_>>(), f.wrong_associations_by_gate);
+    assert_eq!(gates.points.iter().map(|p| p.landmarks.mean).collect::<Vec<_>>(), f.landmarks_by_gate);
+    assert_eq!(gates.points.iter().map(|p| p.unmapped_beacons.mean).collect::<Vec<_>>(), f.unmapped_beacons_by_gate);
+    // Without clutter every landmark is a beacon's first or a duplicate, run by run:
+    // landmarks = beacons − unmapped + duplicates (every beacon is seen in three laps).
+    for p in &gates.points {
+        for ((n, u), d) in p.landmarks.values.iter().zip(&p.unmapped_beacons.values).zip(&p.duplicates.values) {
+            assert_eq!(*n, f.beacons as f64 - u + d, "γ = {}", p.gate);
+        }
+    }
     let sweep = ClutterSweep::run(ClutterSweepConfig::default()).unwrap();
     assert_eq!(f.clutter_sweep_seeds, sweep.seeds);
     assert_eq!(sweep.points.iter().map(|p| p.clutter_rate).collect::<Vec<_>>(), f.clutter_sweep_rates);

@@ -214,8 +214,11 @@ fn the_poisoned_web_configures_the_filter_by_probability_and_keeps_honest_books(
     let mut wrong = 0;
     let mut retired = 0;
     let mut origin = std::collections::HashMap::new();
+    // Every feature's event carries its detection's label: the beacons that reached the filter.
+    let mut detected = std::collections::BTreeSet::new();
     for _ in 0..10 {
         let s = web.step(60);
+        detected.extend(s.events.iter().filter_map(|e| e.beacon));
         for e in &s.events {
             match e.event {
                 Event::Born { landmark } => {
@@ -242,6 +245,10 @@ fn the_poisoned_web_configures_the_filter_by_probability_and_keeps_honest_books(
     assert_eq!(status.len(), s.landmark_count);
     assert_eq!(status.iter().filter(|l| l.duplicate).count(), s.duplicates);
     assert_eq!(status.iter().filter(|l| l.false_landmark).count(), s.false_landmarks);
+    let mapped: std::collections::BTreeSet<usize> = status.iter().filter_map(|l| l.origin).collect();
+    assert_eq!(s.unmapped_beacons, detected.difference(&mapped).count());
+    // Every live landmark is false, a beacon's first, or a duplicate.
+    assert_eq!(s.landmark_count, s.false_landmarks + mapped.len() + s.duplicates);
     for l in &status {
         assert_eq!(l.origin, origin[&l.id]);
         assert_eq!(Some(l.existence), web.filter().index_of(l.id).map(|j| web.filter().existence(j).unwrap()));
@@ -263,11 +270,30 @@ fn no_clutter_and_the_chapters_gate_map_each_beacon_once() {
     let mut web = PoisonedWeb::new(config).unwrap();
     let s = web.step(lap);
     assert_eq!(s.landmark_count, 8);
-    assert_eq!((s.duplicates, s.false_landmarks), (0, 0));
+    assert_eq!((s.duplicates, s.false_landmarks, s.unmapped_beacons), (0, 0, 0));
     assert!(s.wrong_associations * 100 < s.matches, "{} wrong of {}", s.wrong_associations, s.matches);
     let mut origins: Vec<_> = web.landmarks().iter().map(|l| l.origin.unwrap()).collect();
     origins.sort();
     assert_eq!(origins, (0..8).collect::<Vec<_>>());
+}
+
+#[test]
+fn a_wide_gate_takes_a_beacon_for_its_neighbour_and_maps_the_neighbour_twice() {
+    // Exercise 6's right arm, on one seed: at γ = 20 without clutter, three laps end with
+    // as many landmarks as beacons, yet one beacon is unmapped — its detections matched
+    // a landmark born of another beacon — and one is mapped twice.
+    let config = PoisonedConfig { gate: 20.0, seed: 1, ..labs::GateSweepConfig::exercise_base() };
+    let laps = 3 * config.world.steps_per_lap();
+    let mut web = PoisonedWeb::new(config).unwrap();
+    let s = web.step(laps);
+    assert_eq!(s.landmark_count, web.world().beacons().len());
+    assert!(s.duplicates >= 1 && s.unmapped_beacons == s.duplicates, "{} duplicates, {} unmapped", s.duplicates, s.unmapped_beacons);
+    let status = web.landmarks();
+    let unmapped: Vec<usize> =
+        (0..web.world().beacons().len()).filter(|b| !status.iter().any(|l| l.origin == Some(*b))).collect();
+    let taken = s.events.iter().filter(|e| matches!(e.event, Event::Matched { .. }) && e.wrong);
+    let taken_from_unmapped = taken.filter(|e| e.beacon.is_some_and(|b| unmapped.contains(&b))).count();
+    assert!(taken_from_unmapped > 50, "{taken_from_unmapped} detections of {unmapped:?} matched other beacons' landmarks");
 }
 
 /// The duplicates and false landmarks the definitions give, recounted from the

@@ -4,9 +4,10 @@
 //!
 //! - [`GateSweep`] (exercise 6): duplicates and wrong associations after three laps
 //!   without clutter, against γ_gate. Too small a gate rejects a landmark's own
-//!   re-sightings and re-maps it (duplicates, the left arm of the U); too large a gate
-//!   lets the close east pairs swallow each other's detections (wrong associations, the
-//!   right arm).
+//!   re-sightings and re-maps it (duplicates, the left arm of the U: more landmarks than
+//!   beacons); too large a gate lets close beacons swallow each other's detections (wrong
+//!   associations, the right arm), and its duplicates are swaps: a beacon never mapped
+//!   beside its neighbour mapped twice (the unmapped beacons).
 //! - [`ClutterSweep`] (exercise 7): false landmarks after 500 frames against the clutter
 //!   rate, with and without the provisional list, and the rate at which the list stops
 //!   helping by the rule of [`LIST_HELPS_FACTOR`].
@@ -145,6 +146,11 @@ pub struct GatePoint {
     pub wrong: Spread,
     /// Live false landmarks after the laps.
     pub false_landmarks: Spread,
+    /// Beacons detected but unmapped after the laps: beside the duplicates, a swap's mark
+    /// (see the poisoned web's module docs).
+    pub unmapped_beacons: Spread,
+    /// Live landmarks after the laps.
+    pub landmarks: Spread,
 }
 
 /// A gate sweep so far. Serialized camelCase.
@@ -154,6 +160,8 @@ pub struct GatePoint {
 pub struct GateSweepResult {
     /// Seeds per gate.
     pub seeds: usize,
+    /// The beacons of the swept world.
+    pub beacons: usize,
     /// Laps each run drives.
     pub laps: usize,
     /// Frames each run drives.
@@ -197,9 +205,15 @@ impl GateSweepPlan {
         self.search
     }
 
+    /// The beacons of the swept world.
+    pub(crate) fn beacons(&self) -> usize {
+        self.config.base.world.beacons.len()
+    }
+
     pub(crate) fn result(&self) -> GateSweepResult {
         GateSweepResult {
             seeds: self.config.seeds,
+            beacons: self.beacons(),
             laps: self.config.laps,
             steps: self.frames,
             points: self.points.clone(),
@@ -240,6 +254,8 @@ impl Plan for GateSweepPlan {
                 duplicates: counts(&runs, |s| s.duplicates),
                 wrong: counts(&runs, |s| s.wrong_associations),
                 false_landmarks: counts(&runs, |s| s.false_landmarks),
+                unmapped_beacons: counts(&runs, |s| s.unmapped_beacons),
+                landmarks: counts(&runs, |s| s.landmarks),
             });
             self.gi += 1;
             self.si = 0;

@@ -895,6 +895,10 @@ pub struct WebRun {
     pub wrong_associations: usize,
     /// Live false landmarks after the last frame.
     pub false_landmarks: usize,
+    /// Beacons detected but unmapped after the last frame.
+    pub unmapped_beacons: usize,
+    /// Live landmarks after the last frame.
+    pub landmarks: usize,
     /// JCBB's search work over the run (zero under individual association).
     pub search: crate::filter::JcbbStats,
     /// Work units the run took (its frames, each weighted by the size of the map then).
@@ -950,6 +954,8 @@ impl Cell for WebCell {
             duplicates: s.duplicates,
             wrong_associations: s.wrong_associations,
             false_landmarks: s.false_landmarks,
+            unmapped_beacons: s.unmapped_beacons,
+            landmarks: s.landmark_count,
             search: self.web.filter().jcbb_stats(),
             units: self.units,
         }

@@ -12,7 +12,16 @@
 //! - a **duplicate** is a second (third, …) live landmark born from the same beacon: a
 //!   beacon mapped twice (exercise 6), `Σ_b max(0, n_b − 1)` over beacons b with n_b the
 //!   live landmarks whose origin is b, the first by slot not counted. The two counts never
-//!   share a landmark: duplicates + false landmarks ≤ landmarks.
+//!   share a landmark: duplicates + false landmarks ≤ landmarks;
+//! - an **unmapped beacon** has reached the filter in a detection, yet no live landmark
+//!   was born from it (on the provisional list still, retired, or never born because its
+//!   detections matched another beacon's landmark). Beside the duplicates it tells the
+//!   two arms of exercise 6's U apart: a gate too small maps a beacon again (the map
+//!   holds more landmarks than beacons, and each beacon has one), while a gate too large
+//!   takes a beacon first seen near a neighbour's landmark for that landmark, so it is
+//!   never born; the wrong updates pull the pose, and the neighbour's own detections stop
+//!   gating to its landmark and map it a second time — a *swap*: as many landmarks as
+//!   beacons, one beacon unmapped and one mapped twice.
 //!
 //! Both are judged by the true labels, not by where the landmarks sit: the chapter's
 //! filter is overconfident (its map errors run at about twice the σ it claims, and grow
@@ -172,6 +181,8 @@ pub struct PoisonedSnapshot {
     pub duplicates: usize,
     /// Live false landmarks now: landmarks born from clutter.
     pub false_landmarks: usize,
+    /// Beacons detected so far from which no live landmark was born (see the module docs).
+    pub unmapped_beacons: usize,
     /// Wrong associations since the start (see the module docs).
     pub wrong_associations: usize,
     /// Landmarks retired since the start.
@@ -200,6 +211,8 @@ pub struct PoisonedWeb {
     filter: EkfSlam,
     /// Origin beacon by landmark id (ids are assigned 0, 1, 2, … by the filter).
     origin: Vec<Option<usize>>,
+    /// Beacons whose detections have reached the filter, by index.
+    detected: Vec<bool>,
     features: Vec<Feature>,
     labels: Vec<Option<usize>>,
     wrong_associations: usize,
@@ -230,6 +243,7 @@ impl PoisonedWeb {
         let filter = EkfSlam::new(fc)?;
         let sim = Simulator::new(config.world.clone(), config.seed)?;
         Ok(PoisonedWeb {
+            detected: vec![false; config.world.beacons.len()],
             config,
             sim,
             filter,
@@ -293,6 +307,9 @@ impl PoisonedWeb {
                 return;
             }
         };
+        for b in self.labels.iter().flatten() {
+            self.detected[*b] = true;
+        }
         for (i, ev) in events.into_iter().enumerate() {
             // One event per feature, in order, then the frame's retirements.
             let beacon = self.labels.get(i).copied().flatten();
@@ -358,6 +375,8 @@ impl PoisonedWeb {
 
     fn snapshot_with(&self, events: Vec<WebEvent>) -> PoisonedSnapshot {
         let status = self.landmarks();
+        let mapped = |b: usize| status.iter().any(|s| s.origin == Some(b));
+        let unmapped_beacons = (0..self.detected.len()).filter(|&b| self.detected[b] && !mapped(b)).count();
         PoisonedSnapshot {
             step: self.sim.frame().step,
             laps: self.sim.laps(),
@@ -369,6 +388,7 @@ impl PoisonedWeb {
             candidate_count: self.filter.candidates().len(),
             duplicates: status.iter().filter(|s| s.duplicate).count(),
             false_landmarks: status.iter().filter(|s| s.false_landmark).count(),
+            unmapped_beacons,
             wrong_associations: self.wrong_associations,
             retirements: self.retirements,
             births: self.births,

@@ -155,9 +155,10 @@ describe('the poisoned web, exercises 6 and 7', () => {
     const landmarks = await num(w.page, el, 'data-landmarks');
     assert.ok(landmarks > beacons, `seed 1 at γ = 3 keeps ${landmarks} landmarks for ${beacons} beacons: the map is poisoned here`);
     assert.equal(await num(w.page, el, 'data-false-landmarks'), 0);
-    // Every landmark beyond one per beacon is a duplicate (more, if a beacon went unmapped).
+    // Every landmark beyond one per mapped beacon is a duplicate.
     const duplicates = await num(w.page, el, 'data-duplicates');
-    assert.ok(duplicates >= landmarks - beacons && duplicates < landmarks, `${duplicates} duplicates of ${landmarks} landmarks`);
+    const unmapped = await num(w.page, el, 'data-unmapped-beacons');
+    assert.equal(landmarks, beacons - unmapped + duplicates, `${landmarks} landmarks, ${duplicates} duplicates, ${unmapped} beacons unmapped`);
     const png = await w.page.locator(el).locator('canvas.view').screenshot();
     writeFileSync(`${outDir}/poisoned-web-gate3.png`, png);
     const { PNG } = await import('pngjs');
@@ -216,8 +217,16 @@ describe('the poisoned web, exercises 6 and 7', () => {
     assert.ok(jLast[1].wrong < last[1].wrong, `γ = ${last[0]}: JCBB ${jLast[1].wrong} wrong associations, individual ML ${last[1].wrong}`);
     // The chart's legend and the reading in words.
     const text = await shadowText(w.page, el, 'section.sweep');
-    for (const key of ['duplicates, individual ML (left axis)', 'wrong associations, individual ML (right axis)', 'duplicates, JCBB', 'wrong associations, JCBB'])
+    for (const key of ['duplicates, individual ML (left axis)', 'beacons unmapped, individual ML (left axis)', 'wrong associations, individual ML (right axis)', 'duplicates, JCBB', 'wrong associations, JCBB'])
       assert.ok(text.includes(key), `legend: ${key}`);
+    // The two arms told apart, in the package's numbers: at the largest gate the map is
+    // as large as the world, its duplicates matched by unmapped beacons (swaps).
+    const r = event.result[0];
+    const hi = r.points[r.points.length - 1];
+    console.log(`  γ = ${hi.gate}: ${hi.landmarks.mean} landmarks for ${r.beacons} beacons, ${hi.duplicates.mean} duplicates, ${hi.unmappedBeacons.mean} unmapped`);
+    assert.ok(hi.unmappedBeacons.mean >= 0.8 * hi.duplicates.mean && hi.duplicates.mean > 0, 'the right arm’s duplicates are swaps');
+    const said = `At γ = ${hi.gate}: ${hi.landmarks.mean.toFixed(2)} landmarks for ${r.beacons} beacons, ${hi.duplicates.mean.toFixed(2)} duplicates, ${hi.unmappedBeacons.mean.toFixed(2)} beacons unmapped`;
+    assert.ok(text.includes(said), `the reading says: ${said}`);
     assert.match(text, new RegExp(`duplicates are most at γ = ${pts[0][0]} `));
     assert.match(text, new RegExp(`most at γ = ${last[0]} `));
     assert.match(text, new RegExp(`JCBB, same seeds: ${jLast[1].wrong.toFixed(1)} wrong associations at γ = ${last[0]}`));

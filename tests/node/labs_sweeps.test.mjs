@@ -218,17 +218,20 @@ test('GateSweep: {gate: {duplicates, wrong}} over seeds from a base config', () 
   const a = new GateSweep(config);
   drive(a, 1000);
   const r = a.result();
-  assert.deepEqual(Object.keys(r).sort(), ['laps', 'points', 'seeds', 'steps']);
+  assert.deepEqual(Object.keys(r).sort(), ['beacons', 'laps', 'points', 'seeds', 'steps']);
   assert.deepEqual(r.points.map((p) => p.gate), [3, 20]);
   for (const p of r.points) {
-    assert.deepEqual(Object.keys(p).sort(), ['duplicates', 'falseLandmarks', 'gate', 'wrong']);
-    for (const k of ['duplicates', 'wrong', 'falseLandmarks']) assertSpread(p[k], 3);
+    assert.deepEqual(Object.keys(p).sort(), ['duplicates', 'falseLandmarks', 'gate', 'landmarks', 'unmappedBeacons', 'wrong']);
+    for (const k of ['duplicates', 'wrong', 'falseLandmarks', 'unmappedBeacons', 'landmarks']) assertSpread(p[k], 3);
   }
   // Each value is the web's own, with the base's fields and no clutter by default.
   const web = new slam.PoisonedWeb({ seed: 2, gate: 20, clutterRate: 0, metric: 'mahalanobis' });
   const s = web.step(r.steps);
   assert.equal(r.points[1].wrong.values[1], s.wrongAssociations);
   assert.equal(r.points[1].duplicates.values[1], s.duplicates);
+  assert.equal(r.points[1].unmappedBeacons.values[1], s.unmappedBeacons);
+  assert.equal(r.points[1].landmarks.values[1], s.landmarkCount);
+  assert.equal(r.beacons, web.world().beacons.length);
   web.free();
   const b = new GateSweep(config);
   drive(b, 37);

@@ -138,6 +138,7 @@ export type PoisonedCounters = Pick<
   | 'candidateCount'
   | 'duplicates'
   | 'falseLandmarks'
+  | 'unmappedBeacons'
   | 'wrongAssociations'
   | 'retirements'
   | 'births'

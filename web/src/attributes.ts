@@ -146,7 +146,7 @@ export const COLOURS: readonly ColourDef[] = [
   { name: 'est', light: '#7b3fb3', dark: '#b48be8', kind: 'graphic', on: 'surface', description: 'the estimate: the filter’s pose, landmarks, ellipses and its curves' },
   { name: 'corr', light: '#e66101', dark: '#ff9a52', kind: 'graphic', on: 'surface', description: 'what was measured this step, the diagonal-only filter, positive correlation, dead reckoning' },
   { name: 'anti', light: '#2166ac', dark: '#6cb0ff', kind: 'graphic', on: 'surface', description: 'negative correlation, wrong associations, the right-invariant EKF' },
-  { name: 'cand', light: '#1a7a6e', dark: '#4fd6c4', kind: 'graphic', on: 'surface', description: 'candidates on the provisional list, the first-estimates filter' },
+  { name: 'cand', light: '#1a7a6e', dark: '#4fd6c4', kind: 'graphic', on: 'surface', description: 'candidates on the provisional list, beacons left unmapped, the first-estimates filter' },
   { name: 'false-mark', light: '#c2007f', dark: '#ff6ad5', kind: 'graphic', on: 'surface', description: 'false landmarks (born from clutter)' },
   { name: 'half', light: '#8c510a', dark: '#dba45c', kind: 'graphic', on: 'surface', description: 'the NEES band of half the width' },
   { name: 'line', light: '#555566', dark: '#aeb0c4', kind: 'graphic', on: 'surface', description: 'reference lines (y = x, a band’s edges) and labels drawn on a chart' },

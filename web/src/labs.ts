@@ -219,6 +219,7 @@ const COUNTERS = [
   'candidateCount',
   'duplicates',
   'falseLandmarks',
+  'unmappedBeacons',
   'wrongAssociations',
   'retirements',
   'births',

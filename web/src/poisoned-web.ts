@@ -30,14 +30,16 @@ const percent = (ekf: Ekf, g: number) => {
 
 const DUPLICATE_COLOUR: ColourName = 'warn';
 const WRONG_COLOUR: ColourName = 'anti';
+const UNMAPPED_COLOUR: ColourName = 'cand';
 const WITH_COLOUR: ColourName = 'est';
 const WITHOUT_COLOUR: ColourName = 'corr';
 
 /** What the counters mean, as the package defines them (`PoisonedSnapshot`). */
 const DEFINITIONS =
   'A false landmark was born from clutter; a duplicate is a second (or third) live landmark born from the same ' +
-  'beacon: a beacon mapped twice. Both count the map as it is now, so a duplicate the filter has since retired no ' +
-  'longer counts (births beyond the beacons tell of those). A wrong association is a detection matched to a ' +
+  'beacon: a beacon mapped twice. An unmapped beacon has been detected, yet no live landmark was born from it: ' +
+  'still on the provisional list, or taken for a neighbour’s landmark. All three count the map as it is now, so a ' +
+  'duplicate the filter has since retired no longer counts (births beyond the beacons tell of those). A wrong association is a detection matched to a ' +
   'landmark born from another beacon or from clutter, counted once per detection: one beacon absorbed into its ' +
   'neighbour’s landmark adds one at every sighting after. All three are judged by the detections’ true labels, ' +
   'which the filter never sees, not by where the landmarks sit: this filter’s map errors run at about twice the σ ' +
@@ -393,6 +395,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
     const ind = (i: number) => pts[i];
     const curves: Curve[] = [
       { label: 'duplicates, individual ML (left axis)', colour: DUPLICATE_COLOUR, axis: 'left', y: mean((p) => p.duplicates, ind), band: band((p) => p.duplicates, ind) },
+      { label: 'beacons unmapped, individual ML (left axis)', colour: UNMAPPED_COLOUR, axis: 'left', y: mean((p) => p.unmappedBeacons, ind) },
       { label: 'wrong associations, individual ML (right axis)', colour: WRONG_COLOUR, axis: 'right', y: mean((p) => p.wrong, ind), band: band((p) => p.wrong, ind) },
     ];
     if (jcbb.length)
@@ -402,10 +405,10 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
       );
     const laps = `${r.laps} lap${r.laps === 1 ? '' : 's'}`;
     s.chart.draw({
-      aria: `duplicates and wrong associations after ${laps} against the gate, mean of ${r.seeds} seeds`,
+      aria: `duplicates, unmapped beacons and wrong associations after ${laps} against the gate, mean of ${r.seeds} seeds`,
       x,
       xTitle: 'gate γ (χ²(2) value)',
-      leftTitle: `duplicates after ${laps}`,
+      leftTitle: `duplicates, unmapped beacons after ${laps}`,
       rightTitle: `wrong associations in ${laps}`,
       curves,
       // The presets inside the swept range (exercise 6's 95 % gate and the chapter's).
@@ -415,15 +418,19 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
       readout: (i) => {
         const p = pts[i];
         const j = jcbb[i];
-        const one = (name: string, q: P) => `${name}: duplicates ${spreadText(q.duplicates)}; wrong associations ${spreadText(q.wrong)}`;
+        const one = (name: string, q: P) =>
+          `${name}: duplicates ${spreadText(q.duplicates)}; beacons unmapped ${spreadText(q.unmappedBeacons)}; landmarks ${spreadText(q.landmarks)}; wrong associations ${spreadText(q.wrong)}`;
         return `γ = ${p.gate} (P = ${percent(this.ekf, p.gate)}). ${one('Individual ML', p)}.${j ? ` ${one('JCBB', j)}.` : ''}`;
       },
     }, this.theme, this.chartHeight(250));
     const cells = (q: P | undefined) =>
-      q ? [q.duplicates.mean.toFixed(2), fmt(q.duplicates.median), q.wrong.mean.toFixed(1), fmt(q.wrong.median)] : ['', '', '', ''];
+      q
+        ? [q.duplicates.mean.toFixed(2), fmt(q.duplicates.median), q.unmappedBeacons.mean.toFixed(2), q.landmarks.mean.toFixed(2), q.wrong.mean.toFixed(1), fmt(q.wrong.median)]
+        : ['', '', '', '', '', ''];
+    const columns = ['duplicates: mean', 'median', 'unmapped: mean', 'landmarks: mean', 'wrong: mean', 'median'];
     s.numbers.replaceChildren(
       numbersTable(
-        ['γ', 'P', 'duplicates: mean', 'median', 'wrong: mean', 'median', 'JCBB duplicates: mean', 'median', 'JCBB wrong: mean', 'median'],
+        ['γ', 'P', ...columns, ...columns.map((c) => `JCBB ${c}`)],
         pts.map((p, i) => [String(p.gate), percent(this.ekf, p.gate), ...cells(p), ...cells(jcbb[i])]),
       ),
     );
@@ -758,6 +765,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
       'candidate-events': this.candidateEvents,
       duplicates: c.duplicates,
       'false-landmarks': c.falseLandmarks,
+      'unmapped-beacons': c.unmappedBeacons,
       'wrong-associations': c.wrongAssociations,
     };
     for (const a of ASSOCIATIONS) {
@@ -766,6 +774,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
         [`${a}-landmarks`]: k.landmarkCount,
         [`${a}-duplicates`]: k.duplicates,
         [`${a}-false-landmarks`]: k.falseLandmarks,
+        [`${a}-unmapped-beacons`]: k.unmappedBeacons,
         [`${a}-wrong-associations`]: k.wrongAssociations,
       });
     }
@@ -782,6 +791,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
       ['candidates', 'candidateCount', false],
       ['duplicates', 'duplicates', true],
       ['false landmarks', 'falseLandmarks', true],
+      ['beacons unmapped', 'unmappedBeacons', true],
       ['wrong associations', 'wrongAssociations', true],
       ['births', 'births', false],
       ['retired', 'retirements', false],
@@ -855,6 +865,14 @@ function spreadText(v: Spread): string {
 /** Counts and their order statistics, as short as they are exact. */
 const fmt = (v: number) => (Number.isInteger(v) ? String(v) : v.toFixed(2));
 
+/** `x` to two decimals, or as many more (up to six) as it takes for a value below `bound`
+ * not to print as `bound` itself (1.996 below 2 prints 1.996, not 2.00). */
+function belowToDigits(x: number, bound: number): string {
+  let digits = 2;
+  while (digits < 6 && x < bound && Number(x.toFixed(digits)) >= bound) digits++;
+  return x.toFixed(digits);
+}
+
 function ratioText(reduction: number): string {
   if (Number.isNaN(reduction)) return 'neither keeps any';
   if (!Number.isFinite(reduction)) return 'only the filter without the list keeps any';
@@ -895,7 +913,7 @@ function gateSummary(r: GateSweepResult, jcbb?: GateSweepResult): string {
       : 'no seed leaves a duplicate at any gate';
   const individual =
     `Over ${r.seeds} seeds and ${r.laps} laps, individual ML: ${dupText}; wrong associations are fewest at γ = ${fewest.gate} ` +
-    `(${fewest.wrong.mean.toFixed(1)} on average) and most at γ = ${wrong.gate} (${wrong.wrong.mean.toFixed(1)}).`;
+    `(${fewest.wrong.mean.toFixed(1)} on average) and most at γ = ${wrong.gate} (${wrong.wrong.mean.toFixed(1)}). ${armsText(r)}`;
   if (!jcbb) return individual;
   const first = pts[0];
   const last = pts[pts.length - 1];
@@ -910,6 +928,25 @@ function gateSummary(r: GateSweepResult, jcbb?: GateSweepResult): string {
   );
 }
 
+/** The two arms of the U told apart, at the sweep's two ends: at the smallest gate the map
+ * outgrows the world (beacons mapped again); at the largest it has as many landmarks as
+ * beacons, but its duplicates come with unmapped beacons — swaps. */
+function armsText(r: GateSweepResult): string {
+  const lo = r.points[0];
+  const hi = r.points[r.points.length - 1];
+  if (!lo || !hi || lo === hi) return '';
+  const at = (p: GateSweepResult['points'][number]) =>
+    `${p.landmarks.mean.toFixed(2)} landmarks for ${r.beacons} beacons, ${p.duplicates.mean.toFixed(2)} duplicates, ${p.unmappedBeacons.mean.toFixed(2)} beacons unmapped`;
+  const left =
+    lo.landmarks.mean > r.beacons ? `At γ = ${lo.gate}: ${at(lo)} — a beacon’s own re-sightings miss its gate, so it is mapped again.` : '';
+  const right =
+    hi.unmappedBeacons.mean > 0
+      ? `At γ = ${hi.gate}: ${at(hi)} — a beacon first seen near a neighbour’s landmark is taken for it and never born; ` +
+        `those wrong updates pull the pose, the neighbour’s own detections then miss its landmark, and it is mapped a second time.`
+      : '';
+  return [left, right].filter(Boolean).join(' ');
+}
+
 /** How the filter with the list on turns a candidate into a landmark. */
 interface Promotion {
   /** Consistent sightings that promote a candidate. */
@@ -922,7 +959,7 @@ interface Promotion {
 function countsSummary(f: PairedFrame): string {
   const say = (a: Association) => {
     const c = f.byAssociation[a];
-    return `${ASSOCIATION_NAME[a]}: ${c.landmarkCount} live landmarks, ${c.duplicates} duplicates, ${c.falseLandmarks} false landmarks, ${c.wrongAssociations} wrong associations so far`;
+    return `${ASSOCIATION_NAME[a]}: ${c.landmarkCount} live landmarks, ${c.duplicates} duplicates, ${c.falseLandmarks} false landmarks, ${c.unmappedBeacons} beacon${c.unmappedBeacons === 1 ? '' : 's'} unmapped, ${c.wrongAssociations} wrong associations so far`;
   };
   return `${say(f.association)}; ${ASSOCIATIONS.filter((a) => a !== f.association).map(say).join('; ')}.`;
 }
@@ -953,7 +990,7 @@ function clutterSummary(r: ClutterSweepResult, association: string, { promoteAft
   return (
     `${head} It stops helping at ${at} false detections per frame, the first rate at which the filter without it keeps ` +
     `fewer than ${r.helpsFactor}× as many (the sweep’s rule for “helping”): ${p.without.mean.toFixed(1)} without, ` +
-    `${p.with.mean.toFixed(1)} with, ${p.reduction.toFixed(2)}×.${why}${grows} Where the count with the list comes that ` +
+    `${p.with.mean.toFixed(1)} with, ${belowToDigits(p.reduction, r.helpsFactor)}×.${why}${grows} Where the count with the list comes that ` +
     `close to the count without it, the list has stopped earning its delay: every real beacon, too, waits for ` +
     `${promoteAfter} sightings before it is mapped.`
   );

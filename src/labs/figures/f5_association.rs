@@ -37,6 +37,12 @@ pub struct F5 {
     pub duplicates_by_gate: Vec<f64>,
     /// Mean over seeds of the wrong associations during the laps, per gate.
     pub wrong_associations_by_gate: Vec<f64>,
+    /// The beacons of the world.
+    pub beacons: usize,
+    /// Mean over seeds of the live landmarks after the laps, per gate.
+    pub landmarks_by_gate: Vec<f64>,
+    /// Mean over seeds of the beacons detected but unmapped after the laps, per gate.
+    pub unmapped_beacons_by_gate: Vec<f64>,
     /// Expected false detections per frame of the clutter runs.
     pub clutter_rate: f64,
     /// Frames of each clutter run.
@@ -89,6 +95,16 @@ pub struct F5Jcbb {
     pub node_cap: u32,
 }
 
+/// `x` to two decimals, or as many more (up to six) as it takes for a value below `bound`
+/// not to print as `bound` itself (1.996 below 2 prints 1.996, not 2.00).
+fn below_to_digits(x: f64, bound: f64) -> String {
+    let mut digits = 2;
+    while digits < 6 && x < bound && format!("{x:.digits$}").parse::<f64>().is_ok_and(|v| v >= bound) {
+        digits += 1;
+    }
+    format!("{x:.digits$}")
+}
+
 fn fmt_list(v: &[f64], digits: usize) -> String {
     v.iter().map(|x| format!("{x:.digits$}")).collect::<Vec<_>>().join(", ")
 }
@@ -114,6 +130,8 @@ impl F5 {
                 Measured::Values(self.duplicates_by_gate.clone()),
                 Target::MaximumAt { index: 0, label: gate(0) },
             ),
+            self.extra_landmarks_row(),
+            self.swaps_row(),
             Row::new(
                 "F5",
                 &format!("wrong associations in {} laps, gates {gates}", self.laps),
@@ -194,6 +212,67 @@ impl F5 {
         ]
     }
 
+    /// Live landmarks beyond the world's beacons, per gate (no clutter, so none is false).
+    pub fn extra_landmarks_by_gate(&self) -> Vec<f64> {
+        self.landmarks_by_gate.iter().map(|n| n - self.beacons as f64).collect()
+    }
+
+    /// At the largest gate, the unmapped beacons per duplicate: 1 when every duplicate is
+    /// half of a swap (a beacon taken for its neighbour, the neighbour mapped twice); NaN
+    /// without duplicates there.
+    pub fn swaps_per_duplicate_at_largest_gate(&self) -> f64 {
+        match (self.unmapped_beacons_by_gate.last(), self.duplicates_by_gate.last()) {
+            (Some(u), Some(d)) if *d > 0.0 => u / d,
+            _ => f64::NAN,
+        }
+    }
+
+    /// The left arm of exercise 6's U: a gate too small maps beacons again, so the map
+    /// holds more landmarks than beacons, most at the smallest gate.
+    fn extra_landmarks_row(&self) -> Row {
+        let extra = self.extra_landmarks_by_gate();
+        let gate = self.gates.first().map_or_else(String::new, |g| format!("γ = {g:.2}"));
+        Row::new(
+            "F5",
+            &format!(
+                "landmarks beyond the {} beacons after {} laps, gates {}",
+                self.beacons,
+                self.laps,
+                fmt_list(&self.gates, 2)
+            ),
+            "exercise 6: a gate too small maps a beacon again",
+            fmt_list(&extra, 2),
+            Measured::Values(extra),
+            Target::MaximumAt { index: 0, label: gate },
+        )
+    }
+
+    /// The right arm: at the largest gate the duplicates come with as many unmapped
+    /// beacons, the map as large as the world but a beacon taken for its neighbour.
+    fn swaps_row(&self) -> Row {
+        let at = |v: &[f64]| v.last().copied().unwrap_or(f64::NAN);
+        Row::new(
+            "F5",
+            &format!(
+                "unmapped beacons per duplicate after {} laps at γ = {:.2}",
+                self.laps,
+                self.gates.last().copied().unwrap_or(f64::NAN)
+            ),
+            "exercise 6: a gate too large takes a beacon for its neighbour (a swap)",
+            format!(
+                "{:.2} ({:.2} unmapped, {:.2} duplicates, {:.2} landmarks for {} beacons)",
+                self.swaps_per_duplicate_at_largest_gate(),
+                at(&self.unmapped_beacons_by_gate),
+                at(&self.duplicates_by_gate),
+                at(&self.landmarks_by_gate),
+                self.beacons
+            ),
+            Measured::Value(self.swaps_per_duplicate_at_largest_gate()),
+            Target::AtLeast(fixed(0.8, 1)),
+        )
+        .named("unmapped / duplicates")
+    }
+
     /// The row of exercise 7's sweep: the list below no list at every rate above 0, and
     /// where it stops helping.
     fn clutter_sweep_row(&self) -> Row {
@@ -207,9 +286,9 @@ impl F5 {
         let last = rates.last().copied().unwrap_or(f64::NAN);
         let stop = match rates.iter().position(|&r| r == self.list_stops_helping_at) {
             Some(i) => format!(
-                "it stops helping at {} ({:.2}× fewer, below {LIST_HELPS_FACTOR})",
+                "it stops helping at {} ({}× fewer, below {LIST_HELPS_FACTOR})",
                 rates[i],
-                self.false_landmarks_without_by_rate[i] / self.false_landmarks_with_by_rate[i]
+                below_to_digits(self.false_landmarks_without_by_rate[i] / self.false_landmarks_with_by_rate[i], LIST_HELPS_FACTOR)
             ),
             None => format!("it still helps at {last}"),
         };
@@ -302,6 +381,9 @@ impl F5 {
             new_over_gate: PoisonedConfig::default().new_over_gate,
             duplicates_by_gate: gates.points.iter().map(|p| p.duplicates.mean).collect(),
             wrong_associations_by_gate: gates.points.iter().map(|p| p.wrong.mean).collect(),
+            beacons: plan.first.beacons(),
+            landmarks_by_gate: gates.points.iter().map(|p| p.landmarks.mean).collect(),
+            unmapped_beacons_by_gate: gates.points.iter().map(|p| p.unmapped_beacons.mean).collect(),
             clutter_rate: at.map_or(f64::NAN, |p| p.clutter_rate),
             clutter_steps: comparison.steps,
             false_landmarks_with_provisional: at.map_or(f64::NAN, |p| p.with.mean),
@@ -371,4 +453,20 @@ fn paired_mean_and_standard_error(d: &[f64]) -> (f64, f64) {
     let mean = crate::stats::mean(d);
     let var = d.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (n - 1.0);
     (mean, (var / n).sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::below_to_digits;
+
+    #[test]
+    fn a_ratio_just_below_the_rule_never_prints_as_the_rule() {
+        assert_eq!(below_to_digits(1.5, 2.0), "1.50");
+        assert_eq!(below_to_digits(1.996, 2.0), "1.996");
+        assert_eq!(below_to_digits(1.99951, 2.0), "1.9995");
+        assert_eq!(below_to_digits(1.9999999, 2.0), "2.000000");
+        // At or above the bound, two decimals as usual.
+        assert_eq!(below_to_digits(2.0, 2.0), "2.00");
+        assert_eq!(below_to_digits(2.004, 2.0), "2.00");
+    }
 }

@@ -168,8 +168,10 @@ impl Figures {
                  {:.2} × γ_gate, and {} frames at clutter {} per frame for the provisional list; exercise 7's clutter \
                  sweep averages {} seeds per rate and stops at the first rate at which the list no longer halves the \
                  false landmarks (`LIST_HELPS_FACTOR`). A false landmark was born from clutter; a duplicate is a \
-                 second (third, …) live landmark born from the same beacon — both judged by the detections' true \
-                 labels, not by the overconfident filter's own ellipses.",
+                 second (third, …) live landmark born from the same beacon; an unmapped beacon was detected but no \
+                 live landmark was born from it — all judged by the detections' true labels, not by the \
+                 overconfident filter's own ellipses. Duplicates beside as many unmapped beacons are swaps: a beacon \
+                 taken for its neighbour, the neighbour mapped twice.",
                 f1.seeds,
                 f1.steps,
                 f2.seeds,
