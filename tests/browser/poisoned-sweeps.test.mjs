@@ -104,7 +104,12 @@ describe('the poisoned web, exercises 6 and 7', () => {
     // The live region says the replayed state: the new gate and its counts.
     const counts = async (a) =>
       `${await num(w.page, el, `data-${a}-landmarks`)} live landmarks, ${await num(w.page, el, `data-${a}-duplicates`)} duplicates, ` +
-      `${await num(w.page, el, `data-${a}-false-landmarks`)} false landmarks, ${await num(w.page, el, `data-${a}-wrong-associations`)} wrong associations so far`;
+      `${await num(w.page, el, `data-${a}-false-landmarks`)} false landmarks, ${await unmapped(a)}, ` +
+      `${await num(w.page, el, `data-${a}-wrong-associations`)} wrong associations so far`;
+    const unmapped = async (a) => {
+      const n = await num(w.page, el, `data-${a}-unmapped-beacons`);
+      return `${n} beacon${n === 1 ? '' : 's'} unmapped`;
+    };
     let heard = await liveText();
     assert.notEqual(heard, heardBefore);
     assert.ok(heard.startsWith('Replayed to step 100. γ = 5.99, clutter 0.5 per step, provisional list on. '), heard);
