@@ -408,7 +408,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
       aria: `duplicates, unmapped beacons and wrong associations after ${laps} against the gate, mean of ${r.seeds} seeds`,
       x,
       xTitle: 'gate γ (χ²(2) value)',
-      leftTitle: `duplicates, unmapped beacons after ${laps}`,
+      leftTitle: `duplicates, unmapped (${laps})`,
       rightTitle: `wrong associations in ${laps}`,
       curves,
       // The presets inside the swept range (exercise 6's 95 % gate and the chapter's).
