@@ -246,7 +246,8 @@ fn the_poisoned_web_configures_the_filter_by_probability_and_keeps_honest_books(
     assert_eq!(status.iter().filter(|l| l.duplicate).count(), s.duplicates);
     assert_eq!(status.iter().filter(|l| l.false_landmark).count(), s.false_landmarks);
     let mapped: std::collections::BTreeSet<usize> = status.iter().filter_map(|l| l.origin).collect();
-    assert_eq!(s.unmapped_beacons, detected.difference(&mapped).count());
+    assert_eq!(s.unmapped, detected.difference(&mapped).copied().collect::<Vec<_>>());
+    assert_eq!(s.unmapped_beacons, s.unmapped.len());
     // Every live landmark is false, a beacon's first, or a duplicate.
     assert_eq!(s.landmark_count, s.false_landmarks + mapped.len() + s.duplicates);
     for l in &status {
@@ -291,6 +292,7 @@ fn a_wide_gate_takes_a_beacon_for_its_neighbour_and_maps_the_neighbour_twice() {
     let status = web.landmarks();
     let unmapped: Vec<usize> =
         (0..web.world().beacons().len()).filter(|b| !status.iter().any(|l| l.origin == Some(*b))).collect();
+    assert_eq!(s.unmapped, unmapped);
     let taken = s.events.iter().filter(|e| matches!(e.event, Event::Matched { .. }) && e.wrong);
     let taken_from_unmapped = taken.filter(|e| e.beacon.is_some_and(|b| unmapped.contains(&b))).count();
     assert!(taken_from_unmapped > 50, "{taken_from_unmapped} detections of {unmapped:?} matched other beacons' landmarks");

@@ -181,8 +181,11 @@ pub struct PoisonedSnapshot {
     pub duplicates: usize,
     /// Live false landmarks now: landmarks born from clutter.
     pub false_landmarks: usize,
-    /// Beacons detected so far from which no live landmark was born (see the module docs).
+    /// Beacons detected so far from which no live landmark was born (see the module docs):
+    /// `unmapped.len()`.
     pub unmapped_beacons: usize,
+    /// Those beacons, by index, in order.
+    pub unmapped: Vec<usize>,
     /// Wrong associations since the start (see the module docs).
     pub wrong_associations: usize,
     /// Landmarks retired since the start.
@@ -376,7 +379,7 @@ impl PoisonedWeb {
     fn snapshot_with(&self, events: Vec<WebEvent>) -> PoisonedSnapshot {
         let status = self.landmarks();
         let mapped = |b: usize| status.iter().any(|s| s.origin == Some(b));
-        let unmapped_beacons = (0..self.detected.len()).filter(|&b| self.detected[b] && !mapped(b)).count();
+        let unmapped: Vec<usize> = (0..self.detected.len()).filter(|&b| self.detected[b] && !mapped(b)).collect();
         PoisonedSnapshot {
             step: self.sim.frame().step,
             laps: self.sim.laps(),
@@ -388,7 +391,8 @@ impl PoisonedWeb {
             candidate_count: self.filter.candidates().len(),
             duplicates: status.iter().filter(|s| s.duplicate).count(),
             false_landmarks: status.iter().filter(|s| s.false_landmark).count(),
-            unmapped_beacons,
+            unmapped_beacons: unmapped.len(),
+            unmapped,
             wrong_associations: self.wrong_associations,
             retirements: self.retirements,
             births: self.births,

@@ -386,7 +386,7 @@ const EFFECTS = {
       await settled(p, t);
       for (let i = 0; i < 5; i++) await clickButton(p, t, '+100 steps');
       await settled(p, t);
-      const keys = ['landmarks', 'duplicates', 'false-landmarks', 'wrong-associations'];
+      const keys = ['landmarks', 'duplicates', 'false-landmarks', 'unmapped-beacons', 'wrong-associations'];
       const counts = async (a) => Object.fromEntries(await Promise.all(keys.map(async (k) => [k, await num(p, t, `data-${a}-${k}`)])));
       const individual = await counts('individual');
       const jcbb = await counts('jcbb');

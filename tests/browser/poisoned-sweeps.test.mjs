@@ -200,7 +200,8 @@ describe('the poisoned web, exercises 6 and 7', () => {
     // Its ekf-run-done event carried the result the widget draws, and its property holds it.
     const event = await heard;
     assert.equal(event.sameAsProperty, true);
-    const means = (r) => JSON.stringify(Object.fromEntries(r.points.map((p) => [p.gate, { duplicates: p.duplicates.mean, wrong: p.wrong.mean }])));
+    const means = (r) =>
+      JSON.stringify(Object.fromEntries(r.points.map((p) => [p.gate, { duplicates: p.duplicates.mean, unmapped: p.unmappedBeacons.mean, wrong: p.wrong.mean }])));
     assert.equal(means(event.result[0]), await w.page.getAttribute(el, 'data-gate-sweep'));
     assert.equal(means(event.result[1]), await w.page.getAttribute(el, 'data-gate-sweep-jcbb'));
     const seeds = await num(w.page, el, 'data-gate-sweep-seeds');
@@ -232,6 +233,7 @@ describe('the poisoned web, exercises 6 and 7', () => {
     assert.ok(hi.unmappedBeacons.mean >= 0.8 * hi.duplicates.mean && hi.duplicates.mean > 0, 'the right arm’s duplicates are swaps');
     const said = `At γ = ${hi.gate}: ${hi.landmarks.mean.toFixed(2)} landmarks for ${r.beacons} beacons, ${hi.duplicates.mean.toFixed(2)} duplicates, ${hi.unmappedBeacons.mean.toFixed(2)} beacons unmapped`;
     assert.ok(text.includes(said), `the reading says: ${said}`);
+    assert.match(text, new RegExp(`Landmarks beyond the ${r.beacons} beacons: ${(r.points[0].landmarks.mean - r.beacons).toFixed(2)} at γ = ${r.points[0].gate}, `));
     assert.match(text, new RegExp(`duplicates are most at γ = ${pts[0][0]} `));
     assert.match(text, new RegExp(`most at γ = ${last[0]} `));
     assert.match(text, new RegExp(`JCBB, same seeds: ${jLast[1].wrong.toFixed(1)} wrong associations at γ = ${last[0]}`));
@@ -276,7 +278,10 @@ describe('the poisoned web, exercises 6 and 7', () => {
     assert.equal(Number(at), stop[0]);
     assert.equal(pts[pts.length - 1][0], stop[0], 'the sweep ends at the rate where the list stops helping');
     const text = await shadowText(w.page, el, 'section.sweep:last-of-type');
-    assert.match(text, new RegExp(`It stops helping at ${stop[0]} false detections per frame`));
+    assert.match(text, new RegExp(`it stops at ${stop[0]} false detections per frame`));
+    // The ratio there reads as below the rule, never rounded onto it.
+    const ratio = text.match(/with, ([0-9.]+)×\./);
+    assert.ok(ratio && Number(ratio[1]) < factor, `the stop's ratio prints ${ratio?.[1]}, below ${factor}`);
     // What changes there, in the filter's own terms: with the list on every landmark is
     // born by promotion, with the package's promotion settings; the false landmarks it
     // leaves grow with the rate, from the sweep's own numbers.
@@ -286,7 +291,7 @@ describe('the poisoned web, exercises 6 and 7', () => {
     filter.free();
     lab.free();
     const summary = await shadowText(w.page, el, 'section.sweep:last-of-type .summary');
-    assert.ok(summary.includes(`fewer than ${factor}× as many (the sweep’s rule for “helping”)`), summary);
+    assert.ok(summary.includes(`By the sweep’s rule for “helping” it stops at ${stop[0]} false detections per frame, the first rate at which the filter without it keeps fewer than ${factor}× as many`), summary);
     assert.ok(summary.includes(`a candidate becomes a landmark only with ${promoteAfter} consistent sightings`), summary);
     assert.ok(summary.includes(`within ${candidateWindow} frames of its first`), summary);
     assert.ok(summary.includes(`fall near one another ${promoteAfter} times in ${candidateWindow} frames`), summary);

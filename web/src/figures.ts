@@ -13,7 +13,7 @@ import { h, checkbox, reducedMotion, seconds } from './ui';
 import { initWasm } from './wasm';
 import { Widget, defineElement } from './widget';
 import type { FiguresRuns, FiguresSettings } from './api-types';
-import { CellPool, onWorkers } from './pool';
+import { CellPool, onWorkers, POOL_PROGRESS_MS } from './pool';
 import type { FigureTableMerge } from '../../pkg/runs/ekf_slam_runs.js';
 
 /** Where the table stands. */
@@ -197,6 +197,7 @@ export class EkfFigures extends Widget<FiguresRuns> {
       figureSeconds: { ...figureSeconds },
     });
     let shown = '';
+    let shownAt = -Infinity;
     this.job.start(
       'runs',
       // F7's cells are built for the loop F4 gives, which the merge knows once F4 is in.
@@ -210,10 +211,13 @@ export class EkfFigures extends Widget<FiguresRuns> {
         merged: (_, [m], cell) => {
           const f = m.figureOf(cell.index);
           if (f) figureSeconds[f] = (figureSeconds[f] ?? 0) + cell.ms / 1000;
-          // The table is redrawn when a figure's rows come in or the figure waited for moves on.
-          const key = `${m.rowsTotal}:${m.currentFigure}:${(100 * m.figureProgress).toFixed(0)}`;
-          if (key === shown) return;
+          // The table is redrawn when a figure's rows come in or the figure waited for moves
+          // on, and for the waited-for figure's progress at most every POOL_PROGRESS_MS.
+          const key = `${m.rowsTotal}:${m.currentFigure}`;
+          const t = performance.now();
+          if (key === shown && t - shownAt < POOL_PROGRESS_MS) return;
           shown = key;
+          shownAt = t;
           this.show(now(m, m.progress), t0);
         },
         done: ([m], pool) => {

@@ -234,6 +234,8 @@ export interface PoisonedFrame extends LapFrame {
   landmarks: WebLandmark[];
   candidates: Candidate[];
   counters: PoisonedCounters;
+  /** The beacons detected but unmapped (no live landmark born from them), by index. */
+  unmapped: number[];
   events: WebEventLine[];
   /** The last frame's detections in the robot frame, with their true label (null: clutter). */
   detections: { r: number; phi: number; beacon: number | null }[];
@@ -296,6 +298,7 @@ export class PoisonedView {
       landmarks,
       candidates,
       counters: Object.fromEntries(COUNTERS.map((k) => [k, s[k]])) as PoisonedCounters,
+      unmapped: s.unmapped,
       events: s.events.map((e) => ({
         step: s.step,
         kind: e.kind,

@@ -20,7 +20,7 @@ import { h, legend, metres, inUnitOf, lengthUnit, chartWidth, fitChart, swatch, 
 import { SteppedLabWidget } from './stepped';
 import { ellipsePath, strokeTrail, poseMarks, heatmap, colourBar, HEATMAP_GUTTER, ELLIPSE_PROBABILITY, type Viewport } from './draw';
 import { axis, chartCss, linearTicks, logTicks, snap125 } from './chart';
-import { CellPool, onWorkers } from './pool';
+import { CellPool, onWorkers, redrawClock } from './pool';
 import { css, sizeCss, type ColourName } from './theme';
 import { defineElement } from './widget';
 
@@ -409,19 +409,20 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
     const ratioOut = ratio < p.ratio.lo;
     if (!claimOut && !ratioOut) return [];
     const c = p.claimedSigmaM;
-    const [scale, unit] = lengthUnit(c.hi);
+    // In the unit the readout shows our claim in, so that the two read side by side.
+    const [scale, unit] = lengthUnit(claim);
     const short = (v: number) => String(Number((v * scale).toFixed(1)));
     const what = [
       claimOut ? `a claim of ${short(c.lo)}–${short(c.hi)} ${unit} (it prints ${short(c.chapter)} ${unit})` : '',
-      ratioOut ? `a ratio of ${p.ratio.lo}× or more (it prints ${p.ratio.chapter.toFixed(0)}×)` : '',
+      ratioOut ? `a ratio of ${p.ratio.lo}× or more (“a hundredfold lie”: ${p.ratio.chapter.toFixed(0)}×)` : '',
     ].filter(Boolean);
     return [
       h(
         'p',
         { class: 'note' },
         `The chapter's words stand for ${what.join(' and ')}, which no world of this project's calibration reaches ` +
-          `while keeping the honest filter's numbers; the lie on screen, ${ratio.toFixed(1)}× its claim, is the same lesson ` +
-          `at this apartment's size: well over an order of magnitude.`,
+          `while keeping the honest filter's numbers (the README's figure table says by how much each misses); the lie on ` +
+          `screen, ${ratio.toFixed(1)}× its claim, teaches the same lesson: the claim is wrong by well over an order of magnitude.`,
       ),
     ];
   }
@@ -484,6 +485,7 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
     this.runStart('seedPool');
     const config = { straightLengthM };
     const seeds = this.poolPlan.seeds;
+    const clock = redrawClock();
     this.poolJob.start(
       'runs',
       [{ merge: (runs) => new runs.SeedPoolMerge(config), share: 'SeedPoolShare', args: () => [config] }],
@@ -494,7 +496,7 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
           this.runProgress('seedPool', fraction);
         },
         merged: (_, [merge]) => {
-          u.poolStatus.textContent = `running: ${merge.result().perSeed.length} of ${seeds} seeds done…`;
+          if (clock.due()) u.poolStatus.textContent = `running: ${merge.result().perSeed.length} of ${seeds} seeds done…`;
         },
         done: ([merge], pool) => {
           const result = merge.result();

@@ -20,7 +20,7 @@ import { axis, chartCss, edgeLabels, linearTicks, logTicks, withLogMarks } from 
 import { initWasm, type Ekf } from './wasm';
 import { Widget, defineElement } from './widget';
 import type { NeesChartRuns, NeesChartSettings } from './api-types';
-import { CellPool, onWorkers } from './pool';
+import { CellPool, onWorkers, redrawClock } from './pool';
 import { css, sizeCss, type ColourName } from './theme';
 
 const MEAN: ColourName = 'est';
@@ -609,6 +609,7 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
     u.sweepStatus.textContent = `running ${batches} batches of ${runs} runs at every loop length…`;
     const config = { runs, batches, firstSeed: seed };
     let lengths = 0;
+    const clock = redrawClock();
     this.sweepJob.start(
       'runs',
       [{ merge: (runs) => new runs.LoopLengthSweepMerge(config), share: 'LoopLengthSweepShare', args: () => [config] }],
@@ -622,6 +623,7 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
         },
         merged: (_, [merge]) => {
           // The curve grows as the merge takes loop lengths in order.
+          if (!clock.due()) return;
           const r = merge.result();
           if (r.points.length > lengths) {
             lengths = r.points.length;

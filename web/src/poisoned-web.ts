@@ -12,7 +12,7 @@ import { h, slider, checkbox, choice, legend, beaconNumber } from './ui';
 import { SteppedLabWidget } from './stepped';
 import { ellipsePath, strokeTrail, poseMarks, ELLIPSE_PROBABILITY } from './draw';
 import { SweepChart, type Curve } from './sweep-chart';
-import { CellPool, onWorkers, type PoolStats } from './pool';
+import { CellPool, onWorkers, redrawClock, type PoolStats } from './pool';
 import { explain } from './faults';
 import type { PoisonedCounters as LapCounters, PoisonedWebRuns, PoisonedWebSettings } from './api-types';
 import { defineElement } from './widget';
@@ -39,9 +39,10 @@ const DEFINITIONS =
   'A false landmark was born from clutter; a duplicate is a second (or third) live landmark born from the same ' +
   'beacon: a beacon mapped twice. An unmapped beacon has been detected, yet no live landmark was born from it: ' +
   'still on the provisional list, or taken for a neighbour’s landmark. All three count the map as it is now, so a ' +
-  'duplicate the filter has since retired no longer counts (births beyond the beacons tell of those). A wrong association is a detection matched to a ' +
+  'duplicate the filter has since retired no longer counts (births beyond the beacons tell of those). A duplicate beside ' +
+  'an unmapped beacon is a swap: the beacon was taken for its neighbour, and the neighbour mapped twice. A wrong association is a detection matched to a ' +
   'landmark born from another beacon or from clutter, counted once per detection: one beacon absorbed into its ' +
-  'neighbour’s landmark adds one at every sighting after. All three are judged by the detections’ true labels, ' +
+  'neighbour’s landmark adds one at every sighting after. All of these are judged by the detections’ true labels, ' +
   'which the filter never sees, not by where the landmarks sit: this filter’s map errors run at about twice the σ ' +
   'it claims, so a test against its own ellipses would call most of a correct map false.';
 
@@ -345,18 +346,20 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
     // each its own merge; the pool hands out its cells first.
     const configs = ASSOCIATIONS.map((association) => ({ base: { ...base, association }, seeds: this.defaults!.gateSweep.seeds }));
     const gates = [0, 0];
+    const clock = redrawClock();
     this.gateJob.start(
       'runs',
       configs.map((config) => ({ merge: (runs) => new runs.GateSweepMerge(config), share: 'GateSweepShare', args: () => [config] })),
       this.num('workers'),
       {
         progress: (fraction) => this.sweepProgress('gateSweep', s, fraction),
-        merged: (task, merges) => {
+        merged: (_, merges) => {
           // Drawn when a gate more is in, JCBB's over the gates individual ML has.
+          if (!clock.due()) return;
           const results = merges.map((m) => m.result());
-          const n = results[task].points.length;
-          if (n === gates[task]) return;
-          gates[task] = n;
+          const n = results.map((r) => r.points.length);
+          if (n.every((k, i) => k === gates[i])) return;
+          n.forEach((k, i) => (gates[i] = k));
           if (results[0].points.length) this.drawGateSweep(results, false);
         },
         done: (merges, pool) => {
@@ -364,7 +367,9 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
           this.drawGateSweep(results, true);
           this.sweepDone('gateSweep', s, results, pool);
           const json = (r: GateSweepResult) =>
-            JSON.stringify(Object.fromEntries(r.points.map((p) => [p.gate, { duplicates: p.duplicates.mean, wrong: p.wrong.mean }])));
+            JSON.stringify(
+              Object.fromEntries(r.points.map((p) => [p.gate, { duplicates: p.duplicates.mean, unmapped: p.unmappedBeacons.mean, wrong: p.wrong.mean }])),
+            );
           this.setData({
             'gate-sweep': json(results[0]),
             'gate-sweep-jcbb': json(results[1]),
@@ -434,7 +439,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
         pts.map((p, i) => [String(p.gate), percent(this.ekf, p.gate), ...cells(p), ...cells(jcbb[i])]),
       ),
     );
-    s.summary.textContent = done ? gateSummary(r, results[1]) : '';
+    s.summary.textContent = done ? gateSummary(r, this.defaults?.gatePresets ?? [], results[1]) : '';
   }
 
   // ---------------------------------------------------------------- exercise 7
@@ -448,6 +453,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
     this.sweepStarted('clutterSweep', s);
     const config = { base };
     let rates = 0;
+    const clock = redrawClock();
     this.clutterJob.start(
       'runs',
       [{ merge: (runs) => new runs.ClutterSweepMerge(config), share: 'ClutterSweepShare', args: () => [config] }],
@@ -455,6 +461,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
       {
         progress: (fraction) => this.sweepProgress('clutterSweep', s, fraction),
         merged: (_, [merge]) => {
+          if (!clock.due()) return;
           const r = merge.result();
           if (r.points.length === rates) return;
           rates = r.points.length;
@@ -712,6 +719,16 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
       ctx.fillRect(v.x(bx) - 3.5, v.y(by) - 3.5, 7, 7);
       ctx.fillText(beaconNumber(i), v.x(bx) + 5, v.y(by) - 5);
     });
+    // A beacon detected but unmapped: a dashed teal square around it (taken for a
+    // neighbour's landmark, or still a candidate).
+    ctx.strokeStyle = th.c(UNMAPPED_COLOUR);
+    ctx.lineWidth = 1.5;
+    ctx.setLineDash([2, 2]);
+    for (const b of f.unmapped) {
+      const [bx, by] = world.beacons[b];
+      ctx.strokeRect(v.x(bx) - 7, v.y(by) - 7, 14, 14);
+    }
+    ctx.setLineDash([]);
 
     // Candidates: hollow teal diamonds, the shadow map no update touches.
     ctx.strokeStyle = th.c('cand');
@@ -782,7 +799,8 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
     const item = (label: string, v: number | string) => h('div', {}, `${label} `, h('b', {}, String(v)));
     this.ui.counters.replaceChildren(
       item('step', `${f.step} (lap ${Math.max(0, f.laps).toFixed(2)})`),
-      item('γ_gate / χ²_new', `${f.gate.toFixed(2)} / ${f.newThreshold.toFixed(2)} (χ²_new = ${(f.newThreshold / f.gate).toFixed(2)} × γ_gate)`),
+      item('γ_gate / χ²_new', `${f.gate.toFixed(2)} / ${f.newThreshold.toFixed(2)}`),
+      h('div', {}, `χ²_new = ${(f.newThreshold / f.gate).toFixed(2)} × γ_gate`),
       item('candidate sightings', this.candidateEvents),
     );
     // Both associations on the same world, side by side; the map shows the highlighted one.
@@ -895,7 +913,7 @@ function numbersTable(head: string[], rows: string[][]): HTMLElement {
 
 /** Exercise 6's reading of the sweep, in words: where each arm of the U is highest, and
  * what joint compatibility does to each arm. */
-function gateSummary(r: GateSweepResult, jcbb?: GateSweepResult): string {
+function gateSummary(r: GateSweepResult, presets: number[], jcbb?: GateSweepResult): string {
   const pts = r.points;
   const most = (f: (p: (typeof pts)[number]) => number) => pts.reduce((a, b) => (f(b) > f(a) ? b : a));
   const least = (f: (p: (typeof pts)[number]) => number) => pts.reduce((a, b) => (f(b) < f(a) ? b : a));
@@ -913,7 +931,7 @@ function gateSummary(r: GateSweepResult, jcbb?: GateSweepResult): string {
       : 'no seed leaves a duplicate at any gate';
   const individual =
     `Over ${r.seeds} seeds and ${r.laps} laps, individual ML: ${dupText}; wrong associations are fewest at γ = ${fewest.gate} ` +
-    `(${fewest.wrong.mean.toFixed(1)} on average) and most at γ = ${wrong.gate} (${wrong.wrong.mean.toFixed(1)}). ${armsText(r)}`;
+    `(${fewest.wrong.mean.toFixed(1)} on average) and most at γ = ${wrong.gate} (${wrong.wrong.mean.toFixed(1)}). ${armsText(r, presets)}`;
   if (!jcbb) return individual;
   const first = pts[0];
   const last = pts[pts.length - 1];
@@ -931,10 +949,15 @@ function gateSummary(r: GateSweepResult, jcbb?: GateSweepResult): string {
 /** The two arms of the U told apart, at the sweep's two ends: at the smallest gate the map
  * outgrows the world (beacons mapped again); at the largest it has as many landmarks as
  * beacons, but its duplicates come with unmapped beacons — swaps. */
-function armsText(r: GateSweepResult): string {
+function armsText(r: GateSweepResult, presets: number[]): string {
   const lo = r.points[0];
   const hi = r.points[r.points.length - 1];
   if (!lo || !hi || lo === hi) return '';
+  // Landmarks beyond the beacons at the widget's preset gates: where the left arm fades.
+  const extra = r.points
+    .filter((p) => presets.includes(p.gate))
+    .map((p) => `${(p.landmarks.mean - r.beacons).toFixed(2)} at γ = ${p.gate}`);
+  const fades = extra.length > 1 ? `Landmarks beyond the ${r.beacons} beacons: ${extra.join(', ')}.` : '';
   const at = (p: GateSweepResult['points'][number]) =>
     `${p.landmarks.mean.toFixed(2)} landmarks for ${r.beacons} beacons, ${p.duplicates.mean.toFixed(2)} duplicates, ${p.unmappedBeacons.mean.toFixed(2)} beacons unmapped`;
   const left =
@@ -944,7 +967,9 @@ function armsText(r: GateSweepResult): string {
       ? `At γ = ${hi.gate}: ${at(hi)} — a beacon first seen near a neighbour’s landmark is taken for it and never born; ` +
         `those wrong updates pull the pose, the neighbour’s own detections then miss its landmark, and it is mapped a second time.`
       : '';
-  return [left, right].filter(Boolean).join(' ');
+  const meet =
+    hi.unmappedBeacons.mean > 0 ? 'Where the two left-axis curves meet, every duplicate comes with an unmapped beacon: a swap, not a beacon mapped again.' : '';
+  return [left, right, fades, meet].filter(Boolean).join(' ');
 }
 
 /** How the filter with the list on turns a candidate into a landmark. */
@@ -988,8 +1013,8 @@ function clutterSummary(r: ClutterSweepResult, association: string, { promoteAft
       ? ` Their number grows with the clutter rate: ${first.with.mean.toFixed(1)} at ${first.clutterRate} per frame, ${p.with.mean.toFixed(1)} at ${at}.`
       : '';
   return (
-    `${head} It stops helping at ${at} false detections per frame, the first rate at which the filter without it keeps ` +
-    `fewer than ${r.helpsFactor}× as many (the sweep’s rule for “helping”): ${p.without.mean.toFixed(1)} without, ` +
+    `${head} By the sweep’s rule for “helping” it stops at ${at} false detections per frame, the first rate at which ` +
+    `the filter without it keeps fewer than ${r.helpsFactor}× as many — the list still keeps fewer there, but not half as many: ${p.without.mean.toFixed(1)} without, ` +
     `${p.with.mean.toFixed(1)} with, ${belowToDigits(p.reduction, r.helpsFactor)}×.${why}${grows} Where the count with the list comes that ` +
     `close to the count without it, the list has stopped earning its delay: every real beacon, too, waits for ` +
     `${promoteAfter} sightings before it is mapped.`
@@ -1001,6 +1026,7 @@ function mapLegend(): HTMLElement {
     [css('truth'), 'true beacons, robot'],
     [css('est'), 'landmarks (shade = existence)'],
     [css('cand'), 'candidates ◇'],
+    [css('cand'), 'beacon unmapped ⬚'],
     [css('warn'), 'duplicate ○'],
     [css('false-mark'), 'false ✕'],
     [css('line-soft'), 'clutter ray'],

@@ -82,6 +82,27 @@ interface Slot {
 /** Cells each worker holds: the one it runs and the next. */
 const AHEAD = 2;
 
+/** The page hears a pool's progress at most this often (ms). Every redraw of the page is
+ * work for the cores the workers run on: in a software-rendered browser on two cores,
+ * redrawing a widget's progress at every frame costs a worker about a core's worth. */
+export const POOL_PROGRESS_MS = 250;
+
+/** A clock for a pool's `merged` handler: `due()` is true at most every
+ * POOL_PROGRESS_MS, so that a handler reads a merge's result (a copy of everything in so
+ * far) and redraws a few times a second, not after each of hundreds of small cells; the
+ * `done` handler draws the final result. */
+export function redrawClock(): { due(): boolean } {
+  let last = -Infinity;
+  return {
+    due() {
+      const now = performance.now();
+      if (now - last < POOL_PROGRESS_MS) return false;
+      last = now;
+      return true;
+    },
+  };
+}
+
 export class CellPool {
   private slots: Slot[] = [];
   private merges: Merge[] = [];
@@ -137,6 +158,14 @@ export class CellPool {
     const key = (task: number, index: number) => `${task}:${index}`;
     const allDone = () => merges.every((m) => m.isDone);
     const progress = () => merges.reduce((s, m) => s + m.progress, 0) / merges.length;
+    let heard = -Infinity;
+    /** Tells the page the progress, unless it heard less than POOL_PROGRESS_MS ago. */
+    const report = () => {
+      const now = performance.now();
+      if (now - heard < POOL_PROGRESS_MS) return;
+      heard = now;
+      on.progress(progress());
+    };
 
     /** The next cell no worker holds, from the first task that wants one. */
     const nextCell = (): PoolCell | null => {
@@ -205,7 +234,7 @@ export class CellPool {
               } else if (m.kind === 'progress') {
                 if (firstCell < 0) firstCell = performance.now();
                 merges[m.task].setRunning(m.index, m.units);
-                on.progress(progress());
+                report();
               } else if (m.kind === 'cell') {
                 slot.queue.shift();
                 stats.cells++;
@@ -219,7 +248,7 @@ export class CellPool {
                 if (allDone()) return finish();
                 // The merges may want other cells now (a sweep that stopped wants none).
                 for (const s of this.slots) fill(s);
-                on.progress(progress());
+                report();
               } else {
                 workerFault(`${this.words.name} stopped on an error.`, m.message);
               }
