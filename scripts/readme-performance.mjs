@@ -10,6 +10,8 @@ import { fileURLToPath } from 'node:url';
 
 const root = resolve(dirname(fileURLToPath(import.meta.url)), '..');
 const bench = JSON.parse(readFileSync(resolve(root, 'docs/bench.json'), 'utf8'));
+/** How often a pool tells the page its progress (ms): the constant in web/src/pool.ts. */
+const poolProgressMs = Number(readFileSync(resolve(root, 'web/src/pool.ts'), 'utf8').match(/POOL_PROGRESS_MS = (\d+);/)?.[1] ?? NaN);
 const readmePath = resolve(root, 'docs/performance.md');
 const readme = readFileSync(readmePath, 'utf8');
 const BEGIN = '<!-- BEGIN performance -->';
@@ -235,9 +237,12 @@ ${rows.join('\n')}
 
 What bounds the speed-up on two workers here: the same cells take longer in all when two run at once — the column
 "the cells' summed time" adds up every cell's time in its worker — so two workers can be at most 2 / (that growth)
-times as fast, before any set-up or merging. The measured speed-ups sit at that bound (within ${ratio(100 * Math.max(...lr.runs.map((r) => 1 - (r.speedup_2 * cellGrowth(r)) / 2)), 0)} %): what the pool
-loses is the cores slowing each other, by as little as ${ratio(Math.min(...lr.runs.map(cellGrowth)))} × for some cells and as much as
-${ratio(Math.max(...lr.runs.filter((r) => r.workers[1].seconds > 5).map(cellGrowth)))} × for others among the runs over 5 s, not its own work.
+times as fast, before any set-up or merging. The measured speed-ups sit within ${ratio(100 * Math.max(...lr.runs.map((r) => 1 - (r.speedup_2 * cellGrowth(r)) / 2)), 0)} % of that bound. The cells grow by
+as little as ${ratio(Math.min(...lr.runs.map(cellGrowth)))} × and as much as ${ratio(Math.max(...lr.runs.filter((r) => r.workers[1].seconds > 5).map(cellGrowth)))} × among the runs over 5 s: with two workers on two
+cores, every other thread of the browser — the page's own, which draws the progress, the compositor, V8's compiler —
+runs on a core a worker needs. That is why a pool tells the page its progress, and the widgets read a merge's result
+and redraw, at most every ${poolProgressMs} ms (\`POOL_PROGRESS_MS\` in \`web/src/pool.ts\`): redrawn after every cell, the page took
+most of the second worker's gain on the runs of many small cells.
 
 Targets on this ${m.cores ?? '?'}-core machine: every run over 5 s on one worker at least ${target} × faster on two —
 ${missed.length ? `**not met** by ${list(missed)}` : `met (${list(long)})`}; the full figure table at least ${target} × —

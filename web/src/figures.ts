@@ -208,16 +208,24 @@ export class EkfFigures extends Widget<FiguresRuns> {
           this.showProgress(fraction, t0);
           this.runProgress('figures', fraction);
         },
-        merged: (_, [m], cell) => {
-          const f = m.figureOf(cell.index);
-          if (f) figureSeconds[f] = (figureSeconds[f] ?? 0) + cell.ms / 1000;
-          // The table is redrawn when a figure's rows come in or the figure waited for moves
-          // on, and for the waited-for figure's progress at most every POOL_PROGRESS_MS.
-          const key = `${m.rowsTotal}:${m.currentFigure}`;
+        merged: (_, [m], cells) => {
+          // A hand-out's time, shared evenly among its cells' figures.
+          for (const index of cells.indices) {
+            const f = m.figureOf(index);
+            if (f) figureSeconds[f] = (figureSeconds[f] ?? 0) + cells.ms / cells.indices.length / 1000;
+          }
+          // At most every POOL_PROGRESS_MS: the table is rebuilt when a figure's rows have
+          // come in or the figure waited for has moved on, else only the pending row's
+          // progress is rewritten.
           const t = performance.now();
-          if (key === shown && t - shownAt < POOL_PROGRESS_MS) return;
-          shown = key;
+          if (t - shownAt < POOL_PROGRESS_MS) return;
           shownAt = t;
+          const key = `${m.rowsTotal}:${m.currentFigure}`;
+          if (key === shown && this.pending) {
+            this.pending.textContent = pendingText(m.figureProgress);
+            return;
+          }
+          shown = key;
           this.show(now(m, m.progress), t0);
         },
         done: ([m], pool) => {
@@ -254,6 +262,9 @@ export class EkfFigures extends Widget<FiguresRuns> {
     u.status.textContent = `${(100 * fraction).toFixed(0)}%, ${seconds(secs)} so far${left}`;
   }
 
+  /** The pending row's progress cell while a figure is computed (null otherwise). */
+  private pending: HTMLElement | null = null;
+
   private verdictText(p: FigureProgress): string {
     const quick = p.quick ? ' at the quick setting (fewer batches: not the full table’s numbers)' : '';
     return `${p.rowsPassed} of ${p.rowsTotal} rows pass${quick}.`;
@@ -287,15 +298,10 @@ export class EkfFigures extends Widget<FiguresRuns> {
         ),
       );
     }
+    this.pending = null;
     if (p.current) {
-      rows.push(
-        h(
-          'tr',
-          { class: 'pending' },
-          h('td', {}, p.current),
-          h('td', { colspan: COLUMNS.length - 1 }, `computing… ${(100 * p.figureFraction).toFixed(0)}% of this figure`),
-        ),
-      );
+      this.pending = h('td', { colspan: COLUMNS.length - 1 }, pendingText(p.figureFraction));
+      rows.push(h('tr', { class: 'pending' }, h('td', {}, p.current), this.pending));
     }
     u.body.replaceChildren(...rows);
     const done = p.current === undefined;
@@ -312,6 +318,11 @@ export class EkfFigures extends Widget<FiguresRuns> {
         : '';
     u.note.textContent = done ? compare + quickMiss : '';
   }
+}
+
+/** The pending row's words: how far the figure waited for has come. */
+function pendingText(fraction: number): string {
+  return `computing… ${(100 * fraction).toFixed(0)}% of this figure`;
 }
 
 defineElement(EkfFigures);

@@ -50,9 +50,10 @@ export interface PoolTask<M extends keyof Modules, G extends Merge> {
 export interface PoolHandlers<G extends Merge> {
   /** The fraction of every task's work in, in [0, 1). */
   progress(fraction: number): void;
-  /** Task `task`'s merge took cell `cell.index`, which ran `cell.ms` in its worker (the
-   * merge's result may have grown); the merges (one per task) are valid during the call. */
-  merged(task: number, merges: G[], cell: { index: number; ms: number }): void;
+  /** Task `task`'s merge took cells `cells.indices`, which ran `cells.ms` in their worker
+   * together (the merge's result may have grown); the merges (one per task) are valid
+   * during the call. */
+  merged(task: number, merges: G[], cells: { indices: number[]; ms: number }): void;
   /** Every merge is done; the merges are valid during the call, freed after it. */
   done(merges: G[], stats: PoolStats): void;
   /** The run failed: a `FaultError` in the widget's words, or the package's error (a
@@ -74,13 +75,19 @@ export function workerCount(cap: number, cells: number): number {
 
 interface Slot {
   worker: Worker;
-  /** Cells handed to it, the first running. */
-  queue: { task: number; index: number }[];
+  /** Hand-outs it holds, the first running. */
+  queue: { task: number; indices: number[] }[];
   ready: boolean;
 }
 
-/** Cells each worker holds: the one it runs and the next. */
+/** Hand-outs each worker holds: the one it runs and the next. */
 const AHEAD = 2;
+
+/** A hand-out is about this long (ms) at least: a task whose cells take a few
+ * milliseconds each hands them out several at a time (by the mean time of its cells so
+ * far, at most MAX_BATCH), so that messages and merges per cell do not add up. */
+const HAND_OUT_MS = 50;
+const MAX_BATCH = 32;
 
 /** The page hears a pool's progress at most this often (ms). Every redraw of the page is
  * work for the cores the workers run on: in a software-rendered browser on two cores,
@@ -167,25 +174,38 @@ export class CellPool {
       on.progress(progress());
     };
 
-    /** The next cell no worker holds, from the first task that wants one. */
-    const nextCell = (): PoolCell | null => {
+    /** Per task, the cells done and their time in the workers (ms). */
+    const timed = tasks.map(() => ({ cells: 0, ms: 0 }));
+    /** How many cells of task `t` one hand-out holds: one until a cell has come back. */
+    const batch = (t: number) => {
+      const { cells, ms } = timed[t];
+      if (!cells || ms <= 0) return 1;
+      return Math.max(1, Math.min(MAX_BATCH, Math.floor(HAND_OUT_MS / (ms / cells))));
+    };
+    /** The next cells no worker holds, in the order the first task that wants any wants
+     * them. */
+    const nextCells = (): PoolCell | null => {
       for (let t = 0; t < merges.length; t++) {
         const m = merges[t];
         if (m.isDone) continue;
+        const indices: number[] = [];
+        const most = batch(t);
         for (const index of m.wanted()) {
           if (handed.has(key(t, index))) continue;
-          return { kind: 'cell', task: t, index, share: tasks[t].share, args: tasks[t].args(m) };
+          indices.push(index);
+          if (indices.length === most) break;
         }
+        if (indices.length) return { kind: 'cell', task: t, indices, share: tasks[t].share, args: tasks[t].args(m) };
       }
       return null;
     };
     const fill = (slot: Slot) => {
       if (!slot.ready) return;
       while (slot.queue.length < AHEAD) {
-        const c = nextCell();
+        const c = nextCells();
         if (!c) break;
-        handed.add(key(c.task, c.index));
-        slot.queue.push({ task: c.task, index: c.index });
+        for (const index of c.indices) handed.add(key(c.task, index));
+        slot.queue.push({ task: c.task, indices: c.indices });
         slot.worker.postMessage(c);
       }
     };
@@ -237,13 +257,16 @@ export class CellPool {
                 report();
               } else if (m.kind === 'cell') {
                 slot.queue.shift();
-                stats.cells++;
+                stats.cells += m.indices.length;
                 stats.cellSeconds += m.ms / 1000;
-                stats.longestCellSeconds = Math.max(stats.longestCellSeconds, m.ms / 1000);
+                // A hand-out of several cells is of short ones: the longest is that of one.
+                if (m.indices.length === 1) stats.longestCellSeconds = Math.max(stats.longestCellSeconds, m.ms / 1000);
+                timed[m.task].cells += m.indices.length;
+                timed[m.task].ms += m.ms;
                 const merge = merges[m.task];
                 if (!merge.isDone) {
                   merge.add(m.partial as never);
-                  on.merged(m.task, merges, { index: m.index, ms: m.ms });
+                  on.merged(m.task, merges, { indices: m.indices, ms: m.ms });
                 }
                 if (allDone()) return finish();
                 // The merges may want other cells now (a sweep that stopped wants none).

@@ -60,22 +60,24 @@ export interface PoolInit {
   job: keyof Modules;
 }
 
-/** One cell for a pool worker to run: `new share(args[0], { cells: [index] },
- * ...args.slice(1))` of the module's exports, to its end. */
+/** Cells for a pool worker to run, one after the other: `new share(args[0], { cells:
+ * indices }, ...args.slice(1))` of the module's exports, to its end (several only when
+ * the task's cells are short). */
 export interface PoolCell {
   kind: 'cell';
-  /** The task of the pool run it belongs to, and its index among the task's cells. */
+  /** The task of the pool run they belong to, and their indices among the task's cells. */
   task: number;
-  index: number;
+  indices: number[];
   share: string;
   args: unknown[];
 }
 
-/** What a pool worker posts: it is ready for cells; how far its cell is (work units,
- * first 0 as it starts); a finished cell's partial result and its time in the worker;
+/** What a pool worker posts: it is ready for cells; how far its cells are (work units,
+ * first 0 as they start, counted against the first); the finished cells' partial result
+ * and their time in the worker;
  * or the error that ended it. */
 export type PoolEnvelope =
   | { kind: 'ready' }
   | { kind: 'progress'; task: number; index: number; units: number }
-  | { kind: 'cell'; task: number; index: number; partial: unknown; ms: number }
+  | { kind: 'cell'; task: number; indices: number[]; partial: unknown; ms: number }
   | { kind: 'error'; message: string };

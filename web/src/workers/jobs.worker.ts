@@ -32,8 +32,8 @@ const onPool = async (m: PoolInit | PoolCell) => {
     if (!poolExports) throw new Error('the pool worker got a cell before its module');
     const exports = await poolExports;
     const t = performance.now();
-    const partial = runCell(exports, m, (units) => postPool({ kind: 'progress', task: m.task, index: m.index, units }));
-    postPool({ kind: 'cell', task: m.task, index: m.index, partial, ms: performance.now() - t });
+    const partial = runCell(exports, m, (units) => postPool({ kind: 'progress', task: m.task, index: m.indices[0], units }));
+    postPool({ kind: 'cell', task: m.task, indices: m.indices, partial, ms: performance.now() - t });
   } catch (e) {
     postPool({ kind: 'error', message: errorMessage(e) });
   }
