@@ -288,14 +288,22 @@ fn a_wide_gate_takes_a_beacon_for_its_neighbour_and_maps_the_neighbour_twice() {
     let mut web = PoisonedWeb::new(config).unwrap();
     let s = web.step(laps);
     assert_eq!(s.landmark_count, web.world().beacons().len());
-    assert!(s.duplicates >= 1 && s.unmapped_beacons == s.duplicates, "{} duplicates, {} unmapped", s.duplicates, s.unmapped_beacons);
+    assert!(
+        s.duplicates >= 1 && s.unmapped_beacons == s.duplicates,
+        "{} duplicates, {} unmapped",
+        s.duplicates,
+        s.unmapped_beacons
+    );
     let status = web.landmarks();
     let unmapped: Vec<usize> =
         (0..web.world().beacons().len()).filter(|b| !status.iter().any(|l| l.origin == Some(*b))).collect();
     assert_eq!(s.unmapped, unmapped);
     let taken = s.events.iter().filter(|e| matches!(e.event, Event::Matched { .. }) && e.wrong);
     let taken_from_unmapped = taken.filter(|e| e.beacon.is_some_and(|b| unmapped.contains(&b))).count();
-    assert!(taken_from_unmapped > 50, "{taken_from_unmapped} detections of {unmapped:?} matched other beacons' landmarks");
+    assert!(
+        taken_from_unmapped > 50,
+        "{taken_from_unmapped} detections of {unmapped:?} matched other beacons' landmarks"
+    );
 }
 
 /// The duplicates and false landmarks the definitions give, recounted from the

@@ -288,7 +288,10 @@ impl F5 {
             Some(i) => format!(
                 "it stops helping at {} ({}× fewer, below {LIST_HELPS_FACTOR})",
                 rates[i],
-                below_to_digits(self.false_landmarks_without_by_rate[i] / self.false_landmarks_with_by_rate[i], LIST_HELPS_FACTOR)
+                below_to_digits(
+                    self.false_landmarks_without_by_rate[i] / self.false_landmarks_with_by_rate[i],
+                    LIST_HELPS_FACTOR
+                )
             ),
             None => format!("it still helps at {last}"),
         };
