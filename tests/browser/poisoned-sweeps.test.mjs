@@ -233,7 +233,11 @@ describe('the poisoned web, exercises 6 and 7', () => {
     assert.ok(hi.unmappedBeacons.mean >= 0.8 * hi.duplicates.mean && hi.duplicates.mean > 0, 'the right arm’s duplicates are swaps');
     const said = `At γ = ${hi.gate}: ${hi.landmarks.mean.toFixed(2)} landmarks for ${r.beacons} beacons, ${hi.duplicates.mean.toFixed(2)} duplicates, ${hi.unmappedBeacons.mean.toFixed(2)} beacons unmapped`;
     assert.ok(text.includes(said), `the reading says: ${said}`);
-    assert.match(text, new RegExp(`Landmarks beyond the ${r.beacons} beacons: ${(r.points[0].landmarks.mean - r.beacons).toFixed(2)} at γ = ${r.points[0].gate}, `));
+    // The gate from which on the two left-axis curves coincide, by the sweep's own means.
+    let from = null;
+    for (let i = r.points.length - 1; i >= 0 && r.points[i].duplicates.mean > 0 && r.points[i].unmappedBeacons.mean === r.points[i].duplicates.mean; i--) from = r.points[i].gate;
+    if (from !== null) assert.match(text, new RegExp(`From γ = ${from} up the two left-axis curves coincide`));
+    assert.match(text, new RegExp(`Landmarks beyond the ${r.beacons} beacons, where the left arm fades: ${(r.points[0].landmarks.mean - r.beacons).toFixed(2)} at γ = ${r.points[0].gate}, `));
     assert.match(text, new RegExp(`duplicates are most at γ = ${pts[0][0]} `));
     assert.match(text, new RegExp(`most at γ = ${last[0]} `));
     assert.match(text, new RegExp(`JCBB, same seeds: ${jLast[1].wrong.toFixed(1)} wrong associations at γ = ${last[0]}`));
@@ -298,7 +302,7 @@ describe('the poisoned web, exercises 6 and 7', () => {
     const [firstRate, first] = pts.find(([c]) => c > 0);
     assert.ok(stop[1].with > first.with, `false landmarks with the list: ${first.with} at ${firstRate}, ${stop[1].with} at ${stop[0]}`);
     assert.ok(summary.includes(`grows with the clutter rate: ${first.with.toFixed(1)} at ${firstRate} per frame, ${stop[1].with.toFixed(1)} at ${stop[0]}.`), summary);
-    assert.ok(summary.includes(`the list has stopped earning its delay: every real beacon, too, waits for ${promoteAfter} sightings`), summary);
+    assert.ok(summary.includes(`it has stopped earning its delay: every real beacon, too, waits for ${promoteAfter} sightings`), summary);
     await shots('clutter-sweep');
     assert.deepEqual(await overflowing(w.page), []);
   });

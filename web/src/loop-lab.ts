@@ -412,17 +412,17 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
     // In the unit the readout shows our claim in, so that the two read side by side.
     const [scale, unit] = lengthUnit(claim);
     const short = (v: number) => String(Number((v * scale).toFixed(1)));
-    const what = [
-      claimOut ? `a claim of ${short(c.lo)}–${short(c.hi)} ${unit} (it prints ${short(c.chapter)} ${unit})` : '',
-      ratioOut ? `a ratio of ${p.ratio.lo}× or more (“a hundredfold lie”: ${p.ratio.chapter.toFixed(0)}×)` : '',
+    const printed = [
+      claimOut ? `a claim of about ${short(c.chapter)} ${unit}${chapterOwn(c.chapter, unit)}` : '',
+      ratioOut ? `“a hundredfold lie” (${p.ratio.chapter.toFixed(0)}×)` : '',
     ].filter(Boolean);
     return [
       h(
         'p',
         { class: 'note' },
-        `The chapter's words stand for ${what.join(' and ')}, which no world of this project's calibration reaches ` +
-          `while keeping the honest filter's numbers (the README's figure table says by how much each misses); the lie on ` +
-          `screen, ${ratio.toFixed(1)}× its claim, teaches the same lesson: the claim is wrong by well over an order of magnitude.`,
+        `The chapter prints ${printed.join(' and ')}. This page’s apartment is calibrated to keep the honest filter’s ` +
+          `numbers, and no such apartment takes the diagonal-only filter that far. The lesson is the same: its map is ` +
+          `wrong by ${ratio.toFixed(1)}× what it claims.`,
       ),
     ];
   }
@@ -664,6 +664,12 @@ function mapLegend(): HTMLElement {
     [css('est'), 'estimate with 95% ellipses; dashed: a correction’s jump'],
     [css('corr'), 'measured this step'],
   );
+}
+
+/** " (6 mm)": a length in the unit the chapter would print it in, when that is not `unit`. */
+function chapterOwn(v: number, unit: string): string {
+  const [scale, own] = lengthUnit(v);
+  return own === unit ? '' : ` (${Number((v * scale).toFixed(1))} ${own})`;
 }
 
 defineElement(EkfLoopLab);

@@ -957,7 +957,7 @@ function armsText(r: GateSweepResult, presets: number[]): string {
   const extra = r.points
     .filter((p) => presets.includes(p.gate))
     .map((p) => `${(p.landmarks.mean - r.beacons).toFixed(2)} at γ = ${p.gate}`);
-  const fades = extra.length > 1 ? `Landmarks beyond the ${r.beacons} beacons: ${extra.join(', ')}.` : '';
+  const fades = extra.length > 1 ? `Landmarks beyond the ${r.beacons} beacons, where the left arm fades: ${extra.join(', ')}.` : '';
   const at = (p: GateSweepResult['points'][number]) =>
     `${p.landmarks.mean.toFixed(2)} landmarks for ${r.beacons} beacons, ${p.duplicates.mean.toFixed(2)} duplicates, ${p.unmappedBeacons.mean.toFixed(2)} beacons unmapped`;
   const left =
@@ -967,9 +967,19 @@ function armsText(r: GateSweepResult, presets: number[]): string {
       ? `At γ = ${hi.gate}: ${at(hi)} — a beacon first seen near a neighbour’s landmark is taken for it and never born; ` +
         `those wrong updates pull the pose, the neighbour’s own detections then miss its landmark, and it is mapped a second time.`
       : '';
+  // The first gate from which on every gate's duplicates come with as many unmapped beacons.
+  let from: number | null = null;
+  for (let i = r.points.length - 1; i >= 0; i--) {
+    const p = r.points[i];
+    if (p.duplicates.mean === 0 || p.unmappedBeacons.mean !== p.duplicates.mean) break;
+    from = p.gate;
+  }
   const meet =
-    hi.unmappedBeacons.mean > 0 ? 'Where the two left-axis curves meet, every duplicate comes with an unmapped beacon: a swap, not a beacon mapped again.' : '';
-  return [left, right, fades, meet].filter(Boolean).join(' ');
+    from !== null
+      ? `From γ = ${from} up the two left-axis curves coincide: every duplicate there is half of a swap — one beacon ` +
+        `mapped twice, another not at all — while the duplicates of the smallest gates are landmarks beyond the beacons.`
+      : '';
+  return [left, fades, right, meet].filter(Boolean).join(' ');
 }
 
 /** How the filter with the list on turns a candidate into a landmark. */
@@ -1015,8 +1025,8 @@ function clutterSummary(r: ClutterSweepResult, association: string, { promoteAft
   return (
     `${head} By the sweep’s rule for “helping” it stops at ${at} false detections per frame, the first rate at which ` +
     `the filter without it keeps fewer than ${r.helpsFactor}× as many — the list still keeps fewer there, but not half as many: ${p.without.mean.toFixed(1)} without, ` +
-    `${p.with.mean.toFixed(1)} with, ${belowToDigits(p.reduction, r.helpsFactor)}×.${why}${grows} Where the count with the list comes that ` +
-    `close to the count without it, the list has stopped earning its delay: every real beacon, too, waits for ` +
+    `${p.with.mean.toFixed(1)} with, ${belowToDigits(p.reduction, r.helpsFactor)}×.${why}${grows} Where the list no longer halves the false ` +
+    `landmarks, it has stopped earning its delay: every real beacon, too, waits for ` +
     `${promoteAfter} sightings before it is mapped.`
   );
 }
