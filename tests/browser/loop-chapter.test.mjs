@@ -64,13 +64,15 @@ test('at the end of lap 1 the readouts carry the chapter’s numbers, and ours l
     // The chapter's claim in the unit ours is shown in.
     assert.ok(text.includes(`claimed map σ ${metres(ours.claimed)} · chapter ${inUnitOf(printed.claimedSigmaM.chapter, ours.claimed)}`), text);
     // Where the diagonal-only numbers fall short of the ranges the chapter's words stand
-    // for, one sentence says so, with those ranges; the honest filter's need none.
+    // for, a note says what the chapter prints and that the lesson is the same, with our
+    // ratio; the honest filter's need none.
     const asPrinted = chapter.ablatedAsPrinted;
     const claimShort = ablated && ours.claimed > asPrinted.claimedSigmaM.hi;
     const ratioShort = ablated && ours.ratio < asPrinted.ratio.lo;
-    assert.equal(text.includes('which no world of this project'), claimShort || ratioShort, text);
-    assert.equal(text.includes('a claim of '), claimShort, text);
-    assert.equal(text.includes(`a ratio of ${asPrinted.ratio.lo}× or more`), ratioShort, text);
+    assert.equal(text.includes('no such apartment takes the diagonal-only filter that far'), claimShort || ratioShort, text);
+    assert.equal(text.includes(`its map is wrong by ${ours.ratio.toFixed(1)}× what it claims`), claimShort || ratioShort, text);
+    assert.equal(text.includes(`a claim of about ${inUnitOf(asPrinted.claimedSigmaM.chapter, ours.claimed).replace(/\.0 /, ' ')}`), claimShort, text);
+    assert.equal(text.includes(`“a hundredfold lie” (${asPrinted.ratio.chapter.toFixed(0)}×)`), ratioShort, text);
     assert.ok(text.includes(`actual map RMSE ${metres(ours.rmse)} · chapter ${metres(printed.mapRmseM.chapter)}`), text);
     assert.ok(text.includes(`(end of lap 1) · chapter ${chapter.lapSteps.chapter}`), text);
     const said = await page.evaluate(() => window.__said.join('|'));
