@@ -13,7 +13,7 @@ import { h, checkbox, reducedMotion, seconds } from './ui';
 import { initWasm } from './wasm';
 import { Widget, defineElement } from './widget';
 import type { FiguresRuns, FiguresSettings } from './api-types';
-import { CellPool, onWorkers, POOL_PROGRESS_MS } from './pool';
+import { CellPool, onWorkers, redrawClock } from './pool';
 import type { FigureTableMerge } from '../../pkg/runs/ekf_slam_runs.js';
 
 /** Where the table stands. */
@@ -197,7 +197,7 @@ export class EkfFigures extends Widget<FiguresRuns> {
       figureSeconds: { ...figureSeconds },
     });
     let shown = '';
-    let shownAt = -Infinity;
+    const clock = redrawClock();
     this.job.start(
       'runs',
       // F7's cells are built for the loop F4 gives, which the merge knows once F4 is in.
@@ -217,9 +217,7 @@ export class EkfFigures extends Widget<FiguresRuns> {
           // At most every POOL_PROGRESS_MS: the table is rebuilt when a figure's rows have
           // come in or the figure waited for has moved on, else only the pending row's
           // progress is rewritten.
-          const t = performance.now();
-          if (t - shownAt < POOL_PROGRESS_MS) return;
-          shownAt = t;
+          if (!clock.due()) return;
           const key = `${m.rowsTotal}:${m.currentFigure}`;
           if (key === shown && this.pending) {
             this.pending.textContent = pendingText(m.figureProgress);

@@ -165,13 +165,10 @@ export class CellPool {
     const key = (task: number, index: number) => `${task}:${index}`;
     const allDone = () => merges.every((m) => m.isDone);
     const progress = () => merges.reduce((s, m) => s + m.progress, 0) / merges.length;
-    let heard = -Infinity;
+    const heard = redrawClock();
     /** Tells the page the progress, unless it heard less than POOL_PROGRESS_MS ago. */
     const report = () => {
-      const now = performance.now();
-      if (now - heard < POOL_PROGRESS_MS) return;
-      heard = now;
-      on.progress(progress());
+      if (heard.due()) on.progress(progress());
     };
 
     /** Per task, the cells done and their time in the workers (ms). */
