@@ -4,7 +4,7 @@
 // workers use it.
 import { describe, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { chapterSession, clickButton, waitRun, waitState, watchedPage } from './harness.mjs';
+import { chapterSession, clickButton, settled, waitRun, waitState, watchedPage } from './harness.mjs';
 
 const EXPORT = /\/data\/utias-compact\.json$/;
 const OTHERS = ['ekf-loop-lab', 'ekf-nees-chart', 'ekf-scaling-meter', 'ekf-poisoned-web'];
@@ -63,6 +63,7 @@ describe('the UTIAS export', () => {
     for (const tag of OTHERS) await waitState(w.page, tag, ['ready']);
     await w.page.locator('ekf-loop-lab').scrollIntoViewIfNeeded();
     await clickButton(w.page, 'ekf-loop-lab', '+100 steps');
+    await settled(w.page, 'ekf-loop-lab');
     assert.equal(await w.page.getAttribute('ekf-loop-lab', 'data-step'), '100');
     assert.equal(await w.page.getAttribute('ekf-real-data', 'data-state'), 'loading');
     release();
