@@ -206,30 +206,50 @@ const cellGrowth = (r) => r.workers[2].cell_seconds / r.workers[1].cell_seconds;
 function longRunsSection() {
   const lr = longRuns;
   if (!lr) return 'Not measured in this run.\n\n';
+  const rounds = lr.rounds ?? 1;
+  const spread = (xs) => (xs && xs.length > 1 ? ` (${ratio(Math.min(...xs))}–${ratio(Math.max(...xs))})` : '');
   const rows = lr.runs.map((r) => {
     const [one, two] = [r.workers[1], r.workers[2]];
     const gap = Math.max(one.max_frame_gap_ms, two.max_frame_gap_ms);
     const growth = cellGrowth(r);
-    return `| ${r.name} | ${secs(one.seconds)} | ${secs(two.seconds)} | ${ratio(r.speedup_2)} × | ${secs(one.cell_seconds)} → ${secs(two.cell_seconds)} (${ratio(growth)} ×) | ${ratio(2 / growth)} × | ${(100 * r.serial_fraction).toFixed(1)} % | ${ratio(r.speedup_bound_8, 1)} × | ${secs(one.longest_cell_seconds)} | ${gap.toFixed(0)} ms |`;
+    return `| ${r.name} | ${secs(one.seconds)} | ${secs(two.seconds)} | ${ratio(r.speedup_2)} ×${spread(r.speedup_2_rounds)} | ${secs(one.cell_seconds)} → ${secs(two.cell_seconds)} (${ratio(growth)} ×) | ${ratio(2 / growth)} × | ${(100 * r.serial_fraction).toFixed(1)} % | ${ratio(r.speedup_bound_8, 1)} × | ${secs(one.longest_cell_seconds)} | ${gap.toFixed(0)} ms |`;
   });
   const target = 1.7;
   const long = lr.runs.filter((r) => r.workers[1].seconds > 5);
   const missed = long.filter((r) => r.speedup_2 < target);
   const full = lr.runs.find((r) => r.key === 'figures');
-  const gaps = lr.runs.flatMap((r) => Object.values(r.workers).map((x) => x.max_frame_gap_ms));
-  const worstGap = Math.max(...gaps);
-  const gapsOver = lr.runs.reduce((n, r) => n + Object.values(r.workers).reduce((k, x) => k + (x.frames_over_50ms ?? 0), 0), 0);
+  const all = lr.runs.flatMap((r) => Object.values(r.workers));
+  const worstGap = Math.max(...all.map((x) => x.max_frame_gap_ms));
+  const gapsOver = all.reduce((n, x) => n + (x.frames_over_50ms ?? 0), 0);
+  const longTasks = all.reduce((n, x) => n + (x.long_tasks_over_50ms ?? 0), 0);
+  const longestTask = Math.max(0, ...all.map((x) => x.longest_task_ms ?? 0));
   const list = (xs) => xs.map((r) => `${r.name} ${ratio(r.speedup_2)} ×`).join(', ');
+  // How far the host's speed drifted: the largest ratio, over the runs, of a run's slowest
+  // one-worker round to its fastest.
+  const drift = Math.max(
+    1,
+    ...lr.runs.filter((r) => r.rounds?.length > 1).map((r) => {
+      const t = r.rounds.map((x) => x[1].seconds);
+      return Math.max(...t) / Math.min(...t);
+    }),
+  );
+  const drifted = lr.runs.find((r) => r.rounds?.length > 1 && Math.max(...r.rounds.map((x) => x[1].seconds)) / Math.min(...r.rounds.map((x) => x[1].seconds)) === drift);
+  const roundsText =
+    rounds > 1
+      ? `${rounds} rounds of each, the worker counts taking turns (1, 2 | 2, 1 | …); every figure below is the median
+over the rounds, the speed-up the median of each round's 1-worker time over its 2-worker time (their range in
+brackets), the frame gap the worst of all rounds`
+      : 'once each';
   return `Generated from the \`long_runs\` object (\`node bench/long-runs.mjs\`, run by \`npm run bench\`): each long run of the built
-page started by its button in ${lr.browser}, once with the element's \`workers\` attribute at 1 and once at 2, in the
-same browser, each in a fresh context, one after the other; the widgets at their defaults (1-minute load average
+page started by its button in ${lr.browser}, with the element's \`workers\` attribute at 1 and at 2, in the same
+browser, each in a fresh context, ${roundsText}; the widgets at their defaults (1-minute load average
 ${lr.load_average.map((x) => x.toFixed(2)).join(' → ')} over the runs). The time is the run's own (\`ekf-run-done\`'s
 \`detail.seconds\`: button to result); the pool reports where it went (\`detail.pool\`). The serial fraction s is
 the set-up (until the first cell starts in a worker) and the page thread's time in the pool's handlers (merging each
 cell's partial result, handing out cells, drawing the partial results) over the one-worker time, and
 1 / (s + (1 − s)/8) the speed-up it allows on 8 cores; the longest cell is a bound of its own, since no pool finishes
-before its slowest run does. The frame gap is the largest between animation frames on the page while either run
-was under way.
+before its slowest run does. The frame gap is the largest between animation frames on the page while a run was
+under way.
 
 | run | 1 worker | 2 workers | speed-up | the cells' summed time, 1 → 2 workers | 2 / that growth | serial fraction | bound on 8 cores | longest cell | largest frame gap |
 | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |
@@ -238,17 +258,19 @@ ${rows.join('\n')}
 What bounds the speed-up on two workers here: the same cells take longer in all when two run at once — the column
 "the cells' summed time" adds up every cell's time in its worker — so two workers can be at most 2 / (that growth)
 times as fast, before any set-up or merging. The measured speed-ups sit within ${ratio(100 * Math.max(...lr.runs.map((r) => 1 - (r.speedup_2 * cellGrowth(r)) / 2)), 0)} % of that bound. The cells grow by
-as little as ${ratio(Math.min(...lr.runs.map(cellGrowth)))} × and as much as ${ratio(Math.max(...lr.runs.filter((r) => r.workers[1].seconds > 5).map(cellGrowth)))} × among the runs over 5 s: with two workers on two
-cores, every other thread of the browser — the page's own, which draws the progress, the compositor, V8's compiler —
-runs on a core a worker needs. That is why a pool tells the page its progress, and the widgets read a merge's result
-and redraw, at most every ${poolProgressMs} ms (\`POOL_PROGRESS_MS\` in \`web/src/pool.ts\`): redrawn after every cell, the page took
-most of the second worker's gain on the runs of many small cells.
+as little as ${ratio(Math.min(...lr.runs.map(cellGrowth)))} × and as much as ${ratio(Math.max(...long.map(cellGrowth)))} × among the runs over 5 s. Part of that is the machine:
+its two virtual cores slow each other (below), and the host under them is shared, so its speed drifts from minute
+to minute${drifted ? ` — over its rounds the ${drifted.name} took from ${secs(Math.min(...drifted.rounds.map((x) => x[1].seconds)))} to ${secs(Math.max(...drifted.rounds.map((x) => x[1].seconds)))} on one worker, the same cells` : ''}.
+Part was the page: every other thread of the browser — the page's own, which draws the progress, the compositor,
+V8's compiler — runs on a core a worker needs. That is why a pool tells the page its progress, and the widgets read
+a merge's result and redraw, at most every ${poolProgressMs} ms (\`POOL_PROGRESS_MS\` in \`web/src/pool.ts\`): redrawn after every
+cell, the page took most of the second worker's gain on the runs of many small cells.
 
 Targets on this ${m.cores ?? '?'}-core machine: every run over 5 s on one worker at least ${target} × faster on two —
 ${missed.length ? `**not met** by ${list(missed)}` : `met (${list(long)})`}; the full figure table at least ${target} × —
 ${full ? (full.speedup_2 >= target ? `met (${ratio(full.speedup_2)} ×)` : `**not met** (${ratio(full.speedup_2)} ×)`) : 'not measured'};
 no frame gap over ${lr.frame_gap_limit_ms} ms while a pool runs — ${worstGap <= lr.frame_gap_limit_ms ? `met (${worstGap.toFixed(1)} ms at most)` : `**not met** (${worstGap.toFixed(1)} ms; ${gapsOver} ${gapsOver === 1 ? 'gap' : 'gaps'} over ${lr.frame_gap_limit_ms} ms in all)`}.
-${sharingText()}
+${all.some((x) => x.longest_task_ms !== undefined) ? `The page thread's longest task while a run was under way took ${longestTask.toFixed(0)} ms (a \`longtask\` observer; ${longTasks} over 50 ms in all)${worstGap > lr.frame_gap_limit_ms && longestTask <= lr.frame_gap_limit_ms ? ': the gaps over 50 ms were time the page was not given a core, not work of its own' : ''}.\n` : ''}${sharingText()}
 `;
 }
 

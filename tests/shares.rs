@@ -276,3 +276,81 @@ fn figure_table_shards_merge_to_the_one_worker_table_in_two_rounds() {
     let wrong = run_table_share(&world, Some(one.f7.loop_length_m + 2.0), vec![first_round]);
     assert!(is_invalid(merge.add(&wrong), "partial"));
 }
+
+/// Runs `merge` to its end the way a one-worker pool does, one cell at a time, each taken
+/// from `pick(merge)` (its `needed()` or its `wanted()`) and run by `run(index)`; returns
+/// how many cells ran.
+fn drive<M, P>(
+    merge: &mut M,
+    pick: impl Fn(&M) -> Vec<usize>,
+    done: impl Fn(&M) -> bool,
+    run: impl Fn(&M, usize) -> P,
+    add: impl Fn(&mut M, &P),
+) -> usize {
+    let mut ran = 0;
+    while !done(merge) {
+        let next = pick(merge);
+        let &first = next.first().expect("a merge that is not done needs a cell");
+        let partial = run(merge, first);
+        add(merge, &partial);
+        ran += 1;
+    }
+    ran
+}
+
+#[test]
+fn a_merge_needs_only_the_cells_the_one_worker_run_takes_and_wants_one_point_ahead() {
+    use ekf_slam::labs::ClutterSweepMerge;
+    let config = ClutterSweepConfig { seeds: 1, steps: 60, ..ClutterSweepConfig::default() };
+    let per_rate = 2 * config.seeds;
+    let fresh = ClutterSweepMerge::new(config.clone()).unwrap();
+    // At the start: the first rate is needed, the second wanted after it, none beyond.
+    assert_eq!(fresh.needed().iter().map(|i| i / per_rate).max(), Some(0));
+    let mut wanted = fresh.wanted();
+    wanted.sort_unstable();
+    assert_eq!(wanted, (0..2 * per_rate).collect::<Vec<_>>());
+    let one = ClutterSweep::run(config.clone()).unwrap();
+    assert!(one.points.len() < config.rates.len(), "the sweep stops before its last rate");
+    let run = |_: &ClutterSweepMerge, i: usize| {
+        let mut s = ClutterSweep::share(config.clone(), &Share::Cells(vec![i])).unwrap();
+        while !s.is_done() {
+            s.advance(BUDGET).unwrap();
+        }
+        s.result()
+    };
+    let add = |m: &mut ClutterSweepMerge, p: &_| m.add(p).unwrap();
+    let done = |m: &ClutterSweepMerge| m.is_done();
+    // Needed cells alone: exactly the rates the one-worker run finishes, its bits.
+    let mut m = ClutterSweepMerge::new(config.clone()).unwrap();
+    let ran = drive(&mut m, |m| m.needed(), done, run, add);
+    assert_eq!(ran, one.points.len() * per_rate);
+    assert_eq!(json(&m.result()), json(&one));
+    // Wanted cells first (the next rate's before this rate's last one is in): more cells
+    // run, the same bits.
+    let mut m = ClutterSweepMerge::new(config.clone()).unwrap();
+    let ran_wanted = drive(&mut m, |m| m.wanted().into_iter().rev().collect(), done, run, add);
+    assert!(ran_wanted > ran, "{ran_wanted} cells wanted-first against {ran} needed");
+    assert_eq!(json(&m.result()), json(&one));
+
+    // The figure table: every needed cell is wanted, in the same order, and a pool of
+    // needed cells alone ends on the one-worker table with fewer cells than one that
+    // takes the wanted cells from the back (the points past a stop first).
+    let world = WorldConfig::default();
+    let table = FigureTable::new(&world, tiny_table()).unwrap().run_to_end(&mut ticks()).unwrap();
+    let run = |m: &FigureTableMerge, i: usize| run_table_share(&world, m.f7_loop_m(), vec![i]);
+    let add = |m: &mut FigureTableMerge, p: &_| m.add(p).unwrap();
+    let done = |m: &FigureTableMerge| m.is_done();
+    let subsequence = |m: &FigureTableMerge| {
+        let (needed, wanted) = (m.needed(), m.wanted());
+        let mut w = wanted.iter();
+        assert!(needed.iter().all(|i| w.any(|j| j == i)), "needed {needed:?} is not in wanted {wanted:?}'s order");
+        needed
+    };
+    let mut m = FigureTableMerge::new(&world, tiny_table()).unwrap();
+    let ran = drive(&mut m, subsequence, done, run, add);
+    assert_eq!(m.figures().unwrap().to_json(), table.to_json());
+    let mut m = FigureTableMerge::new(&world, tiny_table()).unwrap();
+    let ran_wanted = drive(&mut m, |m| m.wanted().into_iter().rev().collect(), done, run, add);
+    assert_eq!(m.figures().unwrap().to_json(), table.to_json());
+    assert!(ran_wanted > ran, "{ran_wanted} cells wanted-first against {ran} needed");
+}

@@ -525,13 +525,19 @@ impl Plan for ClutterSweepPlan {
 
     fn wanted(&self) -> Vec<usize> {
         let Some(next) = self.next_index() else { return Vec::new() };
-        // Rate by rate: whether the sweep reaches the next rate is decided at this one.
+        // Rate by rate: whether the sweep reaches the next rate is decided at this one, so
+        // the next rate's cells are wanted after this one's, and none further ahead (a
+        // pool runs them only on a worker that would wait otherwise).
         let per_rate = 2 * self.config.seeds;
         let mut v = slowest_first(self, next..(self.ri + 1) * per_rate);
-        for r in self.ri + 1..self.config.rates.len() {
-            v.extend(slowest_first(self, r * per_rate..(r + 1) * per_rate));
-        }
+        let after = (self.ri + 1).min(self.config.rates.len());
+        v.extend(slowest_first(self, after * per_rate..((after + 1) * per_rate).min(self.cells())));
         v
+    }
+    fn needed(&self) -> Vec<usize> {
+        // The rate under way; a later rate only if the sweep does not stop at this one.
+        let Some(next) = self.next_index() else { return Vec::new() };
+        slowest_first(self, next..(self.ri + 1) * 2 * self.config.seeds)
     }
 }
 

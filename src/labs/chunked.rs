@@ -89,6 +89,14 @@ pub(crate) trait Plan {
     /// sweep) slowest first, and the cells of a decision the plan has not made yet (a
     /// sweep's next point, where it may stop) after the ones before it.
     fn wanted(&self) -> Vec<usize>;
+    /// The cells of [`Plan::wanted`] the plan needs whatever the outputs still to come (the
+    /// rest of the point under way), in the same order. A pool hands these out first and
+    /// the others only to a worker that would wait otherwise: a cell past a point where
+    /// the plan may stop is work the run may throw away. By default every wanted cell (a
+    /// plan that never stops early).
+    fn needed(&self) -> Vec<usize> {
+        self.wanted()
+    }
     /// Whether `output` can be what cell `index` gives (the same loop length, seed and run
     /// count where the output names them): a share result computed for another setup is
     /// refused rather than merged.
@@ -505,6 +513,15 @@ impl<P: Plan> Merger<P> {
         self.plan.wanted().into_iter().filter(|i| !self.received.contains_key(i)).collect()
     }
 
+    /// The cells of [`Merger::wanted`] the plan needs whatever the outputs still to come
+    /// (see [`Plan::needed`]), in the same order.
+    pub fn needed(&self) -> Vec<usize> {
+        if self.is_done() {
+            return Vec::new();
+        }
+        self.plan.needed().into_iter().filter(|i| !self.received.contains_key(i)).collect()
+    }
+
     /// The first cell the plan waits for, if it waits.
     pub fn waiting_for(&self) -> Option<usize> {
         self.plan.next_index()
@@ -740,6 +757,12 @@ macro_rules! chunked_runner {
             /// points before it).
             pub fn wanted(&self) -> Vec<usize> {
                 self.inner.wanted()
+            }
+            /// The cells of `wanted` the computation needs whatever the outputs still to
+            /// come (the rest of the point under way), in the same order: a pool hands
+            /// these out first.
+            pub fn needed(&self) -> Vec<usize> {
+                self.inner.needed()
             }
             /// The first cell the computation waits for; `None` once it is done.
             pub fn waiting_for(&self) -> Option<usize> {
@@ -1015,6 +1038,12 @@ impl<A: Plan, B: Plan<Cell = A::Cell>> Plan for Chain<A, B> {
         let n = self.first.cells();
         let mut v = self.first.wanted();
         v.extend(self.second.wanted().into_iter().map(|i| i + n));
+        v
+    }
+    fn needed(&self) -> Vec<usize> {
+        let n = self.first.cells();
+        let mut v = self.first.needed();
+        v.extend(self.second.needed().into_iter().map(|i| i + n));
         v
     }
     fn fits(&self, index: usize, output: &Output<Self>) -> bool {

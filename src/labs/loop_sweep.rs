@@ -528,9 +528,14 @@ impl Plan for LoopSweepPlan {
         let nb = self.config.batches;
         let here = (self.bi..nb).filter(|&b| self.runs_batch(b)).map(|b| self.li * nb + b);
         // Batches that stayed out are not run again; which batches do at a later length,
-        // and whether the sweep gets there, is decided as it goes.
-        let later = (self.li + 1..self.lengths.len())
-            .flat_map(|l| (0..nb).filter(|&b| self.runs_batch(b)).map(move |b| l * nb + b));
+        // and whether the sweep gets there, is decided as it goes: with a stop, only the
+        // next length is wanted after this one (a pool runs it only on a worker that would
+        // wait otherwise), never cells further ahead.
+        let ahead = match self.config.stop {
+            SweepStop::Never => self.lengths.len(),
+            _ => (self.li + 2).min(self.lengths.len()),
+        };
+        let later = (self.li + 1..ahead).flat_map(|l| (0..nb).filter(|&b| self.runs_batch(b)).map(move |b| l * nb + b));
         match self.config.stop {
             SweepStop::Never => slowest_first(self, here.chain(later)),
             _ => {
@@ -539,6 +544,20 @@ impl Plan for LoopSweepPlan {
                 v
             }
         }
+    }
+
+    fn needed(&self) -> Vec<usize> {
+        // Without a stop, every batch at every length; with one, the length under way:
+        // which batches run at the next one, and whether the sweep gets there, this one
+        // decides.
+        if self.config.stop == SweepStop::Never {
+            return self.wanted();
+        }
+        if self.stopped {
+            return Vec::new();
+        }
+        let nb = self.config.batches;
+        slowest_first(self, (self.bi..nb).filter(|&b| self.runs_batch(b)).map(|b| self.li * nb + b))
     }
 
     fn fits(&self, index: usize, run: &NeesRun) -> bool {

@@ -21,7 +21,7 @@ const doneEvent = (page, run) =>
         const on = (ev) => {
           if (ev.detail.run !== r) return;
           e.removeEventListener('ekf-run-done', on);
-          resolve({ result: ev.detail.result, sameAsProperty: e[`${r}Result`] === ev.detail.result });
+          resolve({ result: ev.detail.result, pool: ev.detail.pool, sameAsProperty: e[`${r}Result`] === ev.detail.result });
         };
         e.addEventListener('ekf-run-done', on);
       }),
@@ -281,6 +281,11 @@ describe('the poisoned web, exercises 6 and 7', () => {
     assert.ok(stop, 'the list stops helping within the sweep');
     assert.equal(Number(at), stop[0]);
     assert.equal(pts[pts.length - 1][0], stop[0], 'the sweep ends at the rate where the list stops helping');
+    // The cells run: every rate's up to the stop (with and without the list, every seed);
+    // past it, only a worker with nothing else to do ran cells of the next rate, and none
+    // further ahead.
+    const needed = pts.length * 2 * seeds;
+    assert.ok(event.pool.cells >= needed && event.pool.cells <= needed + 2 * seeds, `${event.pool.cells} cells run for ${needed} needed, on ${event.pool.workers} workers`);
     const text = await shadowText(w.page, el, 'section.sweep:last-of-type');
     assert.match(text, new RegExp(`it stops at ${stop[0]} false detections per frame`));
     // The ratio there reads as below the rule, never rounded onto it.

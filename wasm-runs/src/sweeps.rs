@@ -397,30 +397,8 @@ impl FigureTableShareJs {
         let mut c = js_clock(&clock);
         self.inner.advance(budget as usize, &mut c).map_err(slam_error)
     }
-    /// Every cell of the share is done.
-    #[wasm_bindgen(getter, js_name = isDone)]
-    pub fn is_done(&self) -> bool {
-        self.inner.is_done()
-    }
-    /// Work units done over the estimate of the share's, never decreasing.
-    #[wasm_bindgen(getter)]
-    pub fn progress(&self) -> f64 {
-        self.inner.progress()
-    }
-    /// Work units done so far.
-    #[wasm_bindgen(getter, js_name = unitsDone)]
-    pub fn units_done(&self) -> f64 {
-        self.inner.units_done() as f64
-    }
-    /// The share's cells, in the order they run.
-    pub fn indices(&self) -> Vec<u32> {
-        self.inner.indices().iter().map(|&i| i as u32).collect()
-    }
-    /// The cells finished so far, for the merge.
-    pub fn result(&self) -> FigureTablePartialObject {
-        to_js(&self.inner.result()).into()
-    }
 }
+ekf_slam_wasm_shared::share_accessors!(FigureTableShareJs as "FigureTableShare", partial: FigureTablePartialObject);
 
 /// The figure table merged from partial results as they come (each a
 /// `FigureTableShare`'s `result()`, in any order): every cell's output is taken in the
@@ -452,33 +430,6 @@ impl FigureTableMergeJs {
     #[wasm_bindgen(getter, js_name = f7LoopM)]
     pub fn f7_loop_m(&self) -> Option<f64> {
         self.inner.f7_loop_m()
-    }
-    /// Every figure is done.
-    #[wasm_bindgen(getter, js_name = isDone)]
-    pub fn is_done(&self) -> bool {
-        self.inner.is_done()
-    }
-    /// The cells the table may still need that no partial has brought, in the order a
-    /// pool should start them: F4's first (F7's wait for it), F7's once known, then F5's
-    /// and the rest.
-    pub fn wanted(&self) -> Vec<u32> {
-        self.inner.wanted().into_iter().map(|i| i as u32).collect()
-    }
-    /// How many candidate cells are known (F7's once F4 is in).
-    #[wasm_bindgen(getter)]
-    pub fn cells(&self) -> u32 {
-        self.inner.cells() as u32
-    }
-    /// Records that cell `index` is under way with `units` done (undefined: no longer).
-    #[wasm_bindgen(js_name = setRunning)]
-    pub fn set_running(&mut self, index: u32, units: Option<f64>) {
-        self.inner.set_running(index as usize, units.map(|u| u.max(0.0) as u64))
-    }
-    /// Work in (and under way) over that and the estimate of the rest, never decreasing,
-    /// 1 exactly when every figure is done.
-    #[wasm_bindgen(getter)]
-    pub fn progress(&self) -> f64 {
-        self.inner.progress()
     }
     /// The rows of the figures done so far, in the table's order.
     pub fn rows(&self) -> FigureRowArray {
@@ -527,3 +478,4 @@ impl FigureTableMergeJs {
         self.inner.figures().map(|f| f.to_json())
     }
 }
+ekf_slam_wasm_shared::merge_accessors!(FigureTableMergeJs as "FigureTableMerge");

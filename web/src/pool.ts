@@ -7,9 +7,10 @@
 // bit for bit, on any number of workers; the page computes nothing but the hand-out.
 //
 // Cells are handed out as workers ask for them, in the order the merge wants them (the
-// slow cells first among those needed together; a sweep's next point after this one's,
-// since the sweep may stop here), each worker holding one cell ahead so that it never
-// waits on the page. Once every merge has what it needs, every worker is ended, with the
+// slow cells first among those needed together), each worker holding one hand-out ahead
+// so that it never waits on the page. The cells of a sweep's next point, where the sweep
+// may stop, are work the run may throw away: they go only to a worker that would wait
+// otherwise, and nothing is queued behind them, so that no needed cell waits on one. Once every merge has what it needs, every worker is ended, with the
 // cells still running past a stop. One progress fraction over every cell; Stop, a new
 // run or an error ends every worker; a worker that dies (or that the page's
 // Content-Security-Policy refuses) is reported once, in the widget's words, as a single
@@ -29,6 +30,7 @@ export interface Merge {
   add(partial: never): void;
   readonly isDone: boolean;
   wanted(): Uint32Array;
+  needed(): Uint32Array;
   setRunning(index: number, units?: number): void;
   readonly progress: number;
   free(): void;
@@ -75,8 +77,8 @@ export function workerCount(cap: number, cells: number): number {
 
 interface Slot {
   worker: Worker;
-  /** Hand-outs it holds, the first running. */
-  queue: { task: number; indices: number[] }[];
+  /** Hand-outs it holds, the first running; `maybe`: cells the run may not need. */
+  queue: { task: number; indices: number[]; maybe: boolean }[];
   ready: boolean;
 }
 
@@ -179,15 +181,16 @@ export class CellPool {
       if (!cells || ms <= 0) return 1;
       return Math.max(1, Math.min(MAX_BATCH, Math.floor(HAND_OUT_MS / (ms / cells))));
     };
-    /** The next cells no worker holds, in the order the first task that wants any wants
-     * them. */
-    const nextCells = (): PoolCell | null => {
+    /** The next cells no worker holds, in the order the first task that has any lists
+     * them: among the cells its merge `needed()` (`maybe` false) or, with `maybe`, among
+     * all it `wanted()`. */
+    const nextCells = (maybe: boolean): PoolCell | null => {
       for (let t = 0; t < merges.length; t++) {
         const m = merges[t];
         if (m.isDone) continue;
         const indices: number[] = [];
         const most = batch(t);
-        for (const index of m.wanted()) {
+        for (const index of maybe ? m.wanted() : m.needed()) {
           if (handed.has(key(t, index))) continue;
           indices.push(index);
           if (indices.length === most) break;
@@ -196,13 +199,17 @@ export class CellPool {
       }
       return null;
     };
+    /** Hands `slot` needed cells up to AHEAD hand-outs; a worker with nothing to do gets
+     * cells the run may not need, and nothing behind them. */
     const fill = (slot: Slot) => {
       if (!slot.ready) return;
-      while (slot.queue.length < AHEAD) {
-        const c = nextCells();
+      while (slot.queue.length < AHEAD && !slot.queue.some((q) => q.maybe)) {
+        let c = nextCells(false);
+        const maybe = !c && slot.queue.length === 0;
+        if (maybe) c = nextCells(true);
         if (!c) break;
         for (const index of c.indices) handed.add(key(c.task, index));
-        slot.queue.push({ task: c.task, indices: c.indices });
+        slot.queue.push({ task: c.task, indices: c.indices, maybe });
         slot.worker.postMessage(c);
       }
     };

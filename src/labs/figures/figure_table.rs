@@ -355,6 +355,48 @@ impl TablePlan {
     }
 }
 
+impl TablePlan {
+    /// Every part's wanted cells (`needed`: only those its part needs for certain) in the
+    /// order a pool should start them. F1–F3 first: a few seconds of runs, and the
+    /// table's first rows (shown in the table's order) appear at once instead of after
+    /// the long figures. Then F4, whose result F7's cells wait for, then F7's, then F5's,
+    /// the largest first; F6 last.
+    fn listed(&self, needed: bool) -> Vec<usize> {
+        let o = self.offsets();
+        let mut v = Vec::new();
+        macro_rules! part {
+            ($k:expr, $plan:expr) => {
+                let cells = if needed { $plan.needed() } else { $plan.wanted() };
+                v.extend(cells.into_iter().map(|i| i + o[$k]));
+            };
+        }
+        if self.done.f1.is_none() {
+            part!(0, self.f1);
+        }
+        if self.done.f2.is_none() {
+            part!(1, self.f2);
+        }
+        if self.done.f3.is_none() {
+            part!(2, self.f3);
+        }
+        if self.done.f4.is_none() {
+            part!(3, self.f4);
+        }
+        if let Some((_, p)) = &self.f7 {
+            if self.done.f7.is_none() {
+                part!(6, p);
+            }
+        }
+        if self.done.f5.is_none() {
+            part!(4, self.f5);
+        }
+        if self.done.f6.is_none() {
+            v.push(o[5]);
+        }
+        v
+    }
+}
+
 impl Plan for TablePlan {
     type Cell = TableCell;
 
@@ -440,36 +482,11 @@ impl Plan for TablePlan {
     }
 
     fn wanted(&self) -> Vec<usize> {
-        let o = self.offsets();
-        let shift = |k: usize, v: Vec<usize>| v.into_iter().map(move |i| i + o[k]);
-        let mut v = Vec::new();
-        // F1–F3 first: a few seconds of runs, and the table's first rows (shown in the
-        // table's order) appear at once instead of after the long figures. Then F4, whose
-        // result F7's cells wait for, then F7's, then F5's, the largest first; F6 last.
-        if self.done.f1.is_none() {
-            v.extend(shift(0, self.f1.wanted()));
-        }
-        if self.done.f2.is_none() {
-            v.extend(shift(1, self.f2.wanted()));
-        }
-        if self.done.f3.is_none() {
-            v.extend(shift(2, self.f3.wanted()));
-        }
-        if self.done.f4.is_none() {
-            v.extend(shift(3, self.f4.wanted()));
-        }
-        if let Some((_, p)) = &self.f7 {
-            if self.done.f7.is_none() {
-                v.extend(shift(6, p.wanted()));
-            }
-        }
-        if self.done.f5.is_none() {
-            v.extend(shift(4, self.f5.wanted()));
-        }
-        if self.done.f6.is_none() {
-            v.push(o[5]);
-        }
-        v
+        self.listed(false)
+    }
+
+    fn needed(&self) -> Vec<usize> {
+        self.listed(true)
     }
 
     fn fits(&self, index: usize, run: &TableRun) -> bool {
@@ -685,6 +702,11 @@ impl FigureTableMerge {
     /// and the rest.
     pub fn wanted(&self) -> Vec<usize> {
         self.inner.wanted()
+    }
+    /// The cells of [`FigureTableMerge::wanted`] the table needs whatever the outputs
+    /// still to come (no cell of a sweep's point it may stop before), in the same order.
+    pub fn needed(&self) -> Vec<usize> {
+        self.inner.needed()
     }
     /// How many candidate cells are known.
     pub fn cells(&self) -> usize {
