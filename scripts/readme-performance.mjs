@@ -223,17 +223,25 @@ function longRunsSection() {
   const gapsOver = all.reduce((n, x) => n + (x.frames_over_50ms ?? 0), 0);
   const longTasks = all.reduce((n, x) => n + (x.long_tasks_over_50ms ?? 0), 0);
   const longestTask = Math.max(0, ...all.map((x) => x.longest_task_ms ?? 0));
+  // Gaps over the limit in the single runs (each round's) in which the page had no long task.
+  const single = lr.runs.flatMap((r) => (r.rounds ?? []).flatMap((x) => Object.values(x)));
+  const gapsWithoutTask = single.filter((x) => !x.long_tasks_over_50ms).reduce((n, x) => n + (x.frames_over_50ms ?? 0), 0);
   const list = (xs) => xs.map((r) => `${r.name} ${ratio(r.speedup_2)} ×`).join(', ');
+  const loads = lr.load_average;
+  const loadText =
+    loads.length > 4
+      ? `${Math.min(...loads).toFixed(2)}–${Math.max(...loads).toFixed(2)}, ${loads[0].toFixed(2)} at the start and ${loads.at(-1).toFixed(2)} at the end`
+      : loads.map((x) => x.toFixed(2)).join(' → ');
   // How far the host's speed drifted: the largest ratio, over the runs, of a run's slowest
   // one-worker round to its fastest.
   const drift = Math.max(
     1,
-    ...lr.runs.filter((r) => r.rounds?.length > 1).map((r) => {
+    ...long.filter((r) => r.rounds?.length > 1).map((r) => {
       const t = r.rounds.map((x) => x[1].seconds);
       return Math.max(...t) / Math.min(...t);
     }),
   );
-  const drifted = lr.runs.find((r) => r.rounds?.length > 1 && Math.max(...r.rounds.map((x) => x[1].seconds)) / Math.min(...r.rounds.map((x) => x[1].seconds)) === drift);
+  const drifted = long.find((r) => r.rounds?.length > 1 && Math.max(...r.rounds.map((x) => x[1].seconds)) / Math.min(...r.rounds.map((x) => x[1].seconds)) === drift);
   const roundsText =
     rounds > 1
       ? `${rounds} rounds of each, the worker counts taking turns (1, 2 | 2, 1 | …); every figure below is the median
@@ -243,7 +251,7 @@ brackets), the frame gap the worst of all rounds`
   return `Generated from the \`long_runs\` object (\`node bench/long-runs.mjs\`, run by \`npm run bench\`): each long run of the built
 page started by its button in ${lr.browser}, with the element's \`workers\` attribute at 1 and at 2, in the same
 browser, each in a fresh context, ${roundsText}; the widgets at their defaults (1-minute load average
-${lr.load_average.map((x) => x.toFixed(2)).join(' → ')} over the runs). The time is the run's own (\`ekf-run-done\`'s
+${loadText} over the runs). The time is the run's own (\`ekf-run-done\`'s
 \`detail.seconds\`: button to result); the pool reports where it went (\`detail.pool\`). The serial fraction s is
 the set-up (until the first cell starts in a worker) and the page thread's time in the pool's handlers (merging each
 cell's partial result, handing out cells, drawing the partial results) over the one-worker time, and
@@ -257,20 +265,24 @@ ${rows.join('\n')}
 
 What bounds the speed-up on two workers here: the same cells take longer in all when two run at once — the column
 "the cells' summed time" adds up every cell's time in its worker — so two workers can be at most 2 / (that growth)
-times as fast, before any set-up or merging. The measured speed-ups sit within ${ratio(100 * Math.max(...lr.runs.map((r) => 1 - (r.speedup_2 * cellGrowth(r)) / 2)), 0)} % of that bound. The cells grow by
+times as fast, before any set-up or merging. The measured speed-ups of the runs over 5 s sit within ${ratio(100 * Math.max(...long.map((r) => 1 - (r.speedup_2 * cellGrowth(r)) / 2)), 0)} % of that bound. The cells grow by
 as little as ${ratio(Math.min(...lr.runs.map(cellGrowth)))} × and as much as ${ratio(Math.max(...long.map(cellGrowth)))} × among the runs over 5 s. Part of that is the machine:
 its two virtual cores slow each other (below), and the host under them is shared, so its speed drifts from minute
 to minute${drifted ? ` — over its rounds the ${drifted.name} took from ${secs(Math.min(...drifted.rounds.map((x) => x[1].seconds)))} to ${secs(Math.max(...drifted.rounds.map((x) => x[1].seconds)))} on one worker, the same cells` : ''}.
 Part was the page: every other thread of the browser — the page's own, which draws the progress, the compositor,
 V8's compiler — runs on a core a worker needs. That is why a pool tells the page its progress, and the widgets read
 a merge's result and redraw, at most every ${poolProgressMs} ms (\`POOL_PROGRESS_MS\` in \`web/src/pool.ts\`): redrawn after every
-cell, the page took most of the second worker's gain on the runs of many small cells.
+cell, the page took most of the second worker's gain on the runs of many small cells. And the cells of a sweep's
+next point — the clutter sweep's next rate, a loop-length sweep's next length — which the run throws away if the
+sweep stops at this one, go only to a worker that would wait otherwise, with nothing queued behind them (the
+merges' \`needed()\` against their \`wanted()\`): handed out like the others, one ahead of each worker's cell, they had the
+one-worker figure table compute and discard part of a sweep at every stop of F4's, F5's and F7's sweeps.
 
 Targets on this ${m.cores ?? '?'}-core machine: every run over 5 s on one worker at least ${target} × faster on two —
 ${missed.length ? `**not met** by ${list(missed)}` : `met (${list(long)})`}; the full figure table at least ${target} × —
 ${full ? (full.speedup_2 >= target ? `met (${ratio(full.speedup_2)} ×)` : `**not met** (${ratio(full.speedup_2)} ×)`) : 'not measured'};
 no frame gap over ${lr.frame_gap_limit_ms} ms while a pool runs — ${worstGap <= lr.frame_gap_limit_ms ? `met (${worstGap.toFixed(1)} ms at most)` : `**not met** (${worstGap.toFixed(1)} ms; ${gapsOver} ${gapsOver === 1 ? 'gap' : 'gaps'} over ${lr.frame_gap_limit_ms} ms in all)`}.
-${all.some((x) => x.longest_task_ms !== undefined) ? `The page thread's longest task while a run was under way took ${longestTask.toFixed(0)} ms (a \`longtask\` observer; ${longTasks} over 50 ms in all)${worstGap > lr.frame_gap_limit_ms && longestTask <= lr.frame_gap_limit_ms ? ': the gaps over 50 ms were time the page was not given a core, not work of its own' : ''}.\n` : ''}${sharingText()}
+${all.some((x) => x.longest_task_ms !== undefined) ? `The page thread's longest task while a run was under way took ${longestTask.toFixed(0)} ms (a \`longtask\` observer; ${longTasks} over 50 ms in all)${gapsOver ? `; ${gapsWithoutTask} of the ${gapsOver} ${gapsOver === 1 ? 'gap' : 'gaps'} over ${lr.frame_gap_limit_ms} ms came in a run in which the page had no task over 50 ms, time the page was not given a core rather than work of its own` : ''}.\n` : ''}${sharingText()}
 `;
 }
 
