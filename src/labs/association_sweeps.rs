@@ -414,9 +414,13 @@ pub(crate) struct ClutterSweepPlan {
     with: Vec<WebRun>,
     without: Vec<WebRun>,
     points: Vec<ClutterPoint>,
-    /// Work units per frame of the last finished cell with the list and without it: the
-    /// estimate for the cells to come (an underestimate as the rate grows).
+    /// Work units per frame of the last finished cell with the list and without it, and
+    /// the rate it ran at: what the cells to come are estimated from
+    /// ([`ClutterSweepPlan::units_per_frame_at`]).
     units_per_frame: [f64; 2],
+    measured_at: [f64; 2],
+    /// The same at the rate before that one (rate 0: none yet), for the growth's power.
+    before: [(f64, f64); 2],
     /// JCBB's search work over every finished run (zero under individual association).
     search: JcbbStats,
 }
@@ -432,6 +436,8 @@ impl ClutterSweepPlan {
             without: Vec::new(),
             points: Vec::new(),
             units_per_frame: [1.0, 1.0],
+            measured_at: [0.0, 0.0],
+            before: [(0.0, 1.0); 2],
             search: JcbbStats::default(),
         })
     }
@@ -478,7 +484,8 @@ impl Plan for ClutterSweepPlan {
     }
 
     fn cell_units(&self, index: usize) -> u64 {
-        (self.units_per_frame[index % 2] * self.config.steps as f64) as u64
+        let rate = self.config.rates[index / (2 * self.config.seeds)];
+        (self.units_per_frame_at(index % 2, rate) * self.config.steps as f64) as u64
     }
 
     fn next_index(&self) -> Option<usize> {
@@ -491,7 +498,12 @@ impl Plan for ClutterSweepPlan {
     fn take(&mut self, index: usize, run: WebRun) {
         self.search.merge(&run.search);
         let setting = index % 2;
+        let rate = self.config.rates[index / (2 * self.config.seeds)];
+        if rate != self.measured_at[setting] {
+            self.before[setting] = (self.measured_at[setting], self.units_per_frame[setting]);
+        }
         self.units_per_frame[setting] = (run.units as f64 / self.config.steps as f64).max(1.0);
+        self.measured_at[setting] = rate;
         if setting == 0 {
             self.with.push(run);
         } else {
@@ -516,11 +528,8 @@ impl Plan for ClutterSweepPlan {
         if self.stopped() {
             return 0;
         }
-        // Cells alternate with the list (even) and without it (odd).
-        let cells = (self.config.rates.len() - self.ri) * 2 * self.config.seeds - self.ci;
-        let without = (cells + self.ci % 2) / 2;
-        let per_frame = (cells - without) as f64 * self.units_per_frame[0] + without as f64 * self.units_per_frame[1];
-        (per_frame * self.config.steps as f64) as u64
+        let first = self.ri * 2 * self.config.seeds + self.ci;
+        (first..self.cells()).map(|i| self.cell_units(i)).sum()
     }
 
     fn wanted(&self) -> Vec<usize> {
@@ -542,6 +551,28 @@ impl Plan for ClutterSweepPlan {
 }
 
 impl ClutterSweepPlan {
+    /// The work units per frame expected of a run with the list (`setting` 0) or without
+    /// it (1) at clutter `rate`, from the last finished runs of that setting: 1 + (3 +
+    /// 2N)² / 4096 whose second term grows as a power of the rate, since the false
+    /// landmarks N of a frame grow with it. The power is the one between the last two
+    /// rates measured, held to [0, 1] (the estimate counts every rate to the end of the
+    /// list, past where the sweep may stop, so it leans low per rate), and 1 until two
+    /// are. Only the progress and the hand-out order read it; at a rate already measured
+    /// it is that run's.
+    fn units_per_frame_at(&self, setting: usize, rate: f64) -> f64 {
+        let (u, at) = (self.units_per_frame[setting], self.measured_at[setting]);
+        if at <= 0.0 || rate <= at {
+            return u;
+        }
+        let (r0, u0) = self.before[setting];
+        let power = if r0 > 0.0 && u0 > 1.0 && u > 1.0 && at > r0 {
+            ((u - 1.0) / (u0 - 1.0)).ln() / (at / r0).ln()
+        } else {
+            1.0
+        };
+        1.0 + (u - 1.0) * (rate / at).powf(power.clamp(0.0, 1.0))
+    }
+
     fn stopped(&self) -> bool {
         self.config.stop_when_list_stops_helping && list_stops_helping_at(&self.points).is_some()
     }
@@ -555,4 +586,47 @@ chunked_runner! {
     advance: "Does about `budget` work units: a frame weighs `1 + (3 + 2N)² / 4096` for a map of N landmarks, so a budget buys about as much time at high clutter as at low.";
     progress: "Work units done over the estimate of all of them (which grows with the maps), never decreasing.";
     result: "The rates finished so far.";
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::labs::chunked::Cell;
+
+    /// Runs cell `index` of `plan` to its end and hands its output to the plan.
+    fn run_and_take(plan: &mut ClutterSweepPlan, index: usize) -> u64 {
+        let mut cell = plan.cell(index).unwrap();
+        while cell.remaining() > 0 {
+            cell.run(1 << 20, &mut || 0.0);
+        }
+        let run = cell.output();
+        let units = run.units;
+        plan.take(index, run);
+        units
+    }
+
+    #[test]
+    fn a_rate_is_estimated_from_the_two_rates_before_it() {
+        let config = ClutterSweepConfig {
+            rates: vec![1.0, 2.0, 6.0],
+            seeds: 1,
+            steps: 300,
+            stop_when_list_stops_helping: false,
+            ..ClutterSweepConfig::default()
+        };
+        let mut plan = ClutterSweepPlan::new(config).unwrap();
+        for i in 0..4 {
+            run_and_take(&mut plan, i);
+        }
+        // Without the list (cell 5) at three times the rate: the estimate against what the
+        // run takes, and against the estimate that ignores the rate (the last run's units).
+        let estimate = plan.cell_units(5) as f64;
+        let blind = plan.units_per_frame[1] * 300.0;
+        assert_eq!(plan.remaining_units(), plan.cell_units(4) + plan.cell_units(5));
+        run_and_take(&mut plan, 4);
+        let took = run_and_take(&mut plan, 5) as f64;
+        assert!(blind < 0.5 * took, "the rate-blind estimate {blind} against {took}");
+        assert!((0.5..=2.0).contains(&(estimate / took)), "the estimate {estimate} against {took}");
+        assert_eq!(plan.remaining_units(), 0);
+    }
 }

@@ -121,12 +121,14 @@ pub(crate) struct Stepper<P: Plan> {
     done: bool,
     units_done: u64,
     progress: f64,
+    /// The units done when the progress last moved.
+    progress_units: u64,
 }
 
 impl<P: Plan> Stepper<P> {
     /// A stepper that has run nothing yet.
     pub fn new(plan: P) -> Self {
-        Stepper { plan, cell: None, done: false, units_done: 0, progress: 0.0 }
+        Stepper { plan, cell: None, done: false, units_done: 0, progress: 0.0, progress_units: 0 }
     }
 
     /// Does about `budget` work units (a poisoned web's last frame may overshoot it;
@@ -208,11 +210,8 @@ impl<P: Plan> Stepper<P> {
             self.progress = 1.0;
             return;
         }
-        let total = self.units_done + self.remaining_units();
-        let raw = if total == 0 { 0.0 } else { self.units_done as f64 / total as f64 };
-        // Never backwards (an estimate may grow as a sweep decides to go on), never 1
-        // before the end.
-        self.progress = self.progress.max(raw.min(PROGRESS_BEFORE_END));
+        let left = self.remaining_units();
+        self.progress = moved_on(self.progress, &mut self.progress_units, self.units_done, left);
     }
 }
 
@@ -421,6 +420,8 @@ pub(crate) struct Merger<P: Plan> {
     /// Cells under way in a worker, with the units done there so far.
     running: BTreeMap<usize, u64>,
     progress: f64,
+    /// The units in (taken, received, under way) when the progress last moved.
+    progress_units: u64,
 }
 
 impl<P: Plan> Merger<P> {
@@ -434,6 +435,7 @@ impl<P: Plan> Merger<P> {
             taken: BTreeMap::new(),
             running: BTreeMap::new(),
             progress: 0.0,
+            progress_units: 0,
         }
     }
 
@@ -564,10 +566,7 @@ impl<P: Plan> Merger<P> {
             .chain(self.running.iter().map(|(&i, &u)| u.min(self.plan.cell_units(i))))
             .sum();
         let left = self.plan.remaining_units().saturating_sub(counted);
-        let done = taken + received + running;
-        let total = done + left;
-        let raw = if total == 0 { 0.0 } else { done as f64 / total as f64 };
-        self.progress = self.progress.max(raw.min(PROGRESS_BEFORE_END));
+        self.progress = moved_on(self.progress, &mut self.progress_units, taken + received + running, left);
     }
 
     /// Merges `shares` into a fresh plan and checks that it is complete.
@@ -794,6 +793,22 @@ pub(crate) use chunked_runner;
 
 /// The most progress a computation reports before it is complete.
 pub(crate) const PROGRESS_BEFORE_END: f64 = 0.999;
+
+/// The progress `p` moved on by the work done since it last moved (`units` now, `*last`
+/// then, which it updates) with `left` units estimated to remain: that work's share of
+/// itself and what remains moves `p` that share of the way to 1. With estimates that
+/// hold, this is the units done over the total; when an estimate grows (a sweep that
+/// goes on, runs that cost more than the last), the progress slows instead of standing
+/// still until the work catches up with the old figure. Never backwards, never 1 before
+/// the end.
+pub(crate) fn moved_on(p: f64, last: &mut u64, units: u64, left: u64) -> f64 {
+    if units <= *last {
+        return p;
+    }
+    let delta = (units - *last) as f64;
+    *last = units;
+    (p + (1.0 - p) * delta / (delta + left as f64)).clamp(p, PROGRESS_BEFORE_END.max(p))
+}
 
 // ------------------------------------------------------------------ cells
 
@@ -1287,5 +1302,25 @@ mod tests {
         assert_eq!(fingerprint(&(1.0, 2)), fingerprint(&(1.0, 2)));
         assert_ne!(fingerprint(&(1.0, 2)), fingerprint(&(1.0000000000000002, 2)));
         assert_eq!(fingerprint(&0).len(), 16);
+    }
+
+    #[test]
+    fn progress_moved_on_by_the_work_is_the_share_done_while_the_estimate_holds_and_slows_when_it_grows() {
+        // Estimates that hold: 10 units of 40, then 10 more, then 15: the units over the total.
+        let (mut p, mut last) = (0.0, 0);
+        for (done, left, want) in [(10, 30, 0.25), (20, 20, 0.5), (35, 5, 0.875)] {
+            p = moved_on(p, &mut last, done, left);
+            assert!((p - want).abs() < 1e-12, "{done} of {} units: {p}", done + left);
+        }
+        // The estimate of what is left grows tenfold: the progress still moves with each
+        // unit of work, never back, and stays below 1 however much is done.
+        let mut q = p;
+        for done in 36..200 {
+            let next = moved_on(q, &mut last, done, 50);
+            assert!(next > q && next < 1.0, "{q} → {next}");
+            q = next;
+        }
+        // No work since the last move: it stays put, whatever the estimate says.
+        assert_eq!(moved_on(q, &mut last, 199, 0), q);
     }
 }

@@ -102,7 +102,7 @@ describe('the figure table in the browser', () => {
     ]);
     assert.match(current ?? '', /^F[2-7]$/);
     assert.match(pending ?? '', new RegExp(`^${current}\\s+computing… \\d+% of this figure$`));
-    assert.match(await shadowText(w.page, el, '.controls'), /\d+%, [\d.]+ (ms|s) so far/);
+    assert.match(await shadowText(w.page, el, '.controls'), /\d+% in \d+ (s|min)/);
     await waitRun(w.page, el, 'figures', ['done'], full ? 900000 : 600000);
     const secs = (Date.now() - t0) / 1000;
     const rows = await shownRows(w.page);
@@ -243,10 +243,15 @@ describe('faults', () => {
     const deadline = Date.now() + 30000;
     while (f.page.workers().length < 4 && Date.now() < deadline) await f.page.waitForTimeout(50);
     assert.equal(f.page.workers().length, 4, 'the table runs on 4 workers');
+    await f.page.waitForFunction((t) => document.querySelector(t).shadowRoot.querySelector('tr.pending'), el, { timeout: 30000 });
     await clickButton(f.page, el, 'Stop');
     await waitState(f.page, el, ['ready']);
     while (f.page.workers().length > 0 && Date.now() < deadline + 5000) await f.page.waitForTimeout(50);
     assert.equal(f.page.workers().length, 0, 'Stop ended every worker');
+    // The figure that was under way says it will not come, and the stop is announced.
+    assert.doesNotMatch(await shadowText(f.page, el, 'tbody'), /computing…/);
+    assert.match(await shadowText(f.page, el, 'tr.pending'), /stopped before this figure was done/);
+    assert.equal(await shadowText(f.page, el, '[aria-live]'), 'Figure table stopped.');
     assert.deepEqual(f.problems.filter((p) => !p.includes('stopped: its background worker failed')), []);
     await f.context.close();
   });

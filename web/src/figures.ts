@@ -9,7 +9,7 @@
 // Attributes: FIGURES in attributes.ts.
 import type { FigureRow } from '../../pkg/runs/ekf_slam_runs.js';
 import { FIGURES, type AttributeValue } from './attributes';
-import { h, checkbox, reducedMotion, seconds } from './ui';
+import { h, checkbox, reducedMotion, seconds, progressText } from './ui';
 import { initWasm } from './wasm';
 import { Widget, defineElement } from './widget';
 import type { FiguresRuns, FiguresSettings } from './api-types';
@@ -164,6 +164,10 @@ export class EkfFigures extends Widget<FiguresRuns> {
     this.job.stop();
     this.ui.stop.disabled = true;
     this.ui.status.textContent = why;
+    // The figure that was under way will not come: its row says so instead of computing.
+    if (this.pending) this.pending.textContent = `${why} before this figure was done`;
+    this.pending = null;
+    this.announce(`Figure table ${why}.`);
     this.runStop('figures', why);
   }
 
@@ -256,8 +260,7 @@ export class EkfFigures extends Widget<FiguresRuns> {
     u.progress.value = fraction;
     const secs = (performance.now() - t0) / 1000;
     this.setData({ progress: fraction.toFixed(4) });
-    const left = fraction > 0.05 ? `, about ${seconds((secs * (1 - fraction)) / fraction)} left` : '';
-    u.status.textContent = `${(100 * fraction).toFixed(0)}%, ${seconds(secs)} so far${left}`;
+    u.status.textContent = progressText(fraction, secs);
   }
 
   /** The pending row's progress cell while a figure is computed (null otherwise). */
@@ -303,7 +306,11 @@ export class EkfFigures extends Widget<FiguresRuns> {
     }
     u.body.replaceChildren(...rows);
     const done = p.current === undefined;
-    u.verdict.textContent = done ? this.verdictText(p) : `${p.rowsPassed} of ${p.rowsTotal} rows so far pass.`;
+    u.verdict.textContent = done
+      ? this.verdictText(p)
+      : p.rowsTotal
+        ? `${p.rowsPassed} of ${p.rowsTotal} rows so far pass.`
+        : '';
     u.verdict.classList.toggle('fail', p.rowsPassed < p.rowsTotal);
     this.setData({ 'rows-passed': p.rowsPassed, 'rows-total': p.rowsTotal });
     const compare = 'The full setting is deterministic: every computer that runs it prints these numbers digit for digit.';

@@ -618,8 +618,11 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
         progress: (fraction) => {
           u.sweepProgress.value = fraction;
           this.runProgress('loopSweep', fraction);
+          // The longest loops run first (they take longest), so the curve, which grows from
+          // the shortest loop, fills in late: until then the status counts the work alone.
           const done = this.sweep?.points.length ?? 0;
-          u.sweepStatus.textContent = `running: ${done} loop length${done === 1 ? '' : 's'} done, ${pct(fraction)}, ${elapsed()}…`;
+          const lengths = done ? `${done} loop length${done === 1 ? '' : 's'} drawn, ` : '';
+          u.sweepStatus.textContent = `running: ${lengths}${pct(fraction)}, ${elapsed()}…`;
         },
         merged: (_, [merge]) => {
           // The curve grows as the merge takes loop lengths in order.

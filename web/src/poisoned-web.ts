@@ -8,7 +8,7 @@ import type { ClutterSweepResult, GateSweepResult } from '../../pkg/runs/ekf_sla
 import type { Ekf } from './wasm';
 import { POISONED_WEB, rangeOf, type AttributeValue } from './attributes';
 import { PoisonedView, type PoisonedCounters, type PoisonedFrame, type PoisonedSettings, type WebEventLine } from './labs';
-import { h, slider, checkbox, choice, legend, beaconNumber } from './ui';
+import { h, slider, checkbox, choice, legend, beaconNumber, progressText } from './ui';
 import { SteppedLabWidget } from './stepped';
 import { ellipsePath, strokeTrail, poseMarks, ELLIPSE_PROBABILITY } from './draw';
 import { SweepChart, type Curve } from './sweep-chart';
@@ -568,8 +568,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
   private sweepProgress(run: keyof PoisonedWebRuns, s: (typeof this.ui)['gateSweep'], fraction: number): void {
     s.progress.value = fraction;
     const secs = (performance.now() - this.sweepT0[run]) / 1000;
-    const left = fraction > 0.05 ? `, about ${Math.max(1, Math.round((secs * (1 - fraction)) / fraction))} s left` : '';
-    s.status.textContent = `${(100 * fraction).toFixed(0)}% in ${secs.toFixed(0)} s${left}`;
+    s.status.textContent = progressText(fraction, secs);
     this.runProgress(run, fraction);
   }
 

@@ -298,6 +298,19 @@ export function seconds(s: number): string {
   return `${(s / 3600).toFixed(1)} h`;
 }
 
+/** A duration as a reader takes it in at a glance: whole seconds (at least 1) under
+ * 90 s, whole minutes above. */
+export function roughSeconds(s: number): string {
+  return s < 90 ? `${Math.max(1, Math.round(s))} s` : `${Math.round(s / 60)} min`;
+}
+
+/** A long run's status line while it runs: "21% in 3 s, about 11 s left" — the time
+ * left once 5 % is in, as the time so far scaled by what is left. */
+export function progressText(fraction: number, secs: number): string {
+  const left = fraction > 0.05 ? `, about ${roughSeconds((secs * (1 - fraction)) / fraction)} left` : '';
+  return `${(100 * fraction).toFixed(0)}% in ${roughSeconds(secs)}${left}`;
+}
+
 /** 1.2×10⁴ style scientific notation. */
 export function sci(v: number, digits = 1): string {
   if (!Number.isFinite(v) || v === 0) return String(v);

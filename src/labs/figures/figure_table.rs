@@ -18,7 +18,8 @@ use super::f7_exits::{f7_plan, F7Plan};
 use super::table::Row;
 use super::{f1_pool, f6, FigureSetup, Figures, F1, F2, F3, F4, F5, F5_GATES, F6, F6_COUNTS, F7};
 use crate::labs::chunked::{
-    fingerprint, Cell, LoopCell, LoopRun, Merger, Plan, Share, ShareResult, ShareRunner, Stepper, WebCell, WebRun,
+    fingerprint, moved_on, Cell, LoopCell, LoopRun, Merger, Plan, Share, ShareResult, ShareRunner, Stepper, WebCell,
+    WebRun,
 };
 use crate::labs::loop_sweep::{NeesCell, NeesRun};
 use crate::labs::seed_pool::SeedPoolPlan;
@@ -667,6 +668,9 @@ impl FigureTableShare {
 #[derive(Debug, Clone)]
 pub struct FigureTableMerge {
     inner: Merger<TablePlan>,
+    /// The figure waited for, its progress, and its units taken when that last moved
+    /// (`moved_on`): it never goes back while the figure's estimate grows.
+    figure: (Option<usize>, f64, u64),
 }
 
 impl FigureTableMerge {
@@ -677,7 +681,10 @@ impl FigureTableMerge {
     pub fn new(world: &WorldConfig, setup: FigureSetup) -> Result<Self, SlamError> {
         let mut plan = TablePlan::new(world, setup, None)?;
         plan.collect();
-        Ok(FigureTableMerge { inner: Merger::new(plan, "figureTable", fingerprint(&(world, setup))) })
+        Ok(FigureTableMerge {
+            inner: Merger::new(plan, "figureTable", fingerprint(&(world, setup))),
+            figure: (Some(0), 0.0, 0),
+        })
     }
     /// Takes a partial result and every output the table can take now, in its order.
     ///
@@ -687,7 +694,22 @@ impl FigureTableMerge {
     /// is merged), or an output that cannot be its cell's (F7's at another loop) or
     /// differs from the one already in.
     pub fn add(&mut self, partial: &FigureTablePartial) -> Result<(), SlamError> {
-        self.inner.add(partial)
+        self.inner.add(partial)?;
+        self.follow_figure();
+        Ok(())
+    }
+
+    /// Moves the progress of the figure waited for on by what the merge has taken.
+    fn follow_figure(&mut self) {
+        let next = self.inner.plan.next_figure();
+        if next != self.figure.0 {
+            self.figure = (next, 0.0, 0);
+        }
+        if let Some(k) = next {
+            let (done, left) = self.inner.plan.part_units()[k];
+            let (_, p, last) = &mut self.figure;
+            *p = moved_on(*p, last, done, left);
+        }
     }
     /// Every figure is done.
     pub fn is_done(&self) -> bool {
@@ -729,9 +751,14 @@ impl FigureTableMerge {
     pub fn current_figure(&self) -> Option<&'static str> {
         self.inner.plan.next_figure().map(|i| FIGURE_NAMES[i])
     }
-    /// The share of the figure under way that is in, in [0, 1].
+    /// The share of the figure under way that is in, in [0, 1], never decreasing while
+    /// that figure is under way (its runs taken over those and the estimate of the rest,
+    /// moved on as the table's progress is); 1 once every figure is done.
     pub fn figure_progress(&self) -> f64 {
-        self.inner.plan.figure_progress()
+        match self.figure.0 {
+            None => 1.0,
+            Some(_) => self.figure.1,
+        }
     }
     /// The names of the figures done so far, in order.
     pub fn figures_done(&self) -> Vec<&'static str> {
