@@ -201,7 +201,7 @@ export class EkfFigures extends Widget<FiguresRuns> {
       figureSeconds: { ...figureSeconds },
     });
     let shown = '';
-    const clock = redrawClock();
+    const clock = redrawClock(true);
     this.job.start(
       'runs',
       // F7's cells are built for the loop F4 gives, which the merge knows once F4 is in.

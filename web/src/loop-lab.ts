@@ -485,7 +485,7 @@ export class EkfLoopLab extends SteppedLabWidget<LoopLabView, LoopFrame, LoopLab
     this.runStart('seedPool');
     const config = { straightLengthM };
     const seeds = this.poolPlan.seeds;
-    const clock = redrawClock();
+    const clock = redrawClock(true);
     this.poolJob.start(
       'runs',
       [{ merge: (runs) => new runs.SeedPoolMerge(config), share: 'SeedPoolShare', args: () => [config] }],

@@ -609,7 +609,7 @@ export class EkfNeesChart extends Widget<NeesChartRuns> {
     u.sweepStatus.textContent = `running ${batches} batches of ${runs} runs at every loop length…`;
     const config = { runs, batches, firstSeed: seed };
     let lengths = 0;
-    const clock = redrawClock();
+    const clock = redrawClock(true);
     this.sweepJob.start(
       'runs',
       [{ merge: (runs) => new runs.LoopLengthSweepMerge(config), share: 'LoopLengthSweepShare', args: () => [config] }],

@@ -346,7 +346,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
     // each its own merge; the pool hands out its cells first.
     const configs = ASSOCIATIONS.map((association) => ({ base: { ...base, association }, seeds: this.defaults!.gateSweep.seeds }));
     const gates = [0, 0];
-    const clock = redrawClock();
+    const clock = redrawClock(true);
     this.gateJob.start(
       'runs',
       configs.map((config) => ({ merge: (runs) => new runs.GateSweepMerge(config), share: 'GateSweepShare', args: () => [config] })),
@@ -453,7 +453,7 @@ export class EkfPoisonedWeb extends SteppedLabWidget<PairedView, PairedFrame, Po
     this.sweepStarted('clutterSweep', s);
     const config = { base };
     let rates = 0;
-    const clock = redrawClock();
+    const clock = redrawClock(true);
     this.clutterJob.start(
       'runs',
       [{ merge: (runs) => new runs.ClutterSweepMerge(config), share: 'ClutterSweepShare', args: () => [config] }],

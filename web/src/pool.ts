@@ -99,11 +99,13 @@ export const POOL_PROGRESS_MS = 250;
 /** A clock for a pool's `merged` handler: `due()` is true at most every
  * POOL_PROGRESS_MS, so that a handler reads a merge's result (a copy of everything in so
  * far) and redraws a few times a second, not after each of hundreds of small cells; the
- * `done` handler draws the final result. The first `due()` comes POOL_PROGRESS_MS after
- * the clock is made (a run's start): starting the workers and taking their first cells is
- * the page's busiest moment, and a redraw on top of it would make one stall of the two. */
-export function redrawClock(): { due(): boolean } {
-  let last = performance.now();
+ * `done` handler draws the final result. With `waitFirst` (a widget's redraws) the first
+ * `due()` comes POOL_PROGRESS_MS after the clock is made, a run's start: starting the
+ * workers and taking their first cells is the page's busiest moment, and a redraw on top
+ * of it would make one stall of the two. Without it (the pool's progress reports) the
+ * first is due at once, so that even a run shorter than that reports its progress. */
+export function redrawClock(waitFirst = false): { due(): boolean } {
+  let last = waitFirst ? performance.now() : -Infinity;
   return {
     due() {
       const now = performance.now();
