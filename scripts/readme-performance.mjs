@@ -232,16 +232,13 @@ function longRunsSection() {
     loads.length > 4
       ? `${Math.min(...loads).toFixed(2)}–${Math.max(...loads).toFixed(2)}, ${loads[0].toFixed(2)} at the start and ${loads.at(-1).toFixed(2)} at the end`
       : loads.map((x) => x.toFixed(2)).join(' → ');
-  // How far the host's speed drifted: the largest ratio, over the runs, of a run's slowest
-  // one-worker round to its fastest.
-  const drift = Math.max(
-    1,
-    ...long.filter((r) => r.rounds?.length > 1).map((r) => {
-      const t = r.rounds.map((x) => x[1].seconds);
-      return Math.max(...t) / Math.min(...t);
-    }),
-  );
-  const drifted = long.find((r) => r.rounds?.length > 1 && Math.max(...r.rounds.map((x) => x[1].seconds)) / Math.min(...r.rounds.map((x) => x[1].seconds)) === drift);
+  // How far the host's speed drifted: the run over 5 s whose slowest one-worker round
+  // took longest against its fastest, with those two times.
+  const oneWorker = (r) => r.rounds.map((x) => x[1].seconds);
+  const drifted = long
+    .filter((r) => r.rounds?.length > 1)
+    .map((r) => ({ name: r.name, fastest: Math.min(...oneWorker(r)), slowest: Math.max(...oneWorker(r)) }))
+    .reduce((best, d) => (!best || d.slowest / d.fastest > best.slowest / best.fastest ? d : best), null);
   const roundsText =
     rounds > 1
       ? `${rounds} rounds of each, the worker counts taking turns (1, 2 | 2, 1 | …); every figure below is the median
@@ -268,7 +265,7 @@ What bounds the speed-up on two workers here: the same cells take longer in all 
 times as fast, before any set-up or merging. The measured speed-ups of the runs over 5 s sit within ${ratio(100 * Math.max(...long.map((r) => 1 - (r.speedup_2 * cellGrowth(r)) / 2)), 0)} % of that bound. The cells grow by
 as little as ${ratio(Math.min(...lr.runs.map(cellGrowth)))} × and as much as ${ratio(Math.max(...long.map(cellGrowth)))} × among the runs over 5 s. Part of that is the machine:
 its two virtual cores slow each other (below), and the host under them is shared, so its speed drifts from minute
-to minute${drifted ? ` — over its rounds the ${drifted.name} took from ${secs(Math.min(...drifted.rounds.map((x) => x[1].seconds)))} to ${secs(Math.max(...drifted.rounds.map((x) => x[1].seconds)))} on one worker, the same cells` : ''}.
+to minute${drifted ? ` — over its rounds the ${drifted.name} took from ${secs(drifted.fastest)} to ${secs(drifted.slowest)} on one worker, the same cells` : ''}.
 Part was the page: every other thread of the browser — the page's own, which draws the progress, the compositor,
 V8's compiler — runs on a core a worker needs. That is why a pool tells the page its progress, and the widgets read
 a merge's result and redraw, at most every ${poolProgressMs} ms (\`POOL_PROGRESS_MS\` in \`web/src/pool.ts\`): redrawn after every
